@@ -1,0 +1,28 @@
+//! The bus: Zenoh sessions, key expressions, typed messages, skills as actions and presence.
+//!
+//! - [`session`]: opening a session for a cell (`config/zenoh/*.json5`, `--port`, endpoints).
+//! - [`keys`]: the key expressions `ambidex/<cell>/<node>/<topic>` and the reserved `_` keys.
+//! - [`codec`]: the one versioned binary encoding; [`registry`]: every type and skill by name.
+//! - [`pubsub`]: typed publishers and subscribers.
+//! - [`skill`]: long-running actions with goal, feedback, result, cancel and timeout.
+//! - [`presence`]: liveliness tokens, the node watcher and `bus list`.
+//! - [`node`]: what a node holds: its name, token, topics and skills.
+//!
+//! The same node code runs embedded (several nodes sharing one session in one process) and
+//! distributed (`ambidex node KIND`, one process each).
+
+pub mod bench;
+pub mod codec;
+pub mod keys;
+pub mod messages;
+pub mod node;
+pub mod presence;
+pub mod pubsub;
+pub mod registry;
+pub mod session;
+pub mod skill;
+
+pub use codec::Message;
+pub use node::Node;
+pub use session::{Bus, BusError, BusOptions};
+pub use skill::{CallOptions, GoalContext, Skill, SkillClient, SkillError, SkillFailure};

@@ -1,0 +1,132 @@
+//! Typed publish/subscribe. A payload that does not decode is logged and counted, never a panic.
+
+use std::marker::PhantomData;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::sample::Sample;
+
+use super::codec::{self, CodecError, Message};
+use super::session::{Bus, BusError};
+
+/// Publishes messages of one type on one key.
+pub struct Publisher<T: Message> {
+    inner: zenoh::pubsub::Publisher<'static>,
+    key: String,
+    _token: Option<zenoh::liveliness::LivelinessToken>,
+    _t: PhantomData<fn(T)>,
+}
+
+impl<T: Message> Publisher<T> {
+    pub(crate) async fn declare(
+        bus: &Bus,
+        key: String,
+        token: Option<zenoh::liveliness::LivelinessToken>,
+    ) -> Result<Self, BusError> {
+        let inner = bus
+            .session()
+            .declare_publisher(key.clone())
+            // Small control messages: send each at once instead of batching.
+            .express(true)
+            .await
+            .map_err(BusError::zenoh)?;
+        Ok(Publisher {
+            inner,
+            key,
+            _token: token,
+            _t: PhantomData,
+        })
+    }
+
+    /// The key this publisher puts on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+
+    /// Publishes one message.
+    pub async fn put(&self, msg: &T) -> Result<(), BusError> {
+        self.inner
+            .put(codec::encode(msg))
+            .await
+            .map_err(BusError::zenoh)
+    }
+
+    /// Publishes one message from a thread outside the async runtime.
+    pub fn put_blocking(&self, msg: &T) -> Result<(), BusError> {
+        use zenoh::Wait;
+        self.inner
+            .put(codec::encode(msg))
+            .wait()
+            .map_err(BusError::zenoh)
+    }
+
+    /// Publishes raw bytes (for tests of how subscribers cope with corrupt payloads).
+    pub async fn put_raw(&self, bytes: Vec<u8>) -> Result<(), BusError> {
+        self.inner.put(bytes).await.map_err(BusError::zenoh)
+    }
+}
+
+/// A decoded sample with its key.
+#[derive(Debug, Clone)]
+pub struct Received<T> {
+    pub key: String,
+    pub msg: T,
+}
+
+/// Receives messages of one type from a key expression.
+pub struct Subscriber<T: Message> {
+    inner: zenoh::pubsub::Subscriber<FifoChannelHandler<Sample>>,
+    errors: Arc<AtomicU64>,
+    last_error: std::sync::Mutex<Option<CodecError>>,
+    _t: PhantomData<fn() -> T>,
+}
+
+impl<T: Message> Subscriber<T> {
+    pub(crate) async fn declare(bus: &Bus, key_expr: &str) -> Result<Self, BusError> {
+        let inner = bus
+            .session()
+            .declare_subscriber(key_expr.to_string())
+            .await
+            .map_err(BusError::zenoh)?;
+        Ok(Subscriber {
+            inner,
+            errors: Arc::default(),
+            last_error: Default::default(),
+            _t: PhantomData,
+        })
+    }
+
+    /// The next message that decodes; undecodable ones are logged and skipped. `None` when the
+    /// subscriber was closed.
+    pub async fn recv(&self) -> Option<Received<T>> {
+        loop {
+            let sample = self.inner.recv_async().await.ok()?;
+            match codec::decode::<T>(&sample.payload().to_bytes()) {
+                Ok(msg) => {
+                    return Some(Received {
+                        key: sample.key_expr().as_str().to_string(),
+                        msg,
+                    })
+                }
+                Err(e) => {
+                    self.errors.fetch_add(1, Ordering::Relaxed);
+                    tracing::error!(key = %sample.key_expr(), error = %e, "dropped an undecodable sample");
+                    if let Ok(mut last) = self.last_error.lock() {
+                        *last = Some(e);
+                    }
+                }
+            }
+        }
+    }
+
+    /// How many samples were dropped because they did not decode.
+    pub fn decode_errors(&self) -> u64 {
+        self.errors.load(Ordering::Relaxed)
+    }
+
+    /// The last decoding error, if any.
+    pub fn last_error(&self) -> Option<CodecError> {
+        self.last_error.lock().ok().and_then(|e| e.clone())
+    }
+}

@@ -1,0 +1,225 @@
+//! Opening a Zenoh session for a cell: configuration files, defaults and overrides.
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use super::keys;
+
+/// The loopback peer configuration (`config/zenoh/peer.json5`), built in so that the binary
+/// works from any directory.
+pub const DEFAULT_PEER_JSON5: &str = include_str!("../../config/zenoh/peer.json5");
+/// The well-known port of the default peer configuration.
+pub const DEFAULT_PORT: u16 = 7447;
+
+/// How to join the bus. Every field has a default that works on one machine.
+#[derive(Debug, Clone, Default)]
+pub struct BusOptions {
+    /// Cell name, the second chunk of every key (`ambidex/<cell>/...`). Default `lab`.
+    pub cell: Option<String>,
+    /// A Zenoh JSON5 configuration file; default: the built-in loopback peer.
+    pub zenoh_config: Option<PathBuf>,
+    /// Replace the well-known port 7447 of the loopback peer configuration.
+    pub port: Option<u16>,
+    /// Replace the listen endpoints (e.g. `tcp/127.0.0.1:7500`).
+    pub listen: Vec<String>,
+    /// Replace the connect endpoints.
+    pub connect: Vec<String>,
+}
+
+impl BusOptions {
+    /// Options from the environment: `AMBIDEX_CELL`, `AMBIDEX_ZENOH_CONFIG`, `AMBIDEX_PORT`,
+    /// `AMBIDEX_LISTEN`, `AMBIDEX_CONNECT` (comma-separated endpoints).
+    pub fn from_env() -> Self {
+        let list = |name: &str| -> Vec<String> {
+            std::env::var(name)
+                .ok()
+                .map(|v| {
+                    v.split(',')
+                        .map(str::trim)
+                        .filter(|s| !s.is_empty())
+                        .map(String::from)
+                        .collect()
+                })
+                .unwrap_or_default()
+        };
+        BusOptions {
+            cell: std::env::var("AMBIDEX_CELL").ok().filter(|s| !s.is_empty()),
+            zenoh_config: std::env::var_os("AMBIDEX_ZENOH_CONFIG").map(PathBuf::from),
+            port: std::env::var("AMBIDEX_PORT")
+                .ok()
+                .and_then(|p| p.parse().ok()),
+            listen: list("AMBIDEX_LISTEN"),
+            connect: list("AMBIDEX_CONNECT"),
+        }
+    }
+
+    /// A loopback peer on its own well-known port, for tests that run side by side.
+    pub fn loopback(cell: &str, port: u16) -> Self {
+        BusOptions {
+            cell: Some(cell.to_string()),
+            port: Some(port),
+            ..Default::default()
+        }
+    }
+
+    /// The cell name, `lab` by default.
+    pub fn cell(&self) -> &str {
+        self.cell.as_deref().unwrap_or("lab")
+    }
+
+    /// The Zenoh configuration these options describe, before the cell-port scheme
+    /// (see `config/zenoh/peer.json5`) fills in endpoints the user did not set.
+    pub fn zenoh_config(&self) -> Result<zenoh::Config, BusError> {
+        let mut config = match &self.zenoh_config {
+            Some(path) => load_zenoh_config(path)?,
+            None => {
+                zenoh::Config::from_json5(DEFAULT_PEER_JSON5).map_err(|e| BusError::Config {
+                    path: "<built-in peer.json5>".into(),
+                    reason: e.to_string(),
+                })?
+            }
+        };
+        if !self.listen.is_empty() {
+            set_endpoints(&mut config, "listen/endpoints", &self.listen)?;
+        }
+        if !self.connect.is_empty() {
+            set_endpoints(&mut config, "connect/endpoints", &self.connect)?;
+        }
+        Ok(config)
+    }
+
+    /// The cell port, when the endpoints are left to ambidex.
+    fn scheme_port(&self, config: &zenoh::Config) -> Option<u16> {
+        if !self.listen.is_empty() || !self.connect.is_empty() {
+            return None;
+        }
+        let default = zenoh::Config::default();
+        let untouched = |key: &str| config.get_json(key).ok() == default.get_json(key).ok();
+        (untouched("listen/endpoints") && untouched("connect/endpoints"))
+            .then(|| self.port.unwrap_or(DEFAULT_PORT))
+    }
+}
+
+fn set_endpoints(
+    config: &mut zenoh::Config,
+    key: &str,
+    endpoints: &[String],
+) -> Result<(), BusError> {
+    let json = serde_json::to_string(endpoints).unwrap_or_default();
+    config
+        .insert_json5(key, &json)
+        .map_err(|e| BusError::Config {
+            path: format!("endpoints {key} = {json}"),
+            reason: e.to_string(),
+        })
+}
+
+fn port_is_free(port: u16) -> bool {
+    std::net::TcpListener::bind(("127.0.0.1", port)).is_ok()
+}
+
+fn load_zenoh_config(path: &Path) -> Result<zenoh::Config, BusError> {
+    if !path.exists() {
+        return Err(BusError::Config {
+            path: path.display().to_string(),
+            reason: "no such file (the shipped ones are in config/zenoh/)".into(),
+        });
+    }
+    zenoh::Config::from_file(path).map_err(|e| BusError::Config {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })
+}
+
+/// Errors of the bus layer.
+#[derive(Debug, Error)]
+pub enum BusError {
+    #[error("zenoh configuration {path}: {reason}")]
+    Config { path: String, reason: String },
+    #[error("could not open the zenoh session: {0}")]
+    Open(String),
+    #[error(transparent)]
+    Name(#[from] keys::NameError),
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+}
+
+impl BusError {
+    pub(crate) fn zenoh(e: impl std::fmt::Display) -> Self {
+        BusError::Zenoh(e.to_string())
+    }
+}
+
+/// An open Zenoh session bound to a cell. Cheap to clone: clones share the session.
+#[derive(Clone)]
+pub struct Bus {
+    session: zenoh::Session,
+    cell: String,
+}
+
+impl Bus {
+    /// Opens a session as the options say.
+    pub async fn open(options: &BusOptions) -> Result<Bus, BusError> {
+        let cell = options.cell().to_string();
+        keys::check_cell(&cell)?;
+        let mut config = options.zenoh_config()?;
+        let open = |config: zenoh::Config| async move {
+            zenoh::open(config)
+                .await
+                .map_err(|e| BusError::Open(e.to_string()))
+        };
+        let Some(port) = options.scheme_port(&config) else {
+            return Ok(Bus {
+                session: open(config).await?,
+                cell,
+            });
+        };
+        let cell_port = [format!("tcp/127.0.0.1:{port}")];
+        if port_is_free(port) {
+            let mut first = config.clone();
+            set_endpoints(&mut first, "listen/endpoints", &cell_port)?;
+            set_endpoints(&mut first, "connect/endpoints", &[])?;
+            // Fail rather than run without the cell port, so that we can join instead.
+            first
+                .insert_json5("listen/exit_on_failure", "true")
+                .map_err(|e| BusError::Config {
+                    path: "listen/exit_on_failure".into(),
+                    reason: e.to_string(),
+                })?;
+            match open(first).await {
+                Ok(session) => {
+                    tracing::debug!(port, "first process of the cell: listening on its port");
+                    return Ok(Bus { session, cell });
+                }
+                // Another process took the port between the probe and the bind: join it.
+                Err(e) => tracing::debug!(port, error = %e, "lost the race for the cell port"),
+            }
+        }
+        set_endpoints(
+            &mut config,
+            "listen/endpoints",
+            &["tcp/127.0.0.1:0".to_string()],
+        )?;
+        set_endpoints(&mut config, "connect/endpoints", &cell_port)?;
+        Ok(Bus {
+            session: open(config).await?,
+            cell,
+        })
+    }
+
+    /// The cell this bus is bound to.
+    pub fn cell(&self) -> &str {
+        &self.cell
+    }
+
+    /// The underlying Zenoh session, for what the typed layer does not cover.
+    pub fn session(&self) -> &zenoh::Session {
+        &self.session
+    }
+
+    /// Closes the session: its liveliness tokens vanish at once for the other processes.
+    pub async fn close(&self) -> Result<(), BusError> {
+        self.session.close().await.map_err(BusError::zenoh)
+    }
+}

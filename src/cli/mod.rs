@@ -1,0 +1,373 @@
+//! The `ambidex` command line: a thin clap layer over the library.
+
+mod bus_cmd;
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::bus::{Bus, BusOptions};
+use crate::config::{CellConfig, NodeKind, NodeSpec};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "ambidex",
+    version,
+    about = "Orchestrates a bimanual, dexterous robot: statecharts over Zenoh, arms, hands, simulation.",
+    after_help = "Examples:\n  ambidex demo hello                     # every node in one process, then speak\n  ambidex launch config/launch/cell.yaml # the nodes as separate processes\n  ambidex bus list                       # who is alive and what they serve\n  ambidex bus call speech.say '{\"text\": \"Hello\"}'"
+)]
+pub struct Cli {
+    #[command(flatten)]
+    pub global: GlobalArgs,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every command shares: which cell, and how to reach its bus.
+#[derive(Args, Debug, Clone)]
+pub struct GlobalArgs {
+    /// Cell name (the `<cell>` of `ambidex/<cell>/...`); default: the cell file's, else `lab`.
+    #[arg(long, global = true, env = "AMBIDEX_CELL")]
+    pub cell: Option<String>,
+    /// Cell configuration file.
+    #[arg(
+        long = "cell-config",
+        global = true,
+        env = "AMBIDEX_CELL_CONFIG",
+        default_value = "config/cell.yaml"
+    )]
+    pub cell_config: PathBuf,
+    /// Zenoh JSON5 configuration (default: the built-in loopback peer, config/zenoh/peer.json5).
+    #[arg(long, global = true, env = "AMBIDEX_ZENOH_CONFIG")]
+    pub zenoh: Option<PathBuf>,
+    /// Well-known loopback port of the cell instead of 7447 (tests run side by side this way).
+    #[arg(long, global = true, env = "AMBIDEX_PORT")]
+    pub port: Option<u16>,
+    /// Zenoh listen endpoint, e.g. tcp/127.0.0.1:7500 (repeatable; replaces the config's).
+    #[arg(long, global = true, value_delimiter = ',', env = "AMBIDEX_LISTEN")]
+    pub listen: Vec<String>,
+    /// Zenoh connect endpoint (repeatable; replaces the config's).
+    #[arg(long, global = true, value_delimiter = ',', env = "AMBIDEX_CONNECT")]
+    pub connect: Vec<String>,
+    /// More log output (-v info, -vv debug); RUST_LOG overrides.
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    pub verbose: u8,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run one node of the cell in this process (distributed mode).
+    #[command(
+        after_help = "Examples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2"
+    )]
+    Node(NodeArgs),
+    /// Run a demo with every node of the cell in this process (embedded mode).
+    #[command(after_help = "Example:\n  ambidex demo hello")]
+    Demo(DemoArgs),
+    /// Start the processes of a launch file; Ctrl-C stops them all.
+    #[command(after_help = "Example:\n  ambidex launch config/launch/cell.yaml")]
+    Launch(LaunchArgs),
+    /// Run a Zenoh router (for cells spread over several machines).
+    #[command(after_help = "Example:\n  ambidex --zenoh config/zenoh/router.json5 router")]
+    Router,
+    /// Speak a text once, without a bus.
+    #[command(after_help = "Example:\n  ambidex say \"Please hand me the jar.\" --wav hello.wav")]
+    Say(SayArgs),
+    /// Inspect and use the bus: nodes, topics, skills.
+    #[command(subcommand)]
+    Bus(bus_cmd::BusCommand),
+}
+
+#[derive(Args, Debug)]
+pub struct NodeArgs {
+    /// What the node does.
+    #[arg(value_enum)]
+    pub kind: NodeKindArg,
+    /// Node name on the bus (default: the kind).
+    #[arg(long)]
+    pub name: Option<String>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum NodeKindArg {
+    Speech,
+    Diag,
+}
+
+impl From<NodeKindArg> for NodeKind {
+    fn from(k: NodeKindArg) -> NodeKind {
+        match k {
+            NodeKindArg::Speech => NodeKind::Speech,
+            NodeKindArg::Diag => NodeKind::Diag,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct DemoArgs {
+    /// Which demo.
+    #[arg(value_enum, default_value = "hello")]
+    pub which: DemoKind,
+    /// What the robot says.
+    #[arg(long, default_value = "Hello, I am ambidex. Please hand me the jar.")]
+    pub text: String,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum DemoKind {
+    /// All nodes of the cell in one process; a client calls `speech.say` over the bus.
+    Hello,
+}
+
+#[derive(Args, Debug)]
+pub struct LaunchArgs {
+    /// Launch file (config/launch/*.yaml).
+    pub file: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct SayArgs {
+    /// What to say.
+    pub text: String,
+    /// WAV file to write.
+    #[arg(long)]
+    pub wav: PathBuf,
+    /// espeak-ng voice.
+    #[arg(long, default_value = "en")]
+    pub voice: String,
+    /// Words per minute.
+    #[arg(long, default_value_t = 160)]
+    pub wpm: u32,
+}
+
+impl GlobalArgs {
+    /// The cell file if it exists (a missing default is fine; a missing explicit one is not).
+    pub fn cell_config(&self) -> anyhow::Result<CellConfig> {
+        let explicit = std::env::args().any(|a| a.starts_with("--cell-config"))
+            || std::env::var_os("AMBIDEX_CELL_CONFIG").is_some();
+        if !self.cell_config.exists() && !explicit {
+            let mut c =
+                crate::config::parse_yaml::<CellConfig>(DEFAULT_CELL, "<built-in cell.yaml>")?;
+            c.source = PathBuf::from("<built-in cell.yaml>");
+            return Ok(c);
+        }
+        Ok(CellConfig::load(&self.cell_config)?)
+    }
+
+    pub fn bus_options(&self, cell: &CellConfig) -> BusOptions {
+        BusOptions {
+            cell: Some(self.cell.clone().unwrap_or_else(|| cell.cell.clone())),
+            zenoh_config: self.zenoh.clone(),
+            port: self.port,
+            listen: self.listen.clone(),
+            connect: self.connect.clone(),
+        }
+    }
+
+    /// The bus options as environment variables, for child processes.
+    pub fn child_env(&self, cell: &CellConfig) -> Vec<(String, String)> {
+        let o = self.bus_options(cell);
+        let mut env = vec![("AMBIDEX_CELL".to_string(), o.cell().to_string())];
+        if let Some(z) = &o.zenoh_config {
+            env.push(("AMBIDEX_ZENOH_CONFIG".into(), z.display().to_string()));
+        }
+        if let Some(p) = o.port {
+            env.push(("AMBIDEX_PORT".into(), p.to_string()));
+        }
+        if !o.listen.is_empty() {
+            env.push(("AMBIDEX_LISTEN".into(), o.listen.join(",")));
+        }
+        if !o.connect.is_empty() {
+            env.push(("AMBIDEX_CONNECT".into(), o.connect.join(",")));
+        }
+        env.push((
+            "AMBIDEX_CELL_CONFIG".into(),
+            self.cell_config.display().to_string(),
+        ));
+        env
+    }
+}
+
+const DEFAULT_CELL: &str = include_str!("../../config/cell.yaml");
+
+fn init_tracing(verbose: u8) {
+    let default = match verbose {
+        0 => "warn",
+        1 => "info,zenoh=warn",
+        _ => "debug,zenoh=info",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+/// Runs the command line; returns the process exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    init_tracing(cli.global.verbose);
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            2
+        }
+    }
+}
+
+fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    Ok(tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?)
+}
+
+fn run(cli: Cli) -> anyhow::Result<i32> {
+    let global = cli.global;
+    match cli.command {
+        Command::Say(args) => runtime()?.block_on(async {
+            let voice = crate::speech::espeak::Voice {
+                name: args.voice,
+                words_per_minute: args.wpm,
+            };
+            let info = crate::speech::espeak::synthesize(&args.text, &voice, &args.wav).await?;
+            println!(
+                "{}: {:.2} s, {} Hz",
+                args.wav.display(),
+                info.duration_s(),
+                info.sample_rate_hz
+            );
+            Ok(0)
+        }),
+        Command::Node(args) => {
+            let cell = global.cell_config()?;
+            let kind: NodeKind = args.kind.into();
+            let spec = cell
+                .nodes
+                .iter()
+                .find(|n| n.kind == kind && args.name.as_ref().is_none_or(|name| &n.name() == name))
+                .cloned()
+                .map(|mut s| {
+                    if args.name.is_some() {
+                        s.name = args.name.clone();
+                    }
+                    s
+                })
+                .unwrap_or(NodeSpec {
+                    name: args.name.clone(),
+                    kind,
+                    backend: Default::default(),
+                });
+            runtime()?.block_on(async {
+                let bus = Bus::open(&global.bus_options(&cell)).await?;
+                let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                eprintln!(
+                    "node {} up in cell {}; Ctrl-C stops it",
+                    node.name(),
+                    bus.cell()
+                );
+                crate::cell::shutdown_signal().await;
+                node.shutdown();
+                bus.close().await.ok();
+                Ok(0)
+            })
+        }
+        Command::Demo(args) => {
+            let cell = global.cell_config()?;
+            runtime()?.block_on(demo_hello(&global, &cell, &args))
+        }
+        Command::Launch(args) => {
+            let cell = global.cell_config()?;
+            let file = crate::launch::LaunchFile::load(&args.file)?;
+            let stop = Arc::new(AtomicBool::new(false));
+            let flag = stop.clone();
+            let rt = runtime()?;
+            rt.spawn(async move {
+                crate::cell::shutdown_signal().await;
+                flag.store(true, std::sync::atomic::Ordering::SeqCst);
+            });
+            Ok(crate::launch::run(&file, &global.child_env(&cell), stop))
+        }
+        Command::Router => {
+            let cell = global.cell_config()?;
+            runtime()?.block_on(async {
+                let bus = Bus::open(&global.bus_options(&cell)).await?;
+                eprintln!("zenoh router {} up; Ctrl-C stops it", bus.session().zid());
+                crate::cell::shutdown_signal().await;
+                bus.close().await.ok();
+                Ok(0)
+            })
+        }
+        Command::Bus(cmd) => {
+            let cell = global.cell_config()?;
+            runtime()?.block_on(bus_cmd::run(cmd, &global, &cell))
+        }
+    }
+}
+
+async fn demo_hello(
+    global: &GlobalArgs,
+    cell: &CellConfig,
+    args: &DemoArgs,
+) -> anyhow::Result<i32> {
+    use crate::speech::{Say, SayGoal};
+    let bus = Bus::open(&global.bus_options(cell)).await?;
+    let watcher = crate::bus::presence::NodeWatcher::new(&bus).await?;
+    let nodes = crate::cell::start_all(&bus, cell).await?;
+    println!(
+        "cell `{}`: {} nodes in this process",
+        bus.cell(),
+        nodes.len()
+    );
+    for n in crate::bus::presence::list_nodes(&bus, std::time::Duration::from_millis(500)).await? {
+        println!("  {:<12} skills: {}", n.node, n.skills.join(", "));
+    }
+    let client = crate::bus::SkillClient::new(&bus, "demo");
+    let goal = SayGoal {
+        text: args.text.clone(),
+        voice: None,
+        priority: 0,
+        interrupt: false,
+    };
+    println!("calling speech.say: {:?}", goal.text);
+    let mut run = client
+        .start::<Say>(
+            &goal,
+            crate::bus::CallOptions::timeout(std::time::Duration::from_secs(60)),
+        )
+        .await?;
+    while let Some(ev) = run.next().await {
+        match ev? {
+            crate::bus::skill::GoalEvent::Feedback(f) => {
+                println!("  feedback: {}", serde_json::to_string(&f)?)
+            }
+            crate::bus::skill::GoalEvent::Done(r) => {
+                println!(
+                    "  spoke {:.2} s to {}{}",
+                    r.spoken_s,
+                    r.output,
+                    r.wav
+                        .as_deref()
+                        .map(|w| format!(" ({w})"))
+                        .unwrap_or_default()
+                );
+            }
+        }
+    }
+    for n in &nodes {
+        n.shutdown();
+    }
+    // The watcher saw the nodes come and go over the bus.
+    let mut seen = Vec::new();
+    while let Ok(Some(ev)) =
+        tokio::time::timeout(std::time::Duration::from_millis(300), watcher.next()).await
+    {
+        seen.push(format!("{:?} {}", ev.event, ev.node).to_lowercase());
+    }
+    println!("presence: {}", seen.join(", "));
+    bus.close().await.ok();
+    Ok(0)
+}
