@@ -106,7 +106,7 @@ async fn an_interrupting_utterance_cuts_the_current_one() {
     let client = SkillClient::new(&bus, "test");
     let opts = CallOptions::timeout(Duration::from_secs(60));
     let mut first = client
-        .start::<Say>(&goal("This is a long sentence that the robot will not finish, because something more urgent comes up.", 0, false), opts)
+        .start::<Say>(&goal("This is a long sentence that the robot will not finish, because something more urgent comes up.", 0, false), opts.clone())
         .await
         .unwrap();
     // Wait until it is being spoken.
@@ -118,7 +118,7 @@ async fn an_interrupting_utterance_cuts_the_current_one() {
     }
     tokio::time::sleep(Duration::from_millis(700)).await;
     let urgent = client
-        .call::<Say>(&goal("Stop.", -5, true), opts)
+        .call::<Say>(&goal("Stop.", -5, true), opts.clone())
         .await
         .unwrap();
     let cut = first.result().await.unwrap();
@@ -153,7 +153,10 @@ async fn utterances_queue_by_priority() {
     let client = SkillClient::new(&bus, "test");
     let opts = CallOptions::timeout(Duration::from_secs(60));
     let mut busy = client
-        .start::<Say>(&goal("One moment please, I am busy.", 0, false), opts)
+        .start::<Say>(
+            &goal("One moment please, I am busy.", 0, false),
+            opts.clone(),
+        )
         .await
         .unwrap();
     loop {
@@ -168,9 +171,10 @@ async fn utterances_queue_by_priority() {
     for (name, prio) in [("low", 0), ("high", 5)] {
         let client = client.clone();
         let finished = finished.clone();
+        let opts = opts.clone();
         handles.push(tokio::spawn(async move {
             let r = client
-                .call::<Say>(&goal(name, prio, false), opts)
+                .call::<Say>(&goal(name, prio, false), opts.clone())
                 .await
                 .unwrap();
             finished.lock().unwrap().push(name);

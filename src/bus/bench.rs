@@ -168,7 +168,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
         joints: 7,
     };
     let long = CallOptions::timeout(Duration::from_secs(120));
-    let stream = client.call::<Stream>(&stream_goal, long).await?;
+    let stream = client.call::<Stream>(&stream_goal, long.clone()).await?;
     tokio::time::sleep(Duration::from_millis(200)).await;
     let stream_times =
         std::mem::take(&mut *arrivals.lock().map_err(|_| anyhow::anyhow!("poisoned"))?);

@@ -84,6 +84,7 @@ pub struct NodeInfo {
 
 /// Asks the cell which nodes are alive and what they serve and publish.
 pub async fn list_nodes(bus: &Bus, timeout: Duration) -> Result<Vec<NodeInfo>, BusError> {
+    bus.settle(timeout.min(Duration::from_secs(1))).await;
     let replies = bus
         .session()
         .liveliness()

@@ -218,6 +218,25 @@ impl Bus {
         &self.session
     }
 
+    /// Waits until this session's set of peers stops growing (at most `max`). A fresh process
+    /// learns about most peers of its cell by gossip just after it opened; one-shot queries
+    /// (`bus list`) wait for that so that they see everyone.
+    pub async fn settle(&self, max: std::time::Duration) {
+        let deadline = tokio::time::Instant::now() + max;
+        let mut last = usize::MAX;
+        let mut stable = 0;
+        while tokio::time::Instant::now() < deadline && stable < 3 {
+            let peers = self.session.info().peers_zid().await.count();
+            if peers == last {
+                stable += 1;
+            } else {
+                stable = 0;
+                last = peers;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        }
+    }
+
     /// Closes the session: its liveliness tokens vanish at once for the other processes.
     pub async fn close(&self) -> Result<(), BusError> {
         self.session.close().await.map_err(BusError::zenoh)

@@ -468,17 +468,27 @@ pub(crate) async fn serve_cancel(
 // Client side
 
 /// Options of one skill call.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct CallOptions {
     /// Cancel the goal and fail with [`SkillError::Timeout`] after this long.
     pub timeout: Option<Duration>,
+    /// Ask this node only (e.g. `hand/right`); default: whichever node serves the skill.
+    /// When several nodes serve it and none is named, the first to answer runs the goal and
+    /// the others are cancelled.
+    pub node: Option<String>,
 }
 
 impl CallOptions {
     pub fn timeout(timeout: Duration) -> Self {
         CallOptions {
             timeout: Some(timeout),
+            node: None,
         }
+    }
+    /// Targets one node.
+    pub fn on_node(mut self, node: &str) -> Self {
+        self.node = Some(node.to_string());
+        self
     }
 }
 
@@ -540,10 +550,20 @@ impl SkillClient {
             .map(|t| t + Duration::from_secs(5))
             .unwrap_or(Duration::from_secs(7 * 86_400));
         let started = Instant::now();
+        let selector = match &options.node {
+            Some(node) => {
+                keys::check_node(node).map_err(|e| SkillError::Bus {
+                    skill: skill.into(),
+                    reason: e.to_string(),
+                })?;
+                keys::skill(self.bus.cell(), node, skill)
+            }
+            None => keys::skill_any_node(self.bus.cell(), skill),
+        };
         let replies = self
             .bus
             .session()
-            .get(keys::skill_any_node(self.bus.cell(), skill))
+            .get(selector)
             .payload(codec::encode(&request))
             .consolidation(ConsolidationMode::None)
             // Replies travel with the query's QoS: send each at once, unbatched.
@@ -616,7 +636,7 @@ impl RawGoal {
                         Ok(r) => r,
                         Err(_) => {
                             self.finished = true;
-                            self.send_cancel().await;
+                            self.send_cancel(self.node.clone().as_deref()).await;
                             return Some(Err(SkillError::Timeout {
                                 skill: self.skill.clone(),
                                 after: self.started.elapsed(),
@@ -659,31 +679,45 @@ impl RawGoal {
             };
             match msg {
                 SkillReply::Accepted { goal_id, node } if goal_id == self.goal_id => {
-                    if self.node.is_none() {
-                        self.node = Some(node);
-                    } else {
-                        // A second server took the same goal: keep the first.
-                        tracing::warn!(skill = %self.skill, %node, "skill served twice; ignoring the second server");
+                    match &self.node {
+                        None => self.node = Some(node),
+                        Some(first) if *first != node => {
+                            // A second server took the same goal: the first one keeps it.
+                            tracing::warn!(skill = %self.skill, first = %first, second = %node, "skill served twice; cancelling the second");
+                            self.send_cancel(Some(&node)).await;
+                        }
+                        Some(_) => {}
                     }
                 }
                 SkillReply::Feedback { goal_id, payload } if goal_id == self.goal_id => {
+                    if self
+                        .node
+                        .as_deref()
+                        .is_some_and(|n| n != node_of_key(sample.key_expr().as_str()))
+                    {
+                        continue;
+                    }
                     return Some(Ok(RawEvent::Feedback(payload)));
                 }
                 SkillReply::Done { goal_id, payload } if goal_id == self.goal_id => {
-                    self.finished = true;
-                    if self.node.is_none() {
-                        self.node = Some(node_of_key(sample.key_expr().as_str()));
+                    let from = node_of_key(sample.key_expr().as_str());
+                    if self.node.as_deref().is_some_and(|n| n != from) {
+                        continue;
                     }
+                    self.finished = true;
+                    self.node = Some(from);
                     return Some(Ok(RawEvent::Done(payload)));
                 }
                 SkillReply::Failed { goal_id, failure }
                     if goal_id == self.goal_id || goal_id == 0 =>
                 {
+                    let from = node_of_key(sample.key_expr().as_str());
+                    if self.node.as_deref().is_some_and(|n| n != from) {
+                        // The end of a duplicate server's goal, which we cancelled.
+                        continue;
+                    }
                     self.finished = true;
-                    let node = self
-                        .node
-                        .clone()
-                        .unwrap_or_else(|| node_of_key(sample.key_expr().as_str()));
+                    let node = from;
                     return Some(Err(SkillError::Failed {
                         skill: self.skill.clone(),
                         node,
@@ -712,17 +746,22 @@ impl RawGoal {
     /// Asks the serving node to cancel; the goal then ends with a `Cancelled` failure,
     /// which [`RawGoal::next`] returns.
     pub async fn cancel(&self) {
-        self.send_cancel().await;
+        self.send_cancel(self.node.as_deref()).await;
     }
 
-    async fn send_cancel(&self) {
+    /// Cancels on `node`, or on every node when it is not known yet.
+    async fn send_cancel(&self, node: Option<&str>) {
         let request = CancelRequest {
             goal_id: self.goal_id,
+        };
+        let key = match node {
+            Some(node) => keys::cancel(self.bus.cell(), node),
+            None => format!("ambidex/{}/**/_cancel", self.bus.cell()),
         };
         let sent = self
             .bus
             .session()
-            .get(format!("ambidex/{}/**/_cancel", self.bus.cell()))
+            .get(key)
             .payload(codec::encode(&request))
             .consolidation(ConsolidationMode::None)
             .timeout(Duration::from_secs(2))

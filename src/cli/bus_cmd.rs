@@ -100,6 +100,9 @@ pub struct CallArgs {
     /// How long to wait for a node serving the skill to be seen.
     #[arg(long, default_value_t = 2000)]
     pub discover_ms: u64,
+    /// Ask this node only (e.g. hand/right).
+    #[arg(long)]
+    pub node: Option<String>,
     /// Cancel the goal after this many seconds (to try cancelling).
     #[arg(long)]
     pub cancel_after: Option<f64>,
@@ -337,6 +340,7 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
     }
     let options = CallOptions {
         timeout: args.timeout.map(Duration::from_secs_f64),
+        node: args.node.clone(),
     };
     let client = SkillClient::new(bus, "cli");
     let started = Instant::now();
