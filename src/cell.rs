@@ -12,11 +12,7 @@ use crate::config::{CellConfig, NodeKind, NodeSpec};
 
 /// Starts the node `spec` on `bus`: declares its skills and topics, then announces it.
 /// The node serves until the returned handle is shut down or dropped.
-pub async fn start_node(
-    bus: &Bus,
-    spec: &NodeSpec,
-    cell: &CellConfig,
-) -> Result<Arc<Node>, BusError> {
+pub async fn start_node(bus: &Bus, spec: &NodeSpec, cell: &CellConfig) -> Result<Arc<Node>, BusError> {
     let node = Node::join(bus, &spec.name()).await?;
     match spec.kind {
         NodeKind::Speech => crate::speech::node::serve(&node, cell.speech.clone()).await?,
@@ -38,13 +34,10 @@ pub async fn start_all(bus: &Bus, cell: &CellConfig) -> Result<Vec<Arc<Node>>, B
 
 /// The diagnostic skills: `bus.echo` answers at once, `bus.count` streams and can be cancelled.
 pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
-    node.serve::<Echo, _, _>(|goal, _ctx| async move { Ok(EchoResult { seq: goal.seq }) })
-        .await?;
+    node.serve::<Echo, _, _>(|goal, _ctx| async move { Ok(EchoResult { seq: goal.seq }) }).await?;
     node.serve::<Count, _, _>(|goal, ctx| async move {
         if goal.period_ms == 0 && goal.to > 1000 {
-            return Err(SkillFailure::bad_goal(
-                "period_ms = 0 allows at most 1000 counts",
-            ));
+            return Err(SkillFailure::bad_goal("period_ms = 0 allows at most 1000 counts"));
         }
         let mut tick = tokio::time::interval(Duration::from_millis(goal.period_ms.max(1)));
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
@@ -59,14 +52,14 @@ pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
         Ok(CountResult { counted: goal.to })
     })
     .await?;
-    let publisher = Arc::new(node.publisher::<JointState>("stream").await?);
+    let latest = Arc::new(node.publisher::<JointState>("stream").await?);
+    let every =
+        Arc::new(node.publisher_with::<JointState>("stream", crate::bus::pubsub::Delivery::Every).await?);
     node.serve::<Stream, _, _>(move |goal, ctx| {
-        let publisher = publisher.clone();
+        let publisher = if goal.every { every.clone() } else { latest.clone() };
         async move {
             if !(goal.hz >= 0.0 && goal.hz <= 100_000.0) || goal.joints > 1024 {
-                return Err(SkillFailure::bad_goal(
-                    "hz must be in 0..=100000 and joints at most 1024",
-                ));
+                return Err(SkillFailure::bad_goal("hz must be in 0..=100000 and joints at most 1024"));
             }
             let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
             let worker = {
@@ -85,11 +78,7 @@ pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
                 }
             };
             let (sent, elapsed_s) = outcome.map_err(|e| SkillFailure::aborted(e.to_string()))?;
-            Ok(StreamResult {
-                sent,
-                key: publisher.key().to_string(),
-                elapsed_s,
-            })
+            Ok(StreamResult { sent, key: publisher.key().to_string(), elapsed_s })
         }
     })
     .await
@@ -111,11 +100,7 @@ fn stream_joint_states(
         velocity_rad_s: vec![0.0; n],
         effort_nm: vec![0.0; n],
     };
-    let period = if goal.hz > 0.0 {
-        Some(Duration::from_secs_f64(1.0 / goal.hz))
-    } else {
-        None
-    };
+    let period = if goal.hz > 0.0 { Some(Duration::from_secs_f64(1.0 / goal.hz)) } else { None };
     let start = std::time::Instant::now();
     let mut sent = 0;
     for i in 0..goal.count {
@@ -154,14 +139,13 @@ pub async fn shutdown_signal() {
     let ctrl_c = tokio::signal::ctrl_c();
     #[cfg(unix)]
     {
-        let mut term =
-            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-                Ok(t) => t,
-                Err(_) => {
-                    let _ = ctrl_c.await;
-                    return;
-                }
-            };
+        let mut term = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(t) => t,
+            Err(_) => {
+                let _ = ctrl_c.await;
+                return;
+            }
+        };
         tokio::select! {
             _ = ctrl_c => {}
             _ = term.recv() => {}

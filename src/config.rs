@@ -12,48 +12,30 @@ use crate::speech::SpeechConfig;
 #[derive(Debug, Error)]
 pub enum ConfigError {
     #[error("{path}: cannot read: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
+    Read { path: String, source: std::io::Error },
     #[error("{path}:{line}:{column}: {message}")]
-    Parse {
-        path: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
+    Parse { path: String, line: usize, column: usize, message: String },
     #[error("{path}: {message}")]
     Invalid { path: String, message: String },
 }
 
 /// Reads a YAML file into `T`, reporting errors with file, line and column.
 pub fn load_yaml<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| ConfigError::Read { path: path.display().to_string(), source })?;
     parse_yaml(&text, &path.display().to_string())
 }
 
 /// Parses YAML text into `T`; `origin` names it in errors.
 pub fn parse_yaml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, ConfigError> {
     serde_yaml::from_str(text).map_err(|e| {
-        let (line, column) = e
-            .location()
-            .map(|l| (l.line(), l.column()))
-            .unwrap_or((1, 1));
+        let (line, column) = e.location().map(|l| (l.line(), l.column())).unwrap_or((1, 1));
         // serde_yaml appends " at line L column C"; the prefix already says where.
         let mut message = e.to_string();
         if let Some(cut) = message.find(" at line ") {
             message.truncate(cut);
         }
-        ConfigError::Parse {
-            path: origin.to_string(),
-            line,
-            column,
-            message,
-        }
+        ConfigError::Parse { path: origin.to_string(), line, column, message }
     })
 }
 
@@ -102,9 +84,7 @@ pub struct NodeSpec {
 
 impl NodeSpec {
     pub fn name(&self) -> String {
-        self.name
-            .clone()
-            .unwrap_or_else(|| self.kind.as_str().to_string())
+        self.name.clone().unwrap_or_else(|| self.kind.as_str().to_string())
     }
 }
 
@@ -134,19 +114,15 @@ impl CellConfig {
     }
 
     fn check(&self) -> Result<(), ConfigError> {
-        let invalid = |message: String| ConfigError::Invalid {
-            path: self.source.display().to_string(),
-            message,
-        };
+        let invalid =
+            |message: String| ConfigError::Invalid { path: self.source.display().to_string(), message };
         crate::bus::keys::check_cell(&self.cell).map_err(|e| invalid(format!("cell: {e}")))?;
         let mut seen = std::collections::HashSet::new();
         for (i, n) in self.nodes.iter().enumerate() {
             let name = n.name();
             crate::bus::keys::check_node(&name).map_err(|e| invalid(format!("nodes[{i}]: {e}")))?;
             if !seen.insert(name.clone()) {
-                return Err(invalid(format!(
-                    "nodes[{i}]: node name `{name}` is used twice"
-                )));
+                return Err(invalid(format!("nodes[{i}]: node name `{name}` is used twice")));
             }
         }
         Ok(())
@@ -173,57 +149,30 @@ mod tests {
         let text = "cell: lab\nnodes:\n  - kind: speech\n    bakend: sim\n";
         let err = parse_yaml::<CellConfig>(text, "cell.yaml").unwrap_err();
         let msg = err.to_string();
-        assert!(
-            msg.starts_with("cell.yaml:4:5: nodes[0]: unknown field `bakend`"),
-            "{msg}"
-        );
-        assert!(
-            msg.contains("expected one of `name`, `kind`, `backend`"),
-            "{msg}"
-        );
+        assert!(msg.starts_with("cell.yaml:4:5: nodes[0]: unknown field `bakend`"), "{msg}");
+        assert!(msg.contains("expected one of `name`, `kind`, `backend`"), "{msg}");
     }
 
     #[test]
     fn wrong_type_is_located() {
         let text = "cell: lab\nnodes:\n  - kind: speech\nspeech:\n  realtime: maybe\n";
-        let msg = parse_yaml::<CellConfig>(text, "c.yaml")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            msg.starts_with("c.yaml:5:13: speech.realtime: invalid type"),
-            "{msg}"
-        );
+        let msg = parse_yaml::<CellConfig>(text, "c.yaml").unwrap_err().to_string();
+        assert!(msg.starts_with("c.yaml:5:13: speech.realtime: invalid type"), "{msg}");
         let text = "cell: lab\nnodes:\n  - kind: lidar\n";
-        let msg = parse_yaml::<CellConfig>(text, "c.yaml")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            msg.contains("c.yaml:3:11: nodes[0].kind: unknown variant `lidar`"),
-            "{msg}"
-        );
+        let msg = parse_yaml::<CellConfig>(text, "c.yaml").unwrap_err().to_string();
+        assert!(msg.contains("c.yaml:3:11: nodes[0].kind: unknown variant `lidar`"), "{msg}");
     }
 
     #[test]
     fn missing_file_and_duplicate_names() {
         let err = CellConfig::load(Path::new("/nonexistent/cell.yaml")).unwrap_err();
-        assert!(
-            err.to_string()
-                .starts_with("/nonexistent/cell.yaml: cannot read"),
-            "{err}"
-        );
+        assert!(err.to_string().starts_with("/nonexistent/cell.yaml: cannot read"), "{err}");
         let dir = std::env::temp_dir().join(format!("ambidex-cfg-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("cell.yaml");
-        std::fs::write(
-            &p,
-            "cell: lab\nnodes:\n  - kind: speech\n  - kind: speech\n",
-        )
-        .unwrap();
+        std::fs::write(&p, "cell: lab\nnodes:\n  - kind: speech\n  - kind: speech\n").unwrap();
         let err = CellConfig::load(&p).unwrap_err().to_string();
-        assert!(
-            err.ends_with("nodes[1]: node name `speech` is used twice"),
-            "{err}"
-        );
+        assert!(err.ends_with("nodes[1]: node name `speech` is used twice"), "{err}");
         std::fs::remove_dir_all(&dir).ok();
     }
 

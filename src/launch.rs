@@ -98,26 +98,14 @@ struct Running {
     backoff: Duration,
 }
 
-fn spawn(
-    spec: &ProcessSpec,
-    file: &LaunchFile,
-    extra_env: &[(String, String)],
-) -> std::io::Result<Child> {
+fn spawn(spec: &ProcessSpec, file: &LaunchFile, extra_env: &[(String, String)]) -> std::io::Result<Child> {
     let program = match &spec.program {
         Some(p) => p.clone(),
         None => std::env::current_exe()?,
     };
     let mut cmd = Command::new(program);
-    cmd.args(&spec.args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
-    for (k, v) in extra_env
-        .iter()
-        .cloned()
-        .chain(file.env.clone())
-        .chain(spec.env.clone())
-    {
+    cmd.args(&spec.args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    for (k, v) in extra_env.iter().cloned().chain(file.env.clone()).chain(spec.env.clone()) {
         cmd.env(k, v);
     }
     let mut child = cmd.spawn()?;
@@ -206,19 +194,12 @@ pub fn run(file: &LaunchFile, extra_env: &[(String, String)], stop: Arc<AtomicBo
                 p.backoff = (p.backoff * 2).min(Duration::from_secs(5));
             } else {
                 if again {
-                    eprintln!(
-                        "[launch] {} failed {} times; not restarting",
-                        p.spec.name,
-                        p.restarts + 1
-                    );
+                    eprintln!("[launch] {} failed {} times; not restarting", p.spec.name, p.restarts + 1);
                 }
                 failed |= failure;
             }
         }
-        if procs
-            .iter()
-            .all(|p| p.child.is_none() && p.next_start.is_none())
-        {
+        if procs.iter().all(|p| p.child.is_none() && p.next_start.is_none()) {
             eprintln!("[launch] every process has ended");
             return if failed { 1 } else { 0 };
         }
@@ -241,9 +222,7 @@ pub fn run(file: &LaunchFile, extra_env: &[(String, String)], stop: Arc<AtomicBo
                     eprintln!("[launch] {} stopped: {status}", p.spec.name);
                     break;
                 }
-                Ok(None) if Instant::now() < deadline => {
-                    std::thread::sleep(Duration::from_millis(10))
-                }
+                Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(10)),
                 _ => {
                     eprintln!("[launch] {} did not stop in time; killing it", p.spec.name);
                     let _ = child.kill();
@@ -279,12 +258,7 @@ mod tests {
     #[test]
     fn bad_restart_policy_is_located() {
         let text = "processes:\n  - name: a\n    args: [node, speech]\n    restart: sometimes\n";
-        let err = crate::config::parse_yaml::<LaunchFile>(text, "l.yaml")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            err.starts_with("l.yaml:4:14: processes[0].restart: unknown variant `sometimes`"),
-            "{err}"
-        );
+        let err = crate::config::parse_yaml::<LaunchFile>(text, "l.yaml").unwrap_err().to_string();
+        assert!(err.starts_with("l.yaml:4:14: processes[0].restart: unknown variant `sometimes`"), "{err}");
     }
 }

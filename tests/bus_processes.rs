@@ -19,13 +19,7 @@ async fn skill_call_across_processes_streams_feedback() {
     wait_skill(&bus, "bus.count").await;
     let client = SkillClient::new(&bus, "test");
     let mut goal = client
-        .start::<Count>(
-            &CountGoal {
-                to: 3,
-                period_ms: 20,
-            },
-            CallOptions::timeout(Duration::from_secs(10)),
-        )
+        .start::<Count>(&CountGoal { to: 3, period_ms: 20 }, CallOptions::timeout(Duration::from_secs(10)))
         .await
         .unwrap();
     let mut feedback = Vec::new();
@@ -39,10 +33,7 @@ async fn skill_call_across_processes_streams_feedback() {
     assert_eq!(feedback, vec![1, 2, 3]);
     assert_eq!(result.counted, 3);
     assert_eq!(goal.node(), Some("diag"));
-    let echo = client
-        .call::<Echo>(&EchoGoal { seq: 42 }, CallOptions::default())
-        .await
-        .unwrap();
+    let echo = client.call::<Echo>(&EchoGoal { seq: 42 }, CallOptions::default()).await.unwrap();
     assert_eq!(echo.seq, 42);
 }
 
@@ -59,10 +50,7 @@ async fn several_goals_run_at_once() {
         async move {
             client
                 .call::<Count>(
-                    &CountGoal {
-                        to: 5 * k,
-                        period_ms: 40,
-                    },
+                    &CountGoal { to: 5 * k, period_ms: 40 },
                     CallOptions::timeout(Duration::from_secs(20)),
                 )
                 .await
@@ -73,11 +61,7 @@ async fn several_goals_run_at_once() {
         assert_eq!(r.unwrap().counted, 5 * (k as u32 + 1));
     }
     // Run one after the other they would take (5+10+15+20) * 40 ms = 2 s; together, 0.8 s.
-    assert!(
-        t0.elapsed() < Duration::from_millis(1800),
-        "goals did not run concurrently: {:?}",
-        t0.elapsed()
-    );
+    assert!(t0.elapsed() < Duration::from_millis(1800), "goals did not run concurrently: {:?}", t0.elapsed());
 }
 
 async fn futures_join<T: Send + 'static>(
@@ -98,16 +82,8 @@ async fn cancel_reaches_the_running_skill() {
     let bus = bus("t3", port).await;
     wait_skill(&bus, "bus.count").await;
     let client = SkillClient::new(&bus, "test");
-    let mut goal = client
-        .start::<Count>(
-            &CountGoal {
-                to: 1000,
-                period_ms: 20,
-            },
-            CallOptions::default(),
-        )
-        .await
-        .unwrap();
+    let mut goal =
+        client.start::<Count>(&CountGoal { to: 1000, period_ms: 20 }, CallOptions::default()).await.unwrap();
     let mut seen = 0;
     while seen < 3 {
         if let Ok(GoalEvent::Feedback(_)) = goal.next().await.unwrap() {
@@ -125,11 +101,7 @@ async fn cancel_reaches_the_running_skill() {
         }
     };
     assert!(end.is_cancelled(), "{end}");
-    assert!(
-        t0.elapsed() < Duration::from_millis(400),
-        "cancel took {:?}",
-        t0.elapsed()
-    );
+    assert!(t0.elapsed() < Duration::from_millis(400), "cancel took {:?}", t0.elapsed());
     assert!(after_cancel <= 2, "{after_cancel} feedbacks after cancel");
 }
 
@@ -143,29 +115,16 @@ async fn timeout_fails_and_cancels() {
     let t0 = Instant::now();
     let err = client
         .call::<Count>(
-            &CountGoal {
-                to: 1000,
-                period_ms: 10,
-            },
+            &CountGoal { to: 1000, period_ms: 10 },
             CallOptions::timeout(Duration::from_millis(300)),
         )
         .await
         .unwrap_err();
     assert!(matches!(err, SkillError::Timeout { .. }), "{err}");
-    assert!(
-        t0.elapsed() < Duration::from_millis(700),
-        "{:?}",
-        t0.elapsed()
-    );
+    assert!(t0.elapsed() < Duration::from_millis(700), "{:?}", t0.elapsed());
     // The server is still healthy and the timed-out goal is gone.
     let r = client
-        .call::<Count>(
-            &CountGoal {
-                to: 2,
-                period_ms: 1,
-            },
-            CallOptions::timeout(Duration::from_secs(5)),
-        )
+        .call::<Count>(&CountGoal { to: 2, period_ms: 1 }, CallOptions::timeout(Duration::from_secs(5)))
         .await;
     assert_eq!(r.unwrap().counted, 2);
 }
@@ -178,27 +137,11 @@ async fn unknown_skill_fails_fast() {
     wait_skill(&bus, "bus.count").await;
     let client = SkillClient::new(&bus, "test");
     let t0 = Instant::now();
-    let goal = client
-        .start_raw("arm.fly", vec![1, 2, 3], CallOptions::default())
-        .await
-        .unwrap();
+    let goal = client.start_raw("arm.fly", vec![1, 2, 3], CallOptions::default()).await.unwrap();
     let err = goal.result().await.unwrap_err();
-    assert_eq!(
-        err,
-        SkillError::NoServer {
-            cell: "t5".into(),
-            skill: "arm.fly".into()
-        }
-    );
-    assert!(
-        t0.elapsed() < Duration::from_millis(500),
-        "took {:?}",
-        t0.elapsed()
-    );
-    assert_eq!(
-        err.to_string(),
-        "no node of cell `t5` serves the skill `arm.fly`"
-    );
+    assert_eq!(err, SkillError::NoServer { cell: "t5".into(), skill: "arm.fly".into() });
+    assert!(t0.elapsed() < Duration::from_millis(500), "took {:?}", t0.elapsed());
+    assert_eq!(err.to_string(), "no node of cell `t5` serves the skill `arm.fly`");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -208,10 +151,7 @@ async fn a_goal_of_the_wrong_type_is_rejected_with_its_reason() {
     let bus = bus("t6", port).await;
     wait_skill(&bus, "bus.echo").await;
     let client = SkillClient::new(&bus, "test");
-    let wrong = ambidex::bus::codec::encode(&CountGoal {
-        to: 1,
-        period_ms: 1,
-    });
+    let wrong = ambidex::bus::codec::encode(&CountGoal { to: 1, period_ms: 1 });
     let err = client
         .start_raw("bus.echo", wrong, CallOptions::default())
         .await
@@ -220,10 +160,7 @@ async fn a_goal_of_the_wrong_type_is_rejected_with_its_reason() {
         .await
         .unwrap_err();
     let text = err.to_string();
-    assert!(
-        text.contains("BadGoal") && text.contains("expected a `ambidex.EchoGoal` message"),
-        "{text}"
-    );
+    assert!(text.contains("BadGoal") && text.contains("expected a `ambidex.EchoGoal` message"), "{text}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -231,87 +168,36 @@ async fn corrupt_payloads_are_logged_not_fatal() {
     let port = port();
     let bus = bus("t7", port).await;
     let node = Node::join(&bus, "listener").await.unwrap();
-    let sub = node
-        .subscribe::<JointState>("ambidex/t7/src/joints")
-        .await
-        .unwrap();
+    let sub = node.subscribe::<JointState>("ambidex/t7/src/joints").await.unwrap();
     // Another process publishes garbage, then a real message.
-    let (code, _, err) = run(
-        "t7",
-        port,
-        &[
-            "bus",
-            "pub",
-            "ambidex/t7/src/joints",
-            "--raw",
-            "{\"json\": true}",
-        ],
-    );
+    let (code, _, err) =
+        run("t7", port, &["bus", "pub", "ambidex/t7/src/joints", "--raw", "{\"json\": true}"]);
     assert_eq!(code, 0, "{err}");
     let js = r#"{"stamp_ns":5,"seq":9,"names":["a"],"position_rad":[0.5],"velocity_rad_s":[0.0],"effort_nm":[0.0]}"#;
-    let (code, _, err) = run(
-        "t7",
-        port,
-        &[
-            "bus",
-            "pub",
-            "ambidex/t7/src/joints",
-            "--type",
-            "ambidex.JointState",
-            js,
-        ],
-    );
+    let (code, _, err) =
+        run("t7", port, &["bus", "pub", "ambidex/t7/src/joints", "--type", "ambidex.JointState", js]);
     assert_eq!(code, 0, "{err}");
-    let got = tokio::time::timeout(Duration::from_secs(10), sub.recv())
-        .await
-        .expect("the valid sample")
-        .unwrap();
+    let got =
+        tokio::time::timeout(Duration::from_secs(10), sub.recv()).await.expect("the valid sample").unwrap();
     assert_eq!(got.msg.seq, 9);
     assert_eq!(got.msg.position_rad, vec![0.5]);
     assert_eq!(sub.decode_errors(), 1);
-    assert!(sub
-        .last_error()
-        .unwrap()
-        .to_string()
-        .contains("not an ambidex payload"));
+    assert!(sub.last_error().unwrap().to_string().contains("not an ambidex payload"));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn echo_tool_survives_a_foreign_payload() {
     let port = port();
-    let echo = spawn(
-        "t8",
-        port,
-        &["bus", "echo", "ambidex/t8/**", "--count", "2", "--json"],
-    );
-    echo.wait_for("listening on", Duration::from_secs(20))
-        .expect("echo started");
-    let (code, _, err) = run(
-        "t8",
-        port,
-        &["bus", "pub", "ambidex/t8/x/y", "--raw", "garbage"],
-    );
+    let echo = spawn("t8", port, &["bus", "echo", "ambidex/t8/**", "--count", "2", "--json"]);
+    echo.wait_for("listening on", Duration::from_secs(20)).expect("echo started");
+    let (code, _, err) = run("t8", port, &["bus", "pub", "ambidex/t8/x/y", "--raw", "garbage"]);
     assert_eq!(code, 0, "{err}");
-    let js =
-        r#"{"stamp_ns":1,"seq":2,"names":[],"position_rad":[],"velocity_rad_s":[],"effort_nm":[]}"#;
-    let (code, _, err) = run(
-        "t8",
-        port,
-        &[
-            "bus",
-            "pub",
-            "ambidex/t8/x/y",
-            "--type",
-            "ambidex.JointState",
-            js,
-        ],
-    );
+    let js = r#"{"stamp_ns":1,"seq":2,"names":[],"position_rad":[],"velocity_rad_s":[],"effort_nm":[]}"#;
+    let (code, _, err) =
+        run("t8", port, &["bus", "pub", "ambidex/t8/x/y", "--type", "ambidex.JointState", js]);
     assert_eq!(code, 0, "{err}");
     let first = echo.wait_for("\"key\"", Duration::from_secs(10)).unwrap();
-    assert!(
-        first.contains("\"error\"") && first.contains("not an ambidex payload"),
-        "{first}"
-    );
+    assert!(first.contains("\"error\"") && first.contains("not an ambidex payload"), "{first}");
     let second = echo.wait_for("\"key\"", Duration::from_secs(10)).unwrap();
     let v: serde_json::Value = serde_json::from_str(&second).unwrap();
     assert_eq!(v["type"], "ambidex.JointState");
@@ -324,24 +210,15 @@ async fn sigkill_is_seen_as_vanish() {
     let bus = bus("t9", port).await;
     let watcher = NodeWatcher::new(&bus).await.unwrap();
     let victim = spawn("t9", port, &["node", "diag", "--name", "victim"]);
-    let appear = tokio::time::timeout(Duration::from_secs(30), watcher.next())
-        .await
-        .unwrap()
-        .unwrap();
-    assert_eq!(
-        (appear.event, appear.node.as_str()),
-        (PresenceKind::Appear, "victim")
-    );
+    let appear = tokio::time::timeout(Duration::from_secs(30), watcher.next()).await.unwrap().unwrap();
+    assert_eq!((appear.event, appear.node.as_str()), (PresenceKind::Appear, "victim"));
     let t0 = Instant::now();
     victim.signal(libc::SIGKILL);
     let vanish = tokio::time::timeout(Duration::from_secs(10), watcher.next())
         .await
         .expect("vanish reported")
         .unwrap();
-    assert_eq!(
-        (vanish.event, vanish.node.as_str()),
-        (PresenceKind::Vanish, "victim")
-    );
+    assert_eq!((vanish.event, vanish.node.as_str()), (PresenceKind::Vanish, "victim"));
     assert!(t0.elapsed() < Duration::from_secs(3), "{:?}", t0.elapsed());
 }
 
@@ -352,20 +229,9 @@ async fn a_server_killed_mid_goal_is_reported() {
     let bus = bus("t10", port).await;
     wait_skill(&bus, "bus.count").await;
     let client = SkillClient::new(&bus, "test");
-    let mut goal = client
-        .start::<Count>(
-            &CountGoal {
-                to: 1000,
-                period_ms: 20,
-            },
-            CallOptions::default(),
-        )
-        .await
-        .unwrap();
-    assert!(matches!(
-        goal.next().await,
-        Some(Ok(GoalEvent::Feedback(_)))
-    ));
+    let mut goal =
+        client.start::<Count>(&CountGoal { to: 1000, period_ms: 20 }, CallOptions::default()).await.unwrap();
+    assert!(matches!(goal.next().await, Some(Ok(GoalEvent::Feedback(_)))));
     server.signal(libc::SIGKILL);
     let end = tokio::time::timeout(Duration::from_secs(10), async {
         loop {
@@ -386,16 +252,10 @@ async fn a_server_killed_mid_goal_is_reported() {
 #[test]
 fn cli_watch_nodes_and_list() {
     let port = port();
-    let watch = spawn(
-        "t11",
-        port,
-        &["bus", "watch-nodes", "--json", "--count", "2"],
-    );
+    let watch = spawn("t11", port, &["bus", "watch-nodes", "--json", "--count", "2"]);
     std::thread::sleep(Duration::from_millis(500));
     let node = spawn("t11", port, &["node", "diag", "--name", "arm/right"]);
-    let line = watch
-        .wait_for("appear", Duration::from_secs(30))
-        .expect("appear line");
+    let line = watch.wait_for("appear", Duration::from_secs(30)).expect("appear line");
     let v: serde_json::Value = serde_json::from_str(&line).unwrap();
     assert_eq!(v["event"], "appear");
     assert_eq!(v["node"], "arm/right");
@@ -403,21 +263,11 @@ fn cli_watch_nodes_and_list() {
     let (code, out, err) = run("t11", port, &["bus", "list", "--json"]);
     assert_eq!(code, 0, "{err}");
     let nodes: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
-    let arm = nodes
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|n| n["node"] == "arm/right")
-        .expect("listed");
-    assert_eq!(
-        arm["skills"],
-        serde_json::json!(["bus.count", "bus.echo", "bus.stream"])
-    );
+    let arm = nodes.as_array().unwrap().iter().find(|n| n["node"] == "arm/right").expect("listed");
+    assert_eq!(arm["skills"], serde_json::json!(["bus.count", "bus.echo", "bus.stream"]));
     assert_eq!(arm["topics"], serde_json::json!(["stream"]));
     node.signal(libc::SIGTERM);
-    let line = watch
-        .wait_for("vanish", Duration::from_secs(10))
-        .expect("vanish line");
+    let line = watch.wait_for("vanish", Duration::from_secs(10)).expect("vanish line");
     assert!(line.contains("\"node\":\"arm/right\""), "{line}");
 }
 
@@ -428,21 +278,10 @@ fn cli_call_prints_feedback_and_result_and_names_unknown_skills() {
     let (code, out, err) = run(
         "t12",
         port,
-        &[
-            "bus",
-            "call",
-            "bus.count",
-            r#"{"to": 2, "period_ms": 10}"#,
-            "--json",
-            "--discover-ms",
-            "30000",
-        ],
+        &["bus", "call", "bus.count", r#"{"to": 2, "period_ms": 10}"#, "--json", "--discover-ms", "30000"],
     );
     assert_eq!(code, 0, "{err}");
-    let lines: Vec<serde_json::Value> = out
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines: Vec<serde_json::Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
     assert_eq!(lines.len(), 3, "{out}");
     assert_eq!(lines[0]["feedback"]["n"], 1);
     assert_eq!(lines[2]["result"]["counted"], 2);
@@ -450,37 +289,17 @@ fn cli_call_prints_feedback_and_result_and_names_unknown_skills() {
 
     let (code, _, err) = run("t12", port, &["bus", "call", "bus.cuont", "{}"]);
     assert_eq!(code, 2);
-    assert!(
-        err.contains("unknown skill `bus.cuont`; did you mean `bus.count`?"),
-        "{err}"
-    );
+    assert!(err.contains("unknown skill `bus.cuont`; did you mean `bus.count`?"), "{err}");
 
-    let (code, _, err) = run(
-        "t12",
-        port,
-        &["bus", "call", "bus.count", r#"{"to": "many"}"#],
-    );
+    let (code, _, err) = run("t12", port, &["bus", "call", "bus.count", r#"{"to": "many"}"#]);
     assert_eq!(code, 2);
     assert!(err.contains("not a valid goal for `bus.count`"), "{err}");
 
     let t0 = Instant::now();
-    let (code, _, err) = run(
-        "t12",
-        port,
-        &[
-            "bus",
-            "call",
-            "speech.say",
-            r#"{"text": "hi"}"#,
-            "--discover-ms",
-            "500",
-        ],
-    );
+    let (code, _, err) =
+        run("t12", port, &["bus", "call", "speech.say", r#"{"text": "hi"}"#, "--discover-ms", "500"]);
     assert_eq!(code, 1);
-    assert!(
-        err.contains("no node of cell `t12` serves `speech.say`"),
-        "{err}"
-    );
+    assert!(err.contains("no node of cell `t12` serves `speech.say`"), "{err}");
     assert!(t0.elapsed() < Duration::from_secs(10));
 
     let (code, out, err) = run(

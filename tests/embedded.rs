@@ -16,29 +16,16 @@ async fn nodes_and_clients_share_one_session() {
     let port = port();
     let bus = bus("emb", port).await;
     let watcher = NodeWatcher::new(&bus).await.unwrap();
-    let mut cell = CellConfig::load(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cell.yaml"),
-    )
-    .unwrap();
+    let mut cell =
+        CellConfig::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cell.yaml")).unwrap();
     cell.nodes = vec![
-        NodeSpec {
-            name: Some("diag/a".into()),
-            kind: NodeKind::Diag,
-            backend: Default::default(),
-        },
-        NodeSpec {
-            name: Some("diag/b".into()),
-            kind: NodeKind::Diag,
-            backend: Default::default(),
-        },
+        NodeSpec { name: Some("diag/a".into()), kind: NodeKind::Diag, backend: Default::default() },
+        NodeSpec { name: Some("diag/b".into()), kind: NodeKind::Diag, backend: Default::default() },
     ];
     let nodes = ambidex::cell::start_all(&bus, &cell).await.unwrap();
     let mut appeared = Vec::new();
     while appeared.len() < 2 {
-        let ev = tokio::time::timeout(Duration::from_secs(10), watcher.next())
-            .await
-            .unwrap()
-            .unwrap();
+        let ev = tokio::time::timeout(Duration::from_secs(10), watcher.next()).await.unwrap().unwrap();
         assert_eq!(ev.event, PresenceKind::Appear);
         appeared.push(ev.node);
     }
@@ -47,33 +34,14 @@ async fn nodes_and_clients_share_one_session() {
     let listed = list_nodes(&bus, Duration::from_millis(300)).await.unwrap();
     assert_eq!(listed.len(), 2);
     let client = SkillClient::new(&bus, "test");
-    assert_eq!(
-        client
-            .call::<Echo>(&EchoGoal { seq: 7 }, CallOptions::default())
-            .await
-            .unwrap()
-            .seq,
-        7
-    );
+    assert_eq!(client.call::<Echo>(&EchoGoal { seq: 7 }, CallOptions::default()).await.unwrap().seq, 7);
     let r = client
-        .call::<Count>(
-            &CountGoal {
-                to: 3,
-                period_ms: 5,
-            },
-            CallOptions::timeout(Duration::from_secs(5)),
-        )
+        .call::<Count>(&CountGoal { to: 3, period_ms: 5 }, CallOptions::timeout(Duration::from_secs(5)))
         .await;
     assert_eq!(r.unwrap().counted, 3);
     // Both nodes serve bus.count: one runs the goal; a named node runs it when asked.
     let mut goal = client
-        .start::<Count>(
-            &CountGoal {
-                to: 3,
-                period_ms: 20,
-            },
-            CallOptions::timeout(Duration::from_secs(5)),
-        )
+        .start::<Count>(&CountGoal { to: 3, period_ms: 20 }, CallOptions::timeout(Duration::from_secs(5)))
         .await
         .unwrap();
     let mut feedback = Vec::new();
@@ -86,10 +54,7 @@ async fn nodes_and_clients_share_one_session() {
     assert_eq!(feedback, vec![1, 2, 3], "feedback of one server only");
     let mut goal = client
         .start::<Count>(
-            &CountGoal {
-                to: 2,
-                period_ms: 20,
-            },
+            &CountGoal { to: 2, period_ms: 20 },
             CallOptions::timeout(Duration::from_secs(5)).on_node("diag/b"),
         )
         .await
@@ -99,21 +64,8 @@ async fn nodes_and_clients_share_one_session() {
     }
     assert_eq!(goal.node(), Some("diag/b"));
     nodes[0].shutdown();
-    let ev = tokio::time::timeout(Duration::from_secs(5), watcher.next())
-        .await
-        .unwrap()
-        .unwrap();
-    assert_eq!(
-        (ev.event, ev.node.as_str()),
-        (PresenceKind::Vanish, "diag/a")
-    );
+    let ev = tokio::time::timeout(Duration::from_secs(5), watcher.next()).await.unwrap().unwrap();
+    assert_eq!((ev.event, ev.node.as_str()), (PresenceKind::Vanish, "diag/a"));
     // The other node still serves.
-    assert_eq!(
-        client
-            .call::<Echo>(&EchoGoal { seq: 8 }, CallOptions::default())
-            .await
-            .unwrap()
-            .seq,
-        8
-    );
+    assert_eq!(client.call::<Echo>(&EchoGoal { seq: 8 }, CallOptions::default()).await.unwrap().seq, 8);
 }

@@ -17,37 +17,20 @@ fn launch_restarts_a_killed_node_and_stops_all_on_sigint() {
     .unwrap();
     let port = port();
     let launcher = spawn("tl", port, &["launch", file.to_str().unwrap()]);
-    let started = launcher
-        .wait_for("[launch] started diag (pid ", Duration::from_secs(30))
-        .expect("diag started");
-    let pid: i32 = started
-        .rsplit("pid ")
-        .next()
-        .unwrap()
-        .trim_end_matches(')')
-        .parse()
-        .unwrap();
+    let started =
+        launcher.wait_for("[launch] started diag (pid ", Duration::from_secs(30)).expect("diag started");
+    let pid: i32 = started.rsplit("pid ").next().unwrap().trim_end_matches(')').parse().unwrap();
     // The node's own log lines come prefixed.
-    launcher
-        .wait_for("[diag] node diag up in cell tl", Duration::from_secs(30))
-        .expect("prefixed log");
+    launcher.wait_for("[diag] node diag up in cell tl", Duration::from_secs(30)).expect("prefixed log");
     unsafe {
         libc::kill(pid, libc::SIGKILL);
     }
-    launcher
-        .wait_for("[launch] restarting diag", Duration::from_secs(10))
-        .expect("restart announced");
-    let again = launcher
-        .wait_for("[launch] started diag (pid ", Duration::from_secs(10))
-        .expect("restarted");
+    launcher.wait_for("[launch] restarting diag", Duration::from_secs(10)).expect("restart announced");
+    let again = launcher.wait_for("[launch] started diag (pid ", Duration::from_secs(10)).expect("restarted");
     assert!(!again.contains(&format!("pid {pid})")));
-    launcher
-        .wait_for("[diag] node diag up", Duration::from_secs(30))
-        .expect("restarted node up");
+    launcher.wait_for("[diag] node diag up", Duration::from_secs(30)).expect("restarted node up");
     launcher.signal(libc::SIGINT);
-    launcher
-        .wait_for("[launch] stopping", Duration::from_secs(10))
-        .expect("stopping");
+    launcher.wait_for("[launch] stopping", Duration::from_secs(10)).expect("stopping");
     let mut launcher = launcher;
     let status = launcher.child.wait().unwrap();
     assert!(status.success(), "{status}");
@@ -64,28 +47,13 @@ fn broken_launch_and_cell_files_are_located_errors() {
     std::fs::write(&file, "processes:\n  - name: a\n    argz: [node]\n").unwrap();
     let (code, _, err) = run("x", port(), &["launch", file.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(
-        err.contains("bad.yaml:3:5: processes[0]: unknown field `argz`"),
-        "{err}"
-    );
+    assert!(err.contains("bad.yaml:3:5: processes[0]: unknown field `argz`"), "{err}");
     let cell = dir.0.join("cell.yaml");
-    std::fs::write(
-        &cell,
-        "cell: lab\nnodes:\n  - kind: speech\n    backend: 3\n",
-    )
-    .unwrap();
-    let (code, _, err) = run(
-        "x",
-        port(),
-        &["--cell-config", cell.to_str().unwrap(), "node", "speech"],
-    );
+    std::fs::write(&cell, "cell: lab\nnodes:\n  - kind: speech\n    backend: 3\n").unwrap();
+    let (code, _, err) = run("x", port(), &["--cell-config", cell.to_str().unwrap(), "node", "speech"]);
     assert_eq!(code, 2);
     assert!(err.contains("cell.yaml:4:14: nodes[0].backend"), "{err}");
-    let (code, _, err) = run(
-        "x",
-        port(),
-        &["--cell-config", "/nonexistent/cell.yaml", "bus", "list"],
-    );
+    let (code, _, err) = run("x", port(), &["--cell-config", "/nonexistent/cell.yaml", "bus", "list"]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/cell.yaml: cannot read"), "{err}");
 }

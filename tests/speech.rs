@@ -26,20 +26,12 @@ fn cell_file(dir: &Path, realtime: bool) -> String {
 
 /// Length of a WAV as sox measures it.
 fn soxi_seconds(path: &str) -> f64 {
-    let out = std::process::Command::new("soxi")
-        .args(["-D", path])
-        .output()
-        .expect("soxi (package sox)");
+    let out = std::process::Command::new("soxi").args(["-D", path]).output().expect("soxi (package sox)");
     String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
 }
 
 fn goal(text: &str, priority: i32, interrupt: bool) -> SayGoal {
-    SayGoal {
-        text: text.into(),
-        voice: None,
-        priority,
-        interrupt,
-    }
+    SayGoal { text: text.into(), voice: None, priority, interrupt }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -47,11 +39,7 @@ async fn say_writes_a_wav_whose_length_fits_the_text() {
     let dir = TempDir::new("speech1");
     let cfg = cell_file(&dir.0, false);
     let port = port();
-    let _node = spawn(
-        "speechtest",
-        port,
-        &["--cell-config", &cfg, "node", "speech"],
-    );
+    let _node = spawn("speechtest", port, &["--cell-config", &cfg, "node", "speech"]);
     let bus = bus("speechtest", port).await;
     wait_skill(&bus, "speech.say").await;
     let client = SkillClient::new(&bus, "test");
@@ -64,10 +52,7 @@ async fn say_writes_a_wav_whose_length_fits_the_text() {
         .unwrap();
     let long_text = "I cannot see the jar. Please hold it in front of the camera, a little higher, so that I can find the marker on its lid.";
     let long = client
-        .call::<Say>(
-            &goal(long_text, 0, false),
-            CallOptions::timeout(Duration::from_secs(30)),
-        )
+        .call::<Say>(&goal(long_text, 0, false), CallOptions::timeout(Duration::from_secs(30)))
         .await
         .unwrap();
     for (r, words) in [(&short, 5.0), (&long, 26.0)] {
@@ -82,10 +67,7 @@ async fn say_writes_a_wav_whose_length_fits_the_text() {
             "{} s for {words} words",
             r.utterance_s
         );
-        assert!(
-            (soxi_seconds(file) - r.utterance_s).abs() < 0.01,
-            "sox and the node disagree"
-        );
+        assert!((soxi_seconds(file) - r.utterance_s).abs() < 0.01, "sox and the node disagree");
         assert!((r.spoken_s - r.utterance_s).abs() < 1e-9);
     }
     assert!(long.utterance_s > 3.0 * short.utterance_s);
@@ -96,11 +78,7 @@ async fn an_interrupting_utterance_cuts_the_current_one() {
     let dir = TempDir::new("speech2");
     let cfg = cell_file(&dir.0, true);
     let port = port();
-    let _node = spawn(
-        "speechtest",
-        port,
-        &["--cell-config", &cfg, "node", "speech"],
-    );
+    let _node = spawn("speechtest", port, &["--cell-config", &cfg, "node", "speech"]);
     let bus = bus("speechtest", port).await;
     wait_skill(&bus, "speech.say").await;
     let client = SkillClient::new(&bus, "test");
@@ -117,24 +95,12 @@ async fn an_interrupting_utterance_cuts_the_current_one() {
         }
     }
     tokio::time::sleep(Duration::from_millis(700)).await;
-    let urgent = client
-        .call::<Say>(&goal("Stop.", -5, true), opts.clone())
-        .await
-        .unwrap();
+    let urgent = client.call::<Say>(&goal("Stop.", -5, true), opts.clone()).await.unwrap();
     let cut = first.result().await.unwrap();
     assert!(cut.interrupted);
-    assert!(
-        cut.spoken_s > 0.5 && cut.spoken_s < cut.utterance_s - 1.0,
-        "{cut:?}"
-    );
-    let on_disk = wav::read_info(Path::new(cut.wav.as_deref().unwrap()))
-        .unwrap()
-        .duration_s();
-    assert!(
-        (on_disk - cut.spoken_s).abs() < 0.05,
-        "WAV {on_disk} s vs spoken {}",
-        cut.spoken_s
-    );
+    assert!(cut.spoken_s > 0.5 && cut.spoken_s < cut.utterance_s - 1.0, "{cut:?}");
+    let on_disk = wav::read_info(Path::new(cut.wav.as_deref().unwrap())).unwrap().duration_s();
+    assert!((on_disk - cut.spoken_s).abs() < 0.05, "WAV {on_disk} s vs spoken {}", cut.spoken_s);
     assert!(!urgent.interrupted);
 }
 
@@ -143,22 +109,13 @@ async fn utterances_queue_by_priority() {
     let dir = TempDir::new("speech3");
     let cfg = cell_file(&dir.0, true);
     let port = port();
-    let _node = spawn(
-        "speechtest",
-        port,
-        &["--cell-config", &cfg, "node", "speech"],
-    );
+    let _node = spawn("speechtest", port, &["--cell-config", &cfg, "node", "speech"]);
     let bus = bus("speechtest", port).await;
     wait_skill(&bus, "speech.say").await;
     let client = SkillClient::new(&bus, "test");
     let opts = CallOptions::timeout(Duration::from_secs(60));
-    let mut busy = client
-        .start::<Say>(
-            &goal("One moment please, I am busy.", 0, false),
-            opts.clone(),
-        )
-        .await
-        .unwrap();
+    let mut busy =
+        client.start::<Say>(&goal("One moment please, I am busy.", 0, false), opts.clone()).await.unwrap();
     loop {
         if let GoalEvent::Feedback(f) = busy.next().await.unwrap().unwrap() {
             if f.state == SayState::Speaking {
@@ -173,10 +130,7 @@ async fn utterances_queue_by_priority() {
         let finished = finished.clone();
         let opts = opts.clone();
         handles.push(tokio::spawn(async move {
-            let r = client
-                .call::<Say>(&goal(name, prio, false), opts.clone())
-                .await
-                .unwrap();
+            let r = client.call::<Say>(&goal(name, prio, false), opts.clone()).await.unwrap();
             finished.lock().unwrap().push(name);
             r
         }));
@@ -194,35 +148,18 @@ async fn bad_goals_are_refused_with_a_reason() {
     let dir = TempDir::new("speech4");
     let cfg = cell_file(&dir.0, false);
     let port = port();
-    let _node = spawn(
-        "speechtest",
-        port,
-        &["--cell-config", &cfg, "node", "speech"],
-    );
+    let _node = spawn("speechtest", port, &["--cell-config", &cfg, "node", "speech"]);
     let bus = bus("speechtest", port).await;
     wait_skill(&bus, "speech.say").await;
     let client = SkillClient::new(&bus, "test");
-    let err = client
-        .call::<Say>(&goal("   ", 0, false), CallOptions::default())
-        .await
-        .unwrap_err();
+    let err = client.call::<Say>(&goal("   ", 0, false), CallOptions::default()).await.unwrap_err();
     assert!(err.to_string().contains("nothing to say"), "{err}");
     let mut g = goal("hello", 0, false);
     g.voice = Some("klingon-xx".into());
-    let err = client
-        .call::<Say>(&g, CallOptions::default())
-        .await
-        .unwrap_err();
-    assert!(
-        err.to_string()
-            .contains("espeak-ng failed for voice `klingon-xx`"),
-        "{err}"
-    );
+    let err = client.call::<Say>(&g, CallOptions::default()).await.unwrap_err();
+    assert!(err.to_string().contains("espeak-ng failed for voice `klingon-xx`"), "{err}");
     // The node still speaks after refusing.
-    let ok = client
-        .call::<Say>(&goal("still here", 0, false), CallOptions::default())
-        .await
-        .unwrap();
+    let ok = client.call::<Say>(&goal("still here", 0, false), CallOptions::default()).await.unwrap();
     assert!(ok.utterance_s > 0.2);
 }
 
@@ -230,16 +167,8 @@ async fn bad_goals_are_refused_with_a_reason() {
 fn say_once_without_a_bus() {
     let dir = TempDir::new("say");
     let file = dir.0.join("hello.wav");
-    let (code, out, err) = run(
-        "x",
-        port(),
-        &[
-            "say",
-            "Please hand me the jar.",
-            "--wav",
-            file.to_str().unwrap(),
-        ],
-    );
+    let (code, out, err) =
+        run("x", port(), &["say", "Please hand me the jar.", "--wav", file.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains(" s, 22050 Hz"), "{out}");
     let secs = soxi_seconds(file.to_str().unwrap());

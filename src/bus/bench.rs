@@ -64,9 +64,7 @@ pub struct BenchReport {
 
 /// A TCP port on loopback that nothing listens on right now.
 pub fn free_port() -> std::io::Result<u16> {
-    Ok(std::net::TcpListener::bind("127.0.0.1:0")?
-        .local_addr()?
-        .port())
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -87,16 +85,7 @@ impl Drop for ChildGuard {
 
 fn spawn_diag(exe: &PathBuf, cell: &str, port: u16, name: &str) -> anyhow::Result<ChildGuard> {
     let child = Command::new(exe)
-        .args([
-            "--cell",
-            cell,
-            "--port",
-            &port.to_string(),
-            "node",
-            "diag",
-            "--name",
-            name,
-        ])
+        .args(["--cell", cell, "--port", &port.to_string(), "node", "diag", "--name", name])
         .env("RUST_LOG", "error")
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -119,22 +108,12 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
 
     // Skill round trip: start a trivial goal and wait for its result.
     for seq in 0..200 {
-        client
-            .call::<Echo>(
-                &EchoGoal { seq },
-                CallOptions::timeout(Duration::from_secs(5)),
-            )
-            .await?;
+        client.call::<Echo>(&EchoGoal { seq }, CallOptions::timeout(Duration::from_secs(5))).await?;
     }
     let mut rtt_us = Vec::with_capacity(options.rtt_samples);
     for seq in 0..options.rtt_samples as u64 {
         let t0 = Instant::now();
-        let r = client
-            .call::<Echo>(
-                &EchoGoal { seq },
-                CallOptions::timeout(Duration::from_secs(5)),
-            )
-            .await?;
+        let r = client.call::<Echo>(&EchoGoal { seq }, CallOptions::timeout(Duration::from_secs(5))).await?;
         rtt_us.push(t0.elapsed().as_secs_f64() * 1e6);
         anyhow::ensure!(r.seq == seq, "echo returned {} for {seq}", r.seq);
     }
@@ -162,21 +141,15 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     tokio::time::sleep(Duration::from_millis(300)).await;
 
-    let stream_goal = StreamGoal {
-        hz: options.stream_hz,
-        count: options.stream_count,
-        joints: 7,
-    };
+    let stream_goal =
+        StreamGoal { hz: options.stream_hz, count: options.stream_count, joints: 7, every: false };
     let long = CallOptions::timeout(Duration::from_secs(120));
     let stream = client.call::<Stream>(&stream_goal, long.clone()).await?;
     tokio::time::sleep(Duration::from_millis(200)).await;
-    let stream_times =
-        std::mem::take(&mut *arrivals.lock().map_err(|_| anyhow::anyhow!("poisoned"))?);
+    let stream_times = std::mem::take(&mut *arrivals.lock().map_err(|_| anyhow::anyhow!("poisoned"))?);
     let period_us = 1e6 / options.stream_hz;
-    let mut jitter_us: Vec<f64> = stream_times
-        .windows(2)
-        .map(|w| ((w[1] - w[0]).as_secs_f64() * 1e6 - period_us).abs())
-        .collect();
+    let mut jitter_us: Vec<f64> =
+        stream_times.windows(2).map(|w| ((w[1] - w[0]).as_secs_f64() * 1e6 - period_us).abs()).collect();
     jitter_us.sort_by(f64::total_cmp);
     let stream_hz = if stream_times.len() > 1 {
         (stream_times.len() - 1) as f64
@@ -189,21 +162,12 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     }
 
     let flood = client
-        .call::<Stream>(
-            &StreamGoal {
-                hz: 0.0,
-                count: options.flood_count,
-                joints: 7,
-            },
-            long,
-        )
+        .call::<Stream>(&StreamGoal { hz: 0.0, count: options.flood_count, joints: 7, every: true }, long)
         .await?;
     tokio::time::sleep(Duration::from_millis(500)).await;
-    let flood_times =
-        std::mem::take(&mut *arrivals.lock().map_err(|_| anyhow::anyhow!("poisoned"))?);
+    let flood_times = std::mem::take(&mut *arrivals.lock().map_err(|_| anyhow::anyhow!("poisoned"))?);
     let max_msgs_per_s = if flood_times.len() > 1 {
-        (flood_times.len() - 1) as f64
-            / (flood_times[flood_times.len() - 1] - flood_times[0]).as_secs_f64()
+        (flood_times.len() - 1) as f64 / (flood_times[flood_times.len() - 1] - flood_times[0]).as_secs_f64()
     } else {
         0.0
     };
@@ -238,10 +202,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
         })
         .await
         .unwrap_or(false);
-        anyhow::ensure!(
-            vanished,
-            "the vanish of {name} was not reported within 20 s"
-        );
+        anyhow::ensure!(vanished, "the vanish of {name} was not reported within 20 s");
         vanish_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         let _ = victim.0.wait();
     }

@@ -38,31 +38,16 @@ pub enum CodecError {
     TooShort { len: usize },
     #[error("not an ambidex payload (first bytes {first:02x?}, expected magic \"AX\")")]
     Foreign { first: Vec<u8> },
-    #[error(
-        "envelope version {found} is not supported (this build reads version {ENVELOPE_VERSION})"
-    )]
+    #[error("envelope version {found} is not supported (this build reads version {ENVELOPE_VERSION})")]
     EnvelopeVersion { found: u8 },
     #[error("expected a `{expected}` message but the payload holds {found}")]
-    WrongType {
-        expected: &'static str,
-        found: String,
-    },
+    WrongType { expected: &'static str, found: String },
     #[error("`{type_name}` schema version {found} is not supported (this build reads version {expected})")]
-    SchemaVersion {
-        type_name: &'static str,
-        expected: u16,
-        found: u16,
-    },
+    SchemaVersion { type_name: &'static str, expected: u16, found: u16 },
     #[error("corrupt `{type_name}` body: {reason}")]
-    Corrupt {
-        type_name: &'static str,
-        reason: String,
-    },
+    Corrupt { type_name: &'static str, reason: String },
     #[error("`{type_name}` body has {extra} trailing bytes")]
-    Trailing {
-        type_name: &'static str,
-        extra: usize,
-    },
+    Trailing { type_name: &'static str, extra: usize },
 }
 
 /// FNV-1a, 32 bit: a stable, dependency-free tag for a type name.
@@ -88,9 +73,7 @@ pub struct Header {
 /// Reads and checks the envelope, returning the header and the body.
 pub fn split(payload: &[u8]) -> Result<(Header, &[u8]), CodecError> {
     if payload.len() >= 2 && payload[..2] != MAGIC {
-        return Err(CodecError::Foreign {
-            first: payload[..payload.len().min(4)].to_vec(),
-        });
+        return Err(CodecError::Foreign { first: payload[..payload.len().min(4)].to_vec() });
     }
     if payload.len() < HEADER_LEN {
         return Err(CodecError::TooShort { len: payload.len() });
@@ -100,13 +83,7 @@ pub fn split(payload: &[u8]) -> Result<(Header, &[u8]), CodecError> {
     }
     let tag = u32::from_le_bytes([payload[3], payload[4], payload[5], payload[6]]);
     let schema_version = u16::from_le_bytes([payload[7], payload[8]]);
-    Ok((
-        Header {
-            tag,
-            schema_version,
-        },
-        &payload[HEADER_LEN..],
-    ))
+    Ok((Header { tag, schema_version }, &payload[HEADER_LEN..]))
 }
 
 /// Encodes `msg` into a fresh buffer.
@@ -136,10 +113,7 @@ pub fn decode<T: Message>(payload: &[u8]) -> Result<T, CodecError> {
         let found = crate::bus::registry::type_name_of_tag(header.tag)
             .map(|n| format!("`{n}`"))
             .unwrap_or_else(|| format!("an unknown type (tag {:#010x})", header.tag));
-        return Err(CodecError::WrongType {
-            expected: T::TYPE_NAME,
-            found,
-        });
+        return Err(CodecError::WrongType { expected: T::TYPE_NAME, found });
     }
     if header.schema_version != T::SCHEMA_VERSION {
         return Err(CodecError::SchemaVersion {
@@ -148,15 +122,10 @@ pub fn decode<T: Message>(payload: &[u8]) -> Result<T, CodecError> {
             found: header.schema_version,
         });
     }
-    let (value, rest) = postcard::take_from_bytes::<T>(body).map_err(|e| CodecError::Corrupt {
-        type_name: T::TYPE_NAME,
-        reason: e.to_string(),
-    })?;
+    let (value, rest) = postcard::take_from_bytes::<T>(body)
+        .map_err(|e| CodecError::Corrupt { type_name: T::TYPE_NAME, reason: e.to_string() })?;
     if !rest.is_empty() {
-        return Err(CodecError::Trailing {
-            type_name: T::TYPE_NAME,
-            extra: rest.len(),
-        });
+        return Err(CodecError::Trailing { type_name: T::TYPE_NAME, extra: rest.len() });
     }
     Ok(value)
 }
@@ -183,11 +152,7 @@ mod tests {
     }
 
     fn probe() -> Probe {
-        Probe {
-            a: 7,
-            name: "jar".into(),
-            xs: vec![0.5, -1.25],
-        }
+        Probe { a: 7, name: "jar".into(), xs: vec![0.5, -1.25] }
     }
 
     #[test]
@@ -199,45 +164,23 @@ mod tests {
 
     #[test]
     fn foreign_payloads_are_errors() {
-        assert!(matches!(
-            decode::<Probe>(b"{\"json\":1}"),
-            Err(CodecError::Foreign { .. })
-        ));
-        assert!(matches!(
-            decode::<Probe>(b""),
-            Err(CodecError::TooShort { len: 0 })
-        ));
-        assert!(matches!(
-            decode::<Probe>(b"AX\x01"),
-            Err(CodecError::TooShort { len: 3 })
-        ));
+        assert!(matches!(decode::<Probe>(b"{\"json\":1}"), Err(CodecError::Foreign { .. })));
+        assert!(matches!(decode::<Probe>(b""), Err(CodecError::TooShort { len: 0 })));
+        assert!(matches!(decode::<Probe>(b"AX\x01"), Err(CodecError::TooShort { len: 3 })));
     }
 
     #[test]
     fn wrong_type_and_version_are_named() {
         let bytes = encode(&Other(1));
         let err = decode::<Probe>(&bytes).unwrap_err();
-        assert!(
-            err.to_string().contains("expected a `test.Probe` message"),
-            "{err}"
-        );
+        assert!(err.to_string().contains("expected a `test.Probe` message"), "{err}");
         let mut bytes = encode(&probe());
         bytes[7] = 9;
         let err = decode::<Probe>(&bytes).unwrap_err();
-        assert_eq!(
-            err,
-            CodecError::SchemaVersion {
-                type_name: "test.Probe",
-                expected: 1,
-                found: 9
-            }
-        );
+        assert_eq!(err, CodecError::SchemaVersion { type_name: "test.Probe", expected: 1, found: 9 });
         let mut bytes = encode(&probe());
         bytes[2] = 2;
-        assert_eq!(
-            decode::<Probe>(&bytes).unwrap_err(),
-            CodecError::EnvelopeVersion { found: 2 }
-        );
+        assert_eq!(decode::<Probe>(&bytes).unwrap_err(), CodecError::EnvelopeVersion { found: 2 });
     }
 
     #[test]
@@ -245,19 +188,13 @@ mod tests {
         let bytes = encode(&probe());
         for cut in HEADER_LEN..bytes.len() {
             let err = decode::<Probe>(&bytes[..cut]).unwrap_err();
-            assert!(
-                matches!(err, CodecError::Corrupt { .. }),
-                "cut at {cut}: {err}"
-            );
+            assert!(matches!(err, CodecError::Corrupt { .. }), "cut at {cut}: {err}");
         }
         let mut padded = bytes.clone();
         padded.push(0);
         assert_eq!(
             decode::<Probe>(&padded).unwrap_err(),
-            CodecError::Trailing {
-                type_name: "test.Probe",
-                extra: 1
-            }
+            CodecError::Trailing { type_name: "test.Probe", extra: 1 }
         );
     }
 

@@ -23,13 +23,7 @@ pub struct NameError {
 }
 
 fn check_chunks(what: &'static str, name: &str, allow_dot: bool) -> Result<(), NameError> {
-    let err = |why| {
-        Err(NameError {
-            what,
-            name: name.to_string(),
-            why,
-        })
-    };
+    let err = |why| Err(NameError { what, name: name.to_string(), why });
     if name.is_empty() {
         return err("it is empty");
     }
@@ -41,14 +35,12 @@ fn check_chunks(what: &'static str, name: &str, allow_dot: bool) -> Result<(), N
             return err("chunks starting with '_' are reserved for the framework");
         }
         let ok = chunk.chars().all(|c| {
-            c.is_ascii_lowercase()
-                || c.is_ascii_digit()
-                || c == '-'
-                || c == '_'
-                || (allow_dot && c == '.')
+            c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_' || (allow_dot && c == '.')
         });
         if !ok {
-            return err("use lowercase ASCII letters, digits, '-' and '_' (and '.' in skill and topic names)");
+            return err(
+                "use lowercase ASCII letters, digits, '-' and '_' (and '.' in skill and topic names)",
+            );
         }
     }
     Ok(())
@@ -177,19 +169,11 @@ mod tests {
         );
         assert_eq!(
             parse_token(&skill("lab", "speech", "speech.say")),
-            Some((
-                "lab".into(),
-                "speech".into(),
-                TokenKind::Skill("speech.say".into())
-            ))
+            Some(("lab".into(), "speech".into(), TokenKind::Skill("speech.say".into())))
         );
         assert_eq!(
             parse_token(&topic_token("lab", "vision", "objects/jar")),
-            Some((
-                "lab".into(),
-                "vision".into(),
-                TokenKind::Topic("objects/jar".into())
-            ))
+            Some(("lab".into(), "vision".into(), TokenKind::Topic("objects/jar".into())))
         );
         assert_eq!(parse_token("ambidex/lab/arm/right/state"), None);
         assert_eq!(parse_token("other/lab/x/_alive"), None);

@@ -109,6 +109,10 @@ pub struct StreamGoal {
     pub count: u32,
     #[serde(default = "default_joints")]
     pub joints: u32,
+    /// Every message delivered, batched, the publisher waiting for room (a throughput test);
+    /// default: latest-state delivery, which drops under congestion.
+    #[serde(default)]
+    pub every: bool,
 }
 fn default_joints() -> u32 {
     7

@@ -7,7 +7,7 @@ use super::codec::Message;
 use super::keys;
 use super::messages::BusEvent;
 use super::presence::unix_ns;
-use super::pubsub::{Publisher, Subscriber};
+use super::pubsub::{Delivery, Publisher, Subscriber};
 use super::session::{Bus, BusError};
 use super::skill::{self, GoalContext, GoalTable, Skill, SkillClient, SkillFailure, SkillServer};
 
@@ -37,10 +37,7 @@ impl Node {
             bus: bus.clone(),
             name: name.to_string(),
             goals,
-            parts: Mutex::new(Parts {
-                cancel: Some(cancel),
-                ..Default::default()
-            }),
+            parts: Mutex::new(Parts { cancel: Some(cancel), ..Default::default() }),
         });
         Ok(node)
     }
@@ -74,6 +71,15 @@ impl Node {
     /// A publisher on this node's `topic` (`ambidex/<cell>/<node>/<topic>`), announced to
     /// `ambidex bus list`.
     pub async fn publisher<T: Message>(&self, topic: &str) -> Result<Publisher<T>, BusError> {
+        self.publisher_with(topic, Delivery::Latest).await
+    }
+
+    /// A publisher with the given delivery policy.
+    pub async fn publisher_with<T: Message>(
+        &self,
+        topic: &str,
+        delivery: Delivery,
+    ) -> Result<Publisher<T>, BusError> {
         keys::check_topic(topic)?;
         let token = self
             .bus
@@ -82,12 +88,8 @@ impl Node {
             .declare_token(keys::topic_token(self.cell(), &self.name, topic))
             .await
             .map_err(BusError::zenoh)?;
-        Publisher::declare(
-            &self.bus,
-            keys::topic(self.cell(), &self.name, topic),
-            Some(token),
-        )
-        .await
+        Publisher::declare(&self.bus, keys::topic(self.cell(), &self.name, topic), Some(token), delivery)
+            .await
     }
 
     /// A subscriber on any key expression, e.g. `ambidex/lab/arm/*/state`.
@@ -102,8 +104,7 @@ impl Node {
         F: Fn(S::Goal, GoalContext<S>) -> Fut + Send + Sync + 'static,
         Fut: Future<Output = Result<S::Result, SkillFailure>> + Send + 'static,
     {
-        let server =
-            skill::serve::<S, F, Fut>(&self.bus, &self.name, self.goals.clone(), handler).await?;
+        let server = skill::serve::<S, F, Fut>(&self.bus, &self.name, self.goals.clone(), handler).await?;
         if let Ok(mut parts) = self.parts.lock() {
             parts.skills.push(server);
         }
@@ -125,11 +126,7 @@ impl Node {
             data_json: data.to_string(),
         };
         let key = keys::event(self.cell(), &self.name, name);
-        self.bus
-            .session()
-            .put(key, super::codec::encode(&event))
-            .await
-            .map_err(BusError::zenoh)
+        self.bus.session().put(key, super::codec::encode(&event)).await.map_err(BusError::zenoh)
     }
 
     /// Stops serving, cancels running goals and vanishes from the cell.

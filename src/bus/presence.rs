@@ -27,10 +27,7 @@ pub enum PresenceKind {
 }
 
 pub(crate) fn unix_ns() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or(0)
+    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(0)
 }
 
 /// Watches the nodes of a cell come and go.
@@ -56,19 +53,14 @@ impl NodeWatcher {
         loop {
             let sample = self.inner.recv_async().await.ok()?;
             let t_unix_ns = unix_ns();
-            let Some((_, node, TokenKind::Alive)) = keys::parse_token(sample.key_expr().as_str())
-            else {
+            let Some((_, node, TokenKind::Alive)) = keys::parse_token(sample.key_expr().as_str()) else {
                 continue;
             };
             let event = match sample.kind() {
                 SampleKind::Put => PresenceKind::Appear,
                 SampleKind::Delete => PresenceKind::Vanish,
             };
-            return Some(PresenceEvent {
-                event,
-                node,
-                t_unix_ns,
-            });
+            return Some(PresenceEvent { event, node, t_unix_ns });
         }
     }
 }
@@ -98,10 +90,7 @@ pub async fn list_nodes(bus: &Bus, timeout: Duration) -> Result<Vec<NodeInfo>, B
         let Some((_, node, kind)) = keys::parse_token(sample.key_expr().as_str()) else {
             continue;
         };
-        let info = nodes.entry(node.clone()).or_insert_with(|| NodeInfo {
-            node,
-            ..Default::default()
-        });
+        let info = nodes.entry(node.clone()).or_insert_with(|| NodeInfo { node, ..Default::default() });
         match kind {
             TokenKind::Alive => info.alive = true,
             TokenKind::Skill(s) => info.skills.push(s),

@@ -10,6 +10,17 @@ use zenoh::sample::Sample;
 use super::codec::{self, CodecError, Message};
 use super::session::{Bus, BusError};
 
+/// How a publisher treats a congested link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Delivery {
+    /// Latest state matters: each message goes out at once (express) and is dropped rather
+    /// than delaying the publisher when the link is congested. Joint states, images.
+    #[default]
+    Latest,
+    /// Every message matters: batched for throughput, and the publisher waits for room.
+    Every,
+}
+
 /// Publishes messages of one type on one key.
 pub struct Publisher<T: Message> {
     inner: zenoh::pubsub::Publisher<'static>,
@@ -23,20 +34,20 @@ impl<T: Message> Publisher<T> {
         bus: &Bus,
         key: String,
         token: Option<zenoh::liveliness::LivelinessToken>,
+        delivery: Delivery,
     ) -> Result<Self, BusError> {
+        let (express, congestion) = match delivery {
+            Delivery::Latest => (true, zenoh::qos::CongestionControl::Drop),
+            Delivery::Every => (false, zenoh::qos::CongestionControl::Block),
+        };
         let inner = bus
             .session()
             .declare_publisher(key.clone())
-            // Small control messages: send each at once instead of batching.
-            .express(true)
+            .express(express)
+            .congestion_control(congestion)
             .await
             .map_err(BusError::zenoh)?;
-        Ok(Publisher {
-            inner,
-            key,
-            _token: token,
-            _t: PhantomData,
-        })
+        Ok(Publisher { inner, key, _token: token, _t: PhantomData })
     }
 
     /// The key this publisher puts on.
@@ -46,19 +57,13 @@ impl<T: Message> Publisher<T> {
 
     /// Publishes one message.
     pub async fn put(&self, msg: &T) -> Result<(), BusError> {
-        self.inner
-            .put(codec::encode(msg))
-            .await
-            .map_err(BusError::zenoh)
+        self.inner.put(codec::encode(msg)).await.map_err(BusError::zenoh)
     }
 
     /// Publishes one message from a thread outside the async runtime.
     pub fn put_blocking(&self, msg: &T) -> Result<(), BusError> {
         use zenoh::Wait;
-        self.inner
-            .put(codec::encode(msg))
-            .wait()
-            .map_err(BusError::zenoh)
+        self.inner.put(codec::encode(msg)).wait().map_err(BusError::zenoh)
     }
 
     /// Publishes raw bytes (for tests of how subscribers cope with corrupt payloads).
@@ -84,17 +89,8 @@ pub struct Subscriber<T: Message> {
 
 impl<T: Message> Subscriber<T> {
     pub(crate) async fn declare(bus: &Bus, key_expr: &str) -> Result<Self, BusError> {
-        let inner = bus
-            .session()
-            .declare_subscriber(key_expr.to_string())
-            .await
-            .map_err(BusError::zenoh)?;
-        Ok(Subscriber {
-            inner,
-            errors: Arc::default(),
-            last_error: Default::default(),
-            _t: PhantomData,
-        })
+        let inner = bus.session().declare_subscriber(key_expr.to_string()).await.map_err(BusError::zenoh)?;
+        Ok(Subscriber { inner, errors: Arc::default(), last_error: Default::default(), _t: PhantomData })
     }
 
     /// The next message that decodes; undecodable ones are logged and skipped. `None` when the
@@ -103,12 +99,7 @@ impl<T: Message> Subscriber<T> {
         loop {
             let sample = self.inner.recv_async().await.ok()?;
             match codec::decode::<T>(&sample.payload().to_bytes()) {
-                Ok(msg) => {
-                    return Some(Received {
-                        key: sample.key_expr().as_str().to_string(),
-                        msg,
-                    })
-                }
+                Ok(msg) => return Some(Received { key: sample.key_expr().as_str().to_string(), msg }),
                 Err(e) => {
                     self.errors.fetch_add(1, Ordering::Relaxed);
                     tracing::error!(key = %sample.key_expr(), error = %e, "dropped an undecodable sample");

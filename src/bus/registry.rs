@@ -147,10 +147,8 @@ pub fn skill(name: &str) -> Option<&'static SkillEntry> {
 /// Decodes any known payload into (type name, JSON).
 pub fn to_json(payload: &[u8]) -> Result<(&'static str, Value), codec::CodecError> {
     let (header, _) = codec::split(payload)?;
-    let entry = all_types()
-        .iter()
-        .find(|t| t.tag == header.tag)
-        .ok_or_else(|| codec::CodecError::WrongType {
+    let entry =
+        all_types().iter().find(|t| t.tag == header.tag).ok_or_else(|| codec::CodecError::WrongType {
             expected: "any known ambidex type",
             found: format!("an unknown type (tag {:#010x})", header.tag),
         })?;
@@ -174,8 +172,7 @@ mod tests {
     fn skill_examples_parse() {
         for s in skills() {
             let v: Value = serde_json::from_str(s.goal_example).unwrap();
-            s.encode_goal(v)
-                .unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            s.encode_goal(v).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         }
     }
 

@@ -34,21 +34,13 @@ impl BusOptions {
         let list = |name: &str| -> Vec<String> {
             std::env::var(name)
                 .ok()
-                .map(|v| {
-                    v.split(',')
-                        .map(str::trim)
-                        .filter(|s| !s.is_empty())
-                        .map(String::from)
-                        .collect()
-                })
+                .map(|v| v.split(',').map(str::trim).filter(|s| !s.is_empty()).map(String::from).collect())
                 .unwrap_or_default()
         };
         BusOptions {
             cell: std::env::var("AMBIDEX_CELL").ok().filter(|s| !s.is_empty()),
             zenoh_config: std::env::var_os("AMBIDEX_ZENOH_CONFIG").map(PathBuf::from),
-            port: std::env::var("AMBIDEX_PORT")
-                .ok()
-                .and_then(|p| p.parse().ok()),
+            port: std::env::var("AMBIDEX_PORT").ok().and_then(|p| p.parse().ok()),
             listen: list("AMBIDEX_LISTEN"),
             connect: list("AMBIDEX_CONNECT"),
         }
@@ -56,11 +48,7 @@ impl BusOptions {
 
     /// A loopback peer on its own well-known port, for tests that run side by side.
     pub fn loopback(cell: &str, port: u16) -> Self {
-        BusOptions {
-            cell: Some(cell.to_string()),
-            port: Some(port),
-            ..Default::default()
-        }
+        BusOptions { cell: Some(cell.to_string()), port: Some(port), ..Default::default() }
     }
 
     /// The cell name, `lab` by default.
@@ -73,12 +61,10 @@ impl BusOptions {
     pub fn zenoh_config(&self) -> Result<zenoh::Config, BusError> {
         let mut config = match &self.zenoh_config {
             Some(path) => load_zenoh_config(path)?,
-            None => {
-                zenoh::Config::from_json5(DEFAULT_PEER_JSON5).map_err(|e| BusError::Config {
-                    path: "<built-in peer.json5>".into(),
-                    reason: e.to_string(),
-                })?
-            }
+            None => zenoh::Config::from_json5(DEFAULT_PEER_JSON5).map_err(|e| BusError::Config {
+                path: "<built-in peer.json5>".into(),
+                reason: e.to_string(),
+            })?,
         };
         if !self.listen.is_empty() {
             set_endpoints(&mut config, "listen/endpoints", &self.listen)?;
@@ -101,18 +87,11 @@ impl BusOptions {
     }
 }
 
-fn set_endpoints(
-    config: &mut zenoh::Config,
-    key: &str,
-    endpoints: &[String],
-) -> Result<(), BusError> {
+fn set_endpoints(config: &mut zenoh::Config, key: &str, endpoints: &[String]) -> Result<(), BusError> {
     let json = serde_json::to_string(endpoints).unwrap_or_default();
     config
         .insert_json5(key, &json)
-        .map_err(|e| BusError::Config {
-            path: format!("endpoints {key} = {json}"),
-            reason: e.to_string(),
-        })
+        .map_err(|e| BusError::Config { path: format!("endpoints {key} = {json}"), reason: e.to_string() })
 }
 
 fn port_is_free(port: u16) -> bool {
@@ -126,10 +105,8 @@ fn load_zenoh_config(path: &Path) -> Result<zenoh::Config, BusError> {
             reason: "no such file (the shipped ones are in config/zenoh/)".into(),
         });
     }
-    zenoh::Config::from_file(path).map_err(|e| BusError::Config {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    })
+    zenoh::Config::from_file(path)
+        .map_err(|e| BusError::Config { path: path.display().to_string(), reason: e.to_string() })
 }
 
 /// Errors of the bus layer.
@@ -165,15 +142,10 @@ impl Bus {
         keys::check_cell(&cell)?;
         let mut config = options.zenoh_config()?;
         let open = |config: zenoh::Config| async move {
-            zenoh::open(config)
-                .await
-                .map_err(|e| BusError::Open(e.to_string()))
+            zenoh::open(config).await.map_err(|e| BusError::Open(e.to_string()))
         };
         let Some(port) = options.scheme_port(&config) else {
-            return Ok(Bus {
-                session: open(config).await?,
-                cell,
-            });
+            return Ok(Bus { session: open(config).await?, cell });
         };
         let cell_port = [format!("tcp/127.0.0.1:{port}")];
         if port_is_free(port) {
@@ -181,12 +153,10 @@ impl Bus {
             set_endpoints(&mut first, "listen/endpoints", &cell_port)?;
             set_endpoints(&mut first, "connect/endpoints", &[])?;
             // Fail rather than run without the cell port, so that we can join instead.
-            first
-                .insert_json5("listen/exit_on_failure", "true")
-                .map_err(|e| BusError::Config {
-                    path: "listen/exit_on_failure".into(),
-                    reason: e.to_string(),
-                })?;
+            first.insert_json5("listen/exit_on_failure", "true").map_err(|e| BusError::Config {
+                path: "listen/exit_on_failure".into(),
+                reason: e.to_string(),
+            })?;
             match open(first).await {
                 Ok(session) => {
                     tracing::debug!(port, "first process of the cell: listening on its port");
@@ -196,16 +166,9 @@ impl Bus {
                 Err(e) => tracing::debug!(port, error = %e, "lost the race for the cell port"),
             }
         }
-        set_endpoints(
-            &mut config,
-            "listen/endpoints",
-            &["tcp/127.0.0.1:0".to_string()],
-        )?;
+        set_endpoints(&mut config, "listen/endpoints", &["tcp/127.0.0.1:0".to_string()])?;
         set_endpoints(&mut config, "connect/endpoints", &cell_port)?;
-        Ok(Bus {
-            session: open(config).await?,
-            cell,
-        })
+        Ok(Bus { session: open(config).await?, cell })
     }
 
     /// The cell this bus is bound to.

@@ -76,28 +76,16 @@ pub struct SkillFailure {
 
 impl SkillFailure {
     pub fn bad_goal(message: impl Into<String>) -> Self {
-        SkillFailure {
-            kind: FailureKind::BadGoal,
-            message: message.into(),
-        }
+        SkillFailure { kind: FailureKind::BadGoal, message: message.into() }
     }
     pub fn rejected(message: impl Into<String>) -> Self {
-        SkillFailure {
-            kind: FailureKind::Rejected,
-            message: message.into(),
-        }
+        SkillFailure { kind: FailureKind::Rejected, message: message.into() }
     }
     pub fn aborted(message: impl Into<String>) -> Self {
-        SkillFailure {
-            kind: FailureKind::Aborted,
-            message: message.into(),
-        }
+        SkillFailure { kind: FailureKind::Aborted, message: message.into() }
     }
     pub fn cancelled() -> Self {
-        SkillFailure {
-            kind: FailureKind::Cancelled,
-            message: "cancelled by the client".into(),
-        }
+        SkillFailure { kind: FailureKind::Cancelled, message: "cancelled by the client".into() }
     }
 }
 
@@ -139,14 +127,8 @@ pub enum SkillError {
     #[error("skill `{skill}` timed out after {after:?} (the goal was cancelled)")]
     Timeout { skill: String, after: Duration },
     #[error("skill `{skill}` on node `{node}` failed: {failure}")]
-    Failed {
-        skill: String,
-        node: String,
-        failure: SkillFailure,
-    },
-    #[error(
-        "node `{node}` stopped answering before skill `{skill}` finished (it vanished or closed)"
-    )]
+    Failed { skill: String, node: String, failure: SkillFailure },
+    #[error("node `{node}` stopped answering before skill `{skill}` finished (it vanished or closed)")]
     ServerVanished { skill: String, node: String },
     #[error("skill `{skill}`: undecodable reply: {error}")]
     Codec { skill: String, error: CodecError },
@@ -172,11 +154,7 @@ fn new_goal_id() -> u64 {
         // Process id and start time: unique across the processes of a cell.
         (t ^ ((std::process::id() as u64) << 40)).rotate_left(17)
     });
-    base.wrapping_add(
-        COUNTER
-            .fetch_add(1, Ordering::Relaxed)
-            .wrapping_mul(0x9e37_79b9_7f4a_7c15),
-    )
+    base.wrapping_add(COUNTER.fetch_add(1, Ordering::Relaxed).wrapping_mul(0x9e37_79b9_7f4a_7c15))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -235,15 +213,8 @@ impl<S: Skill> GoalContext<S> {
 
     /// Streams one feedback message to the client.
     pub async fn feedback(&self, feedback: &S::Feedback) {
-        let reply = SkillReply::Feedback {
-            goal_id: self.goal_id,
-            payload: codec::encode(feedback),
-        };
-        if let Err(e) = self
-            .query
-            .reply(self.reply_key.clone(), codec::encode(&reply))
-            .await
-        {
+        let reply = SkillReply::Feedback { goal_id: self.goal_id, payload: codec::encode(feedback) };
+        if let Err(e) = self.query.reply(self.reply_key.clone(), codec::encode(&reply)).await {
             tracing::debug!(skill = S::NAME, error = %e, "feedback not delivered");
         }
     }
@@ -299,26 +270,19 @@ where
             let goals = goals.clone();
             let reply_key = reply_key.clone();
             let node_name = node_name.clone();
-            tokio::spawn(run_goal::<S, F, Fut>(
-                query, reply_key, node_name, goals, handler,
-            ));
+            on_query::<S, F, Fut>(query, reply_key, node_name, goals, handler);
         })
         .await
         .map_err(BusError::zenoh)?;
     // The token goes out after the queryable, so whoever sees it can call the skill.
-    let token = bus
-        .session()
-        .liveliness()
-        .declare_token(key)
-        .await
-        .map_err(BusError::zenoh)?;
-    Ok(SkillServer {
-        _queryable: queryable,
-        _token: token,
-    })
+    let token = bus.session().liveliness().declare_token(key).await.map_err(BusError::zenoh)?;
+    Ok(SkillServer { _queryable: queryable, _token: token })
 }
 
-async fn run_goal<S, F, Fut>(
+/// Handles one goal query, in zenoh's callback. Decoding, starting the handler and, for a goal
+/// that finishes on its first poll, the reply all happen right here: no task, no `Accepted`
+/// (the result's key names the node). Only goals that wait go on in a task of their own.
+fn on_query<S, F, Fut>(
     query: Query,
     reply_key: zenoh::key_expr::KeyExpr<'static>,
     node: String,
@@ -329,36 +293,24 @@ async fn run_goal<S, F, Fut>(
     F: Fn(S::Goal, GoalContext<S>) -> Fut + Send + Sync + 'static,
     Fut: Future<Output = Result<S::Result, SkillFailure>> + Send + 'static,
 {
+    use zenoh::Wait;
     let query = Arc::new(query);
-    let send = |reply: SkillReply| {
-        let query = query.clone();
-        let key = reply_key.clone();
-        async move {
-            if let Err(e) = query.reply(key, codec::encode(&reply)).await {
-                tracing::debug!(skill = S::NAME, error = %e, "reply not delivered");
-            }
+    let send_now = |reply: SkillReply| {
+        if let Err(e) = query.reply(reply_key.clone(), codec::encode(&reply)).wait() {
+            tracing::debug!(skill = S::NAME, error = %e, "reply not delivered");
         }
     };
-    let request = match query
-        .payload()
-        .map(|p| codec::decode::<SkillRequest>(&p.to_bytes()))
-    {
+    let request = match query.payload().map(|p| codec::decode::<SkillRequest>(&p.to_bytes())) {
         Some(Ok(r)) => r,
         Some(Err(e)) => {
             tracing::warn!(skill = S::NAME, error = %e, "rejected a malformed skill request");
-            send(SkillReply::Failed {
-                goal_id: 0,
-                failure: SkillFailure::bad_goal(format!("malformed request: {e}")),
-            })
-            .await;
+            let failure = SkillFailure::bad_goal(format!("malformed request: {e}"));
+            send_now(SkillReply::Failed { goal_id: 0, failure });
             return;
         }
         None => {
-            send(SkillReply::Failed {
-                goal_id: 0,
-                failure: SkillFailure::bad_goal("request without payload"),
-            })
-            .await;
+            let failure = SkillFailure::bad_goal("request without payload");
+            send_now(SkillReply::Failed { goal_id: 0, failure });
             return;
         }
     };
@@ -367,11 +319,7 @@ async fn run_goal<S, F, Fut>(
         Ok(g) => g,
         Err(e) => {
             tracing::warn!(skill = S::NAME, client = %request.client, error = %e, "rejected a goal");
-            send(SkillReply::Failed {
-                goal_id,
-                failure: SkillFailure::bad_goal(e.to_string()),
-            })
-            .await;
+            send_now(SkillReply::Failed { goal_id, failure: SkillFailure::bad_goal(e.to_string()) });
             return;
         }
     };
@@ -384,38 +332,44 @@ async fn run_goal<S, F, Fut>(
         cancel: cancel.clone(),
         _skill: PhantomData,
     };
-    let run = handler(goal, ctx);
-    tokio::pin!(run);
-    // A goal that finishes on its first poll needs no `Accepted`: the result's key names the
-    // node. That halves the messages of the many quick skills.
-    let first = std::future::poll_fn(|cx| std::task::Poll::Ready(run.as_mut().poll(cx))).await;
-    let outcome = match first {
+    let mut run = Box::pin(handler(goal, ctx));
+    // The first poll happens here with a waker that does nothing: if the handler is not done,
+    // the task below polls it again at once, so no wake-up is lost.
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    let outcome = match run.as_mut().poll(&mut cx) {
         std::task::Poll::Ready(outcome) => outcome,
         std::task::Poll::Pending => {
-            send(SkillReply::Accepted {
-                goal_id,
-                node: node.clone(),
-            })
-            .await;
-            tokio::select! {
-                r = &mut run => r,
-                _ = wait_cancelled_then_grace(cancel) => {
-                    tracing::warn!(skill = S::NAME, goal_id, "handler ignored cancel for {CANCEL_GRACE:?}; dropped it");
-                    Err(SkillFailure::cancelled())
+            tokio::spawn(async move {
+                let accepted = SkillReply::Accepted { goal_id, node };
+                if let Err(e) = query.reply(reply_key.clone(), codec::encode(&accepted)).await {
+                    tracing::debug!(skill = S::NAME, error = %e, "reply not delivered");
                 }
-            }
+                let outcome = tokio::select! {
+                    r = &mut run => r,
+                    _ = wait_cancelled_then_grace(cancel) => {
+                        tracing::warn!(skill = S::NAME, goal_id, "handler ignored cancel for {CANCEL_GRACE:?}; dropped it");
+                        Err(SkillFailure::cancelled())
+                    }
+                };
+                goals.remove(goal_id);
+                if let Err(e) = query.reply(reply_key, codec::encode(&final_reply(goal_id, outcome))).await {
+                    tracing::debug!(skill = S::NAME, error = %e, "reply not delivered");
+                }
+                // Dropping the last reference to the query ends the client's reply stream.
+            });
+            return;
         }
     };
     goals.remove(goal_id);
-    let reply = match outcome {
-        Ok(result) => SkillReply::Done {
-            goal_id,
-            payload: codec::encode(&result),
-        },
+    drop(run);
+    send_now(final_reply(goal_id, outcome));
+}
+
+fn final_reply<R: Message>(goal_id: u64, outcome: Result<R, SkillFailure>) -> SkillReply {
+    match outcome {
+        Ok(result) => SkillReply::Done { goal_id, payload: codec::encode(&result) },
         Err(failure) => SkillReply::Failed { goal_id, failure },
-    };
-    send(reply).await;
-    // Dropping the last reference to the query ends the client's reply stream.
+    }
 }
 
 async fn wait_cancelled_then_grace(mut rx: watch::Receiver<bool>) {
@@ -442,18 +396,12 @@ pub(crate) async fn serve_cancel(
     bus.session()
         .declare_queryable(key)
         .callback(move |query: Query| {
-            let Some(Ok(req)) = query
-                .payload()
-                .map(|p| codec::decode::<CancelRequest>(&p.to_bytes()))
-            else {
+            let Some(Ok(req)) = query.payload().map(|p| codec::decode::<CancelRequest>(&p.to_bytes())) else {
                 tracing::warn!("ignored a malformed cancel request");
                 return;
             };
             if goals.cancel(req.goal_id) {
-                let reply = CancelReply {
-                    goal_id: req.goal_id,
-                    node: node.clone(),
-                };
+                let reply = CancelReply { goal_id: req.goal_id, node: node.clone() };
                 let key = reply_key.clone();
                 tokio::spawn(async move {
                     let _ = query.reply(key, codec::encode(&reply)).await;
@@ -480,10 +428,7 @@ pub struct CallOptions {
 
 impl CallOptions {
     pub fn timeout(timeout: Duration) -> Self {
-        CallOptions {
-            timeout: Some(timeout),
-            node: None,
-        }
+        CallOptions { timeout: Some(timeout), node: None }
     }
     /// Targets one node.
     pub fn on_node(mut self, node: &str) -> Self {
@@ -521,10 +466,7 @@ pub struct RawGoal {
 impl SkillClient {
     /// A client that names itself `name` in the servers' logs.
     pub fn new(bus: &Bus, name: &str) -> Self {
-        SkillClient {
-            bus: bus.clone(),
-            name: name.to_string(),
-        }
+        SkillClient { bus: bus.clone(), name: name.to_string() }
     }
 
     /// Starts a goal from an already encoded goal message.
@@ -534,28 +476,18 @@ impl SkillClient {
         goal: Vec<u8>,
         options: CallOptions,
     ) -> Result<RawGoal, SkillError> {
-        keys::check_skill(skill).map_err(|e| SkillError::Bus {
-            skill: skill.into(),
-            reason: e.to_string(),
-        })?;
+        keys::check_skill(skill)
+            .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
         let goal_id = new_goal_id();
-        let request = SkillRequest {
-            goal_id,
-            client: self.name.clone(),
-            goal,
-        };
+        let request = SkillRequest { goal_id, client: self.name.clone(), goal };
         // The query outlives the goal's own timeout so that our timeout, which cancels, fires first.
-        let query_timeout = options
-            .timeout
-            .map(|t| t + Duration::from_secs(5))
-            .unwrap_or(Duration::from_secs(7 * 86_400));
+        let query_timeout =
+            options.timeout.map(|t| t + Duration::from_secs(5)).unwrap_or(Duration::from_secs(7 * 86_400));
         let started = Instant::now();
         let selector = match &options.node {
             Some(node) => {
-                keys::check_node(node).map_err(|e| SkillError::Bus {
-                    skill: skill.into(),
-                    reason: e.to_string(),
-                })?;
+                keys::check_node(node)
+                    .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
                 keys::skill(self.bus.cell(), node, skill)
             }
             None => keys::skill_any_node(self.bus.cell(), skill),
@@ -570,10 +502,7 @@ impl SkillClient {
             .express(true)
             .timeout(query_timeout)
             .await
-            .map_err(|e| SkillError::Bus {
-                skill: skill.into(),
-                reason: e.to_string(),
-            })?;
+            .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
         Ok(RawGoal {
             bus: self.bus.clone(),
             skill: skill.to_string(),
@@ -587,18 +516,9 @@ impl SkillClient {
     }
 
     /// Starts a typed goal.
-    pub async fn start<S: Skill>(
-        &self,
-        goal: &S::Goal,
-        options: CallOptions,
-    ) -> Result<Goal<S>, SkillError> {
-        let raw = self
-            .start_raw(S::NAME, codec::encode(goal), options)
-            .await?;
-        Ok(Goal {
-            raw,
-            _skill: PhantomData,
-        })
+    pub async fn start<S: Skill>(&self, goal: &S::Goal, options: CallOptions) -> Result<Goal<S>, SkillError> {
+        let raw = self.start_raw(S::NAME, codec::encode(goal), options).await?;
+        Ok(Goal { raw, _skill: PhantomData })
     }
 
     /// Starts a goal and waits for its result, ignoring feedback.
@@ -631,8 +551,7 @@ impl RawGoal {
         loop {
             let reply = match self.deadline {
                 Some(deadline) => {
-                    match tokio::time::timeout_at(deadline.into(), self.replies.recv_async()).await
-                    {
+                    match tokio::time::timeout_at(deadline.into(), self.replies.recv_async()).await {
                         Ok(r) => r,
                         Err(_) => {
                             self.finished = true;
@@ -650,14 +569,10 @@ impl RawGoal {
                 // The stream ended without a result.
                 self.finished = true;
                 return Some(Err(match &self.node {
-                    None => SkillError::NoServer {
-                        cell: self.bus.cell().into(),
-                        skill: self.skill.clone(),
-                    },
-                    Some(node) => SkillError::ServerVanished {
-                        skill: self.skill.clone(),
-                        node: node.clone(),
-                    },
+                    None => SkillError::NoServer { cell: self.bus.cell().into(), skill: self.skill.clone() },
+                    Some(node) => {
+                        SkillError::ServerVanished { skill: self.skill.clone(), node: node.clone() }
+                    }
                 }));
             };
             let sample = match reply.result() {
@@ -671,10 +586,7 @@ impl RawGoal {
                 Ok(m) => m,
                 Err(error) => {
                     self.finished = true;
-                    return Some(Err(SkillError::Codec {
-                        skill: self.skill.clone(),
-                        error,
-                    }));
+                    return Some(Err(SkillError::Codec { skill: self.skill.clone(), error }));
                 }
             };
             match msg {
@@ -690,11 +602,7 @@ impl RawGoal {
                     }
                 }
                 SkillReply::Feedback { goal_id, payload } if goal_id == self.goal_id => {
-                    if self
-                        .node
-                        .as_deref()
-                        .is_some_and(|n| n != node_of_key(sample.key_expr().as_str()))
-                    {
+                    if self.node.as_deref().is_some_and(|n| n != node_of_key(sample.key_expr().as_str())) {
                         continue;
                     }
                     return Some(Ok(RawEvent::Feedback(payload)));
@@ -708,9 +616,7 @@ impl RawGoal {
                     self.node = Some(from);
                     return Some(Ok(RawEvent::Done(payload)));
                 }
-                SkillReply::Failed { goal_id, failure }
-                    if goal_id == self.goal_id || goal_id == 0 =>
-                {
+                SkillReply::Failed { goal_id, failure } if goal_id == self.goal_id || goal_id == 0 => {
                     let from = node_of_key(sample.key_expr().as_str());
                     if self.node.as_deref().is_some_and(|n| n != from) {
                         // The end of a duplicate server's goal, which we cancelled.
@@ -718,11 +624,7 @@ impl RawGoal {
                     }
                     self.finished = true;
                     let node = from;
-                    return Some(Err(SkillError::Failed {
-                        skill: self.skill.clone(),
-                        node,
-                        failure,
-                    }));
+                    return Some(Err(SkillError::Failed { skill: self.skill.clone(), node, failure }));
                 }
                 _ => continue,
             }
@@ -737,10 +639,7 @@ impl RawGoal {
                 RawEvent::Done(payload) => return Ok(payload),
             }
         }
-        Err(SkillError::Bus {
-            skill: self.skill.clone(),
-            reason: "result already taken".into(),
-        })
+        Err(SkillError::Bus { skill: self.skill.clone(), reason: "result already taken".into() })
     }
 
     /// Asks the serving node to cancel; the goal then ends with a `Cancelled` failure,
@@ -751,9 +650,7 @@ impl RawGoal {
 
     /// Cancels on `node`, or on every node when it is not known yet.
     async fn send_cancel(&self, node: Option<&str>) {
-        let request = CancelRequest {
-            goal_id: self.goal_id,
-        };
+        let request = CancelRequest { goal_id: self.goal_id };
         let key = match node {
             Some(node) => keys::cancel(self.bus.cell(), node),
             None => format!("ambidex/{}/**/_cancel", self.bus.cell()),
@@ -773,9 +670,7 @@ impl RawGoal {
 }
 
 fn node_of_key(key: &str) -> String {
-    keys::parse_token(key)
-        .map(|(_, node, _)| node)
-        .unwrap_or_else(|| key.to_string())
+    keys::parse_token(key).map(|(_, node, _)| node).unwrap_or_else(|| key.to_string())
 }
 
 /// A typed goal in flight.
@@ -828,10 +723,8 @@ impl<S: Skill> Goal<S> {
     /// Waits for the result, skipping feedback.
     pub async fn result(self) -> Result<S::Result, SkillError> {
         let payload = self.raw.result().await?;
-        codec::decode::<S::Result>(&payload).map_err(|error| SkillError::Codec {
-            skill: S::NAME.into(),
-            error,
-        })
+        codec::decode::<S::Result>(&payload)
+            .map_err(|error| SkillError::Codec { skill: S::NAME.into(), error })
     }
 
     /// Asks the serving node to cancel.

@@ -45,10 +45,7 @@ pub enum BusCommand {
     )]
     Call(CallArgs),
     /// One line per node appearing or vanishing.
-    #[command(
-        name = "watch-nodes",
-        after_help = "Example:\n  ambidex bus watch-nodes --json"
-    )]
+    #[command(name = "watch-nodes", after_help = "Example:\n  ambidex bus watch-nodes --json")]
     WatchNodes {
         #[arg(long)]
         json: bool,
@@ -112,11 +109,7 @@ pub struct CallArgs {
 }
 
 fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
-    candidates
-        .map(|c| (levenshtein(name, c), c))
-        .filter(|(d, _)| *d <= 3)
-        .min()
-        .map(|(_, c)| c)
+    candidates.map(|c| (levenshtein(name, c), c)).filter(|(d, _)| *d <= 3).min().map(|(_, c)| c)
 }
 
 fn levenshtein(a: &str, b: &str) -> usize {
@@ -125,11 +118,7 @@ fn levenshtein(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur.push(
-                (prev[j] + (ca != *cb) as usize)
-                    .min(prev[j + 1] + 1)
-                    .min(cur[j] + 1),
-            );
+            cur.push((prev[j] + (ca != *cb) as usize).min(prev[j + 1] + 1).min(cur[j] + 1));
         }
         prev = cur;
     }
@@ -137,17 +126,8 @@ fn levenshtein(a: &str, b: &str) -> usize {
 }
 
 pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> anyhow::Result<i32> {
-    if let BusCommand::Bench {
-        json,
-        rtt_samples,
-        stream_count,
-    } = cmd
-    {
-        let options = crate::bus::bench::BenchOptions {
-            rtt_samples,
-            stream_count,
-            ..Default::default()
-        };
+    if let BusCommand::Bench { json, rtt_samples, stream_count } = cmd {
+        let options = crate::bus::bench::BenchOptions { rtt_samples, stream_count, ..Default::default() };
         let report = crate::bus::bench::run(&options).await?;
         if json {
             println!("{}", serde_json::to_string(&report)?);
@@ -156,10 +136,7 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
         }
         return Ok(0);
     }
-    if let BusCommand::Pub(PubArgs {
-        list_types: true, ..
-    }) = cmd
-    {
+    if let BusCommand::Pub(PubArgs { list_types: true, .. }) = cmd {
         for t in registry::types() {
             println!("{}", t.name);
         }
@@ -175,11 +152,7 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
                 println!("no live nodes in cell `{}`", bus.cell());
             } else {
                 for n in &nodes {
-                    println!(
-                        "{}{}",
-                        n.node,
-                        if n.alive { "" } else { " (no node token)" }
-                    );
+                    println!("{}{}", n.node, if n.alive { "" } else { " (no node token)" });
                     for s in &n.skills {
                         println!("  skill  {s}");
                     }
@@ -190,11 +163,7 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
             }
             0
         }
-        BusCommand::Echo {
-            key_expr,
-            count,
-            json,
-        } => {
+        BusCommand::Echo { key_expr, count, json } => {
             let sub = bus
                 .session()
                 .declare_subscriber(key_expr.clone())
@@ -210,16 +179,10 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
                 let key = sample.key_expr().as_str().to_string();
                 match registry::to_json(&sample.payload().to_bytes()) {
                     Ok((ty, value)) if json => {
-                        println!(
-                            "{}",
-                            serde_json::json!({"key": key, "type": ty, "data": value})
-                        )
+                        println!("{}", serde_json::json!({"key": key, "type": ty, "data": value}))
                     }
                     Ok((ty, value)) => println!("{key} [{ty}] {value}"),
-                    Err(e) if json => println!(
-                        "{}",
-                        serde_json::json!({"key": key, "error": e.to_string()})
-                    ),
+                    Err(e) if json => println!("{}", serde_json::json!({"key": key, "error": e.to_string()})),
                     Err(e) => {
                         println!("{key} <undecodable: {e}>");
                         tracing::error!(%key, error = %e, "undecodable sample");
@@ -238,12 +201,9 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
                             .unwrap_or_default();
                         anyhow::anyhow!("unknown message type `{ty}`{hint} (see --list-types)")
                     })?;
-                    let value: serde_json::Value =
-                        serde_json::from_str(args.json.as_deref().unwrap_or("{}"))
-                            .map_err(|e| anyhow::anyhow!("the message is not JSON: {e}"))?;
-                    entry
-                        .encode_json(value)
-                        .map_err(|e| anyhow::anyhow!("not a valid `{ty}`: {e}"))?
+                    let value: serde_json::Value = serde_json::from_str(args.json.as_deref().unwrap_or("{}"))
+                        .map_err(|e| anyhow::anyhow!("the message is not JSON: {e}"))?;
+                    entry.encode_json(value).map_err(|e| anyhow::anyhow!("not a valid `{ty}`: {e}"))?
                 }
                 (None, None) => anyhow::bail!("give --type TYPE 'JSON' or --raw TEXT"),
             };
@@ -254,20 +214,13 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
                 .map_err(|e| anyhow::anyhow!("cannot publish on `{}`: {e}", args.key))?;
             let deadline = Instant::now() + Duration::from_millis(args.wait_ms);
             while Instant::now() < deadline {
-                let matching = publisher
-                    .matching_status()
-                    .await
-                    .map(|s| s.matching())
-                    .unwrap_or(false);
+                let matching = publisher.matching_status().await.map(|s| s.matching()).unwrap_or(false);
                 if matching {
                     break;
                 }
                 tokio::time::sleep(Duration::from_millis(20)).await;
             }
-            publisher
-                .put(bytes)
-                .await
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            publisher.put(bytes).await.map_err(|e| anyhow::anyhow!("{e}"))?;
             // Let the sample leave before the session closes.
             tokio::time::sleep(Duration::from_millis(100)).await;
             0
@@ -301,14 +254,10 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
             .map(|n| format!("; did you mean `{n}`?"))
             .unwrap_or_default();
         let known: Vec<&str> = registry::skills().iter().map(|s| s.name).collect();
-        anyhow::bail!(
-            "unknown skill `{}`{hint} (known: {})",
-            args.skill,
-            known.join(", ")
-        );
+        anyhow::bail!("unknown skill `{}`{hint} (known: {})", args.skill, known.join(", "));
     };
-    let goal: serde_json::Value = serde_json::from_str(&args.goal)
-        .map_err(|e| anyhow::anyhow!("the goal is not JSON: {e}"))?;
+    let goal: serde_json::Value =
+        serde_json::from_str(&args.goal).map_err(|e| anyhow::anyhow!("the goal is not JSON: {e}"))?;
     let goal = entry.encode_goal(goal).map_err(|e| {
         anyhow::anyhow!(
             "not a valid goal for `{}` ({}): {e}; example: {}",
@@ -318,41 +267,27 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
         )
     })?;
     if !presence::wait_for_skill(bus, entry.name, Duration::from_millis(args.discover_ms)).await? {
-        let live = presence::list_nodes(bus, Duration::from_millis(300))
-            .await
-            .unwrap_or_default();
-        let live: Vec<String> = live
-            .iter()
-            .map(|n| format!("{} [{}]", n.node, n.skills.join(", ")))
-            .collect();
+        let live = presence::list_nodes(bus, Duration::from_millis(300)).await.unwrap_or_default();
+        let live: Vec<String> =
+            live.iter().map(|n| format!("{} [{}]", n.node, n.skills.join(", "))).collect();
         eprintln!(
             "error: no node of cell `{}` serves `{}` (waited {} ms); live nodes: {}",
             bus.cell(),
             entry.name,
             args.discover_ms,
-            if live.is_empty() {
-                "none".to_string()
-            } else {
-                live.join("; ")
-            }
+            if live.is_empty() { "none".to_string() } else { live.join("; ") }
         );
         return Ok(1);
     }
-    let options = CallOptions {
-        timeout: args.timeout.map(Duration::from_secs_f64),
-        node: args.node.clone(),
-    };
+    let options = CallOptions { timeout: args.timeout.map(Duration::from_secs_f64), node: args.node.clone() };
     let client = SkillClient::new(bus, "cli");
     let started = Instant::now();
     let mut goal = client.start_raw(entry.name, goal, options).await?;
-    let cancel_at = args
-        .cancel_after
-        .map(|s| started + Duration::from_secs_f64(s));
+    let cancel_at = args.cancel_after.map(|s| started + Duration::from_secs_f64(s));
     let mut cancel_sent = false;
     loop {
         let next = match cancel_at {
-            Some(at) if !cancel_sent => match tokio::time::timeout_at(at.into(), goal.next()).await
-            {
+            Some(at) if !cancel_sent => match tokio::time::timeout_at(at.into(), goal.next()).await {
                 Ok(n) => n,
                 Err(_) => {
                     cancel_sent = true;
@@ -366,9 +301,7 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
         let Some(event) = next else { break };
         match event {
             Ok(RawEvent::Feedback(bytes)) => {
-                let v = registry::to_json(&bytes)
-                    .map(|(_, v)| v)
-                    .unwrap_or(serde_json::Value::Null);
+                let v = registry::to_json(&bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null);
                 if args.json {
                     println!("{}", serde_json::json!({"feedback": v}));
                 } else {
@@ -376,16 +309,11 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
                 }
             }
             Ok(RawEvent::Done(bytes)) => {
-                let v = registry::to_json(&bytes)
-                    .map(|(_, v)| v)
-                    .unwrap_or(serde_json::Value::Null);
+                let v = registry::to_json(&bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null);
                 let node = goal.node().unwrap_or("?").to_string();
                 let ms = started.elapsed().as_secs_f64() * 1e3;
                 if args.json {
-                    println!(
-                        "{}",
-                        serde_json::json!({"result": v, "node": node, "elapsed_ms": ms})
-                    );
+                    println!("{}", serde_json::json!({"result": v, "node": node, "elapsed_ms": ms}));
                 } else {
                     println!("result ({node}, {ms:.1} ms): {v}");
                 }
@@ -393,10 +321,7 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
             }
             Err(e) => {
                 if args.json {
-                    println!(
-                        "{}",
-                        serde_json::json!({"error": e.to_string(), "kind": error_kind(&e)})
-                    );
+                    println!("{}", serde_json::json!({"error": e.to_string(), "kind": error_kind(&e)}));
                 }
                 eprintln!("error: {e}");
                 return Ok(1);

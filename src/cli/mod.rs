@@ -148,8 +148,7 @@ impl GlobalArgs {
         let explicit = std::env::args().any(|a| a.starts_with("--cell-config"))
             || std::env::var_os("AMBIDEX_CELL_CONFIG").is_some();
         if !self.cell_config.exists() && !explicit {
-            let mut c =
-                crate::config::parse_yaml::<CellConfig>(DEFAULT_CELL, "<built-in cell.yaml>")?;
+            let mut c = crate::config::parse_yaml::<CellConfig>(DEFAULT_CELL, "<built-in cell.yaml>")?;
             c.source = PathBuf::from("<built-in cell.yaml>");
             return Ok(c);
         }
@@ -182,10 +181,7 @@ impl GlobalArgs {
         if !o.connect.is_empty() {
             env.push(("AMBIDEX_CONNECT".into(), o.connect.join(",")));
         }
-        env.push((
-            "AMBIDEX_CELL_CONFIG".into(),
-            self.cell_config.display().to_string(),
-        ));
+        env.push(("AMBIDEX_CELL_CONFIG".into(), self.cell_config.display().to_string()));
         env
     }
 }
@@ -200,10 +196,7 @@ fn init_tracing(verbose: u8) {
     };
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .try_init();
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
 }
 
 /// Runs the command line; returns the process exit code.
@@ -220,26 +213,16 @@ pub fn main() -> i32 {
 }
 
 fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
-    Ok(tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()?)
+    Ok(tokio::runtime::Builder::new_multi_thread().enable_all().build()?)
 }
 
 fn run(cli: Cli) -> anyhow::Result<i32> {
     let global = cli.global;
     match cli.command {
         Command::Say(args) => runtime()?.block_on(async {
-            let voice = crate::speech::espeak::Voice {
-                name: args.voice,
-                words_per_minute: args.wpm,
-            };
+            let voice = crate::speech::espeak::Voice { name: args.voice, words_per_minute: args.wpm };
             let info = crate::speech::espeak::synthesize(&args.text, &voice, &args.wav).await?;
-            println!(
-                "{}: {:.2} s, {} Hz",
-                args.wav.display(),
-                info.duration_s(),
-                info.sample_rate_hz
-            );
+            println!("{}: {:.2} s, {} Hz", args.wav.display(), info.duration_s(), info.sample_rate_hz);
             Ok(0)
         }),
         Command::Node(args) => {
@@ -256,19 +239,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                     }
                     s
                 })
-                .unwrap_or(NodeSpec {
-                    name: args.name.clone(),
-                    kind,
-                    backend: Default::default(),
-                });
+                .unwrap_or(NodeSpec { name: args.name.clone(), kind, backend: Default::default() });
             runtime()?.block_on(async {
                 let bus = Bus::open(&global.bus_options(&cell)).await?;
                 let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                eprintln!(
-                    "node {} up in cell {}; Ctrl-C stops it",
-                    node.name(),
-                    bus.cell()
-                );
+                eprintln!("node {} up in cell {}; Ctrl-C stops it", node.name(), bus.cell());
                 crate::cell::shutdown_signal().await;
                 node.shutdown();
                 bus.close().await.ok();
@@ -308,36 +283,20 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     }
 }
 
-async fn demo_hello(
-    global: &GlobalArgs,
-    cell: &CellConfig,
-    args: &DemoArgs,
-) -> anyhow::Result<i32> {
+async fn demo_hello(global: &GlobalArgs, cell: &CellConfig, args: &DemoArgs) -> anyhow::Result<i32> {
     use crate::speech::{Say, SayGoal};
     let bus = Bus::open(&global.bus_options(cell)).await?;
     let watcher = crate::bus::presence::NodeWatcher::new(&bus).await?;
     let nodes = crate::cell::start_all(&bus, cell).await?;
-    println!(
-        "cell `{}`: {} nodes in this process",
-        bus.cell(),
-        nodes.len()
-    );
+    println!("cell `{}`: {} nodes in this process", bus.cell(), nodes.len());
     for n in crate::bus::presence::list_nodes(&bus, std::time::Duration::from_millis(500)).await? {
         println!("  {:<12} skills: {}", n.node, n.skills.join(", "));
     }
     let client = crate::bus::SkillClient::new(&bus, "demo");
-    let goal = SayGoal {
-        text: args.text.clone(),
-        voice: None,
-        priority: 0,
-        interrupt: false,
-    };
+    let goal = SayGoal { text: args.text.clone(), voice: None, priority: 0, interrupt: false };
     println!("calling speech.say: {:?}", goal.text);
     let mut run = client
-        .start::<Say>(
-            &goal,
-            crate::bus::CallOptions::timeout(std::time::Duration::from_secs(60)),
-        )
+        .start::<Say>(&goal, crate::bus::CallOptions::timeout(std::time::Duration::from_secs(60)))
         .await?;
     while let Some(ev) = run.next().await {
         match ev? {
@@ -349,10 +308,7 @@ async fn demo_hello(
                     "  spoke {:.2} s to {}{}",
                     r.spoken_s,
                     r.output,
-                    r.wav
-                        .as_deref()
-                        .map(|w| format!(" ({w})"))
-                        .unwrap_or_default()
+                    r.wav.as_deref().map(|w| format!(" ({w})")).unwrap_or_default()
                 );
             }
         }
@@ -362,8 +318,7 @@ async fn demo_hello(
     }
     // The watcher saw the nodes come and go over the bus.
     let mut seen = Vec::new();
-    while let Ok(Some(ev)) =
-        tokio::time::timeout(std::time::Duration::from_millis(300), watcher.next()).await
+    while let Ok(Some(ev)) = tokio::time::timeout(std::time::Duration::from_millis(300), watcher.next()).await
     {
         seen.push(format!("{:?} {}", ev.event, ev.node).to_lowercase());
     }

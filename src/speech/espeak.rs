@@ -18,10 +18,7 @@ pub enum SpeakError {
     #[error(transparent)]
     Wav(#[from] wav::WavError),
     #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    Io { path: String, source: std::io::Error },
 }
 
 /// How to synthesise.
@@ -35,10 +32,7 @@ pub struct Voice {
 
 impl Default for Voice {
     fn default() -> Self {
-        Voice {
-            name: "en".into(),
-            words_per_minute: 160,
-        }
+        Voice { name: "en".into(), words_per_minute: 160 }
     }
 }
 
@@ -48,10 +42,8 @@ pub async fn synthesize(text: &str, voice: &Voice, out: &Path) -> Result<WavInfo
         return Err(SpeakError::EmptyText);
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| SpeakError::Io {
-            path: dir.display().to_string(),
-            source,
-        })?;
+        std::fs::create_dir_all(dir)
+            .map_err(|source| SpeakError::Io { path: dir.display().to_string(), source })?;
     }
     let output = tokio::process::Command::new("espeak-ng")
         .arg("-v")
@@ -69,20 +61,14 @@ pub async fn synthesize(text: &str, voice: &Voice, out: &Path) -> Result<WavInfo
         .await
         .map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => SpeakError::NotInstalled,
-            _ => SpeakError::Io {
-                path: "espeak-ng".into(),
-                source: e,
-            },
+            _ => SpeakError::Io { path: "espeak-ng".into(), source: e },
         })?;
     if !output.status.success() {
         let mut message = String::from_utf8_lossy(&output.stderr).trim().to_string();
         if message.is_empty() {
             message = String::from_utf8_lossy(&output.stdout).trim().to_string();
         }
-        return Err(SpeakError::Failed {
-            voice: voice.name.clone(),
-            message,
-        });
+        return Err(SpeakError::Failed { voice: voice.name.clone(), message });
     }
     Ok(wav::read_info(out)?)
 }
@@ -102,11 +88,7 @@ pub fn sound_device_available() -> bool {
 }
 
 fn which(program: &str) -> Option<PathBuf> {
-    std::env::var_os("PATH")?
-        .to_str()?
-        .split(':')
-        .map(|d| Path::new(d).join(program))
-        .find(|p| p.is_file())
+    std::env::var_os("PATH")?.to_str()?.split(':').map(|d| Path::new(d).join(program)).find(|p| p.is_file())
 }
 
 /// Starts playing a WAV file on the default sound device.
@@ -117,8 +99,5 @@ pub fn play(path: &Path) -> Result<tokio::process::Child, SpeakError> {
         .stdin(Stdio::null())
         .kill_on_drop(true)
         .spawn()
-        .map_err(|source| SpeakError::Io {
-            path: "aplay".into(),
-            source,
-        })
+        .map_err(|source| SpeakError::Io { path: "aplay".into(), source })
 }

@@ -103,11 +103,7 @@ impl Speaker {
                 self.wake.notified().await;
                 continue;
             };
-            let _ = pending.feedback.send(SayFeedback {
-                state: SayState::Speaking,
-                ahead: 0,
-            });
-            let result = self.speak(&pending.goal, stop, counter).await;
+            let result = self.speak(&pending, stop, counter).await;
             if let Ok(mut state) = self.state.lock() {
                 state.current = None;
                 state.counter += 1;
@@ -119,15 +115,13 @@ impl Speaker {
 
     async fn speak(
         &self,
-        goal: &SayGoal,
+        pending: &Pending,
         mut stop: watch::Receiver<bool>,
         counter: u64,
     ) -> Result<SayResult, SkillFailure> {
+        let goal = &pending.goal;
         let voice = Voice {
-            name: goal
-                .voice
-                .clone()
-                .unwrap_or_else(|| self.config.voice.clone()),
+            name: goal.voice.clone().unwrap_or_else(|| self.config.voice.clone()),
             words_per_minute: self.config.words_per_minute,
         };
         let file = self.config.wav_dir.join(format!(
@@ -136,13 +130,13 @@ impl Speaker {
             std::process::id(),
             slug(&goal.text)
         ));
-        let info = espeak::synthesize(&goal.text, &voice, &file)
-            .await
-            .map_err(|e| match e {
-                espeak::SpeakError::EmptyText => SkillFailure::bad_goal(e.to_string()),
-                _ => SkillFailure::aborted(e.to_string()),
-            })?;
+        let info = espeak::synthesize(&goal.text, &voice, &file).await.map_err(|e| match e {
+            espeak::SpeakError::EmptyText => SkillFailure::bad_goal(e.to_string()),
+            _ => SkillFailure::aborted(e.to_string()),
+        })?;
         let utterance_s = info.duration_s();
+        // Speaking starts with the sound, after synthesis.
+        let _ = pending.feedback.send(SayFeedback { state: SayState::Speaking, ahead: 0 });
         let started = Instant::now();
         let stopped = |stop: &mut watch::Receiver<bool>| {
             let mut stop = stop.clone();
@@ -158,8 +152,7 @@ impl Speaker {
             }
         };
         let interrupted = if self.device {
-            let mut child =
-                espeak::play(&file).map_err(|e| SkillFailure::aborted(e.to_string()))?;
+            let mut child = espeak::play(&file).map_err(|e| SkillFailure::aborted(e.to_string()))?;
             tokio::select! {
                 _ = child.wait() => false,
                 _ = stopped(&mut stop) => { let _ = child.kill().await; true }
@@ -172,11 +165,8 @@ impl Speaker {
         } else {
             *stop.borrow()
         };
-        let spoken_s = if interrupted {
-            started.elapsed().as_secs_f64().min(utterance_s)
-        } else {
-            utterance_s
-        };
+        let spoken_s =
+            if interrupted { started.elapsed().as_secs_f64().min(utterance_s) } else { utterance_s };
         if interrupted && !self.device {
             // What a listener would have heard: the WAV ends where the speaker was cut.
             wav::truncate(&file, spoken_s).map_err(|e| SkillFailure::aborted(e.to_string()))?;
@@ -185,33 +175,16 @@ impl Speaker {
             spoken_s,
             utterance_s,
             interrupted,
-            output: if self.device {
-                "device".into()
-            } else {
-                "wav".into()
-            },
+            output: if self.device { "device".into() } else { "wav".into() },
             wav: Some(file.display().to_string()),
         })
     }
 }
 
 fn slug(text: &str) -> String {
-    let s: String = text
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect();
-    let s = s
-        .split('-')
-        .filter(|p| !p.is_empty())
-        .take(6)
-        .collect::<Vec<_>>()
-        .join("-");
+    let s: String =
+        text.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect();
+    let s = s.split('-').filter(|p| !p.is_empty()).take(6).collect::<Vec<_>>().join("-");
     if s.is_empty() {
         "utterance".into()
     } else {
@@ -231,19 +204,13 @@ async fn handle(
     let (fb_tx, mut fb_rx) = mpsc::unbounded_channel();
     let (done_tx, mut done_rx) = oneshot::channel();
     let ahead = {
-        let mut state = speaker
-            .state
-            .lock()
-            .map_err(|_| SkillFailure::aborted("speech node state poisoned"))?;
+        let mut state =
+            speaker.state.lock().map_err(|_| SkillFailure::aborted("speech node state poisoned"))?;
         state.queue.push(
             id,
             goal.priority,
             goal.interrupt,
-            Pending {
-                goal: goal.clone(),
-                feedback: fb_tx,
-                done: done_tx,
-            },
+            Pending { goal: goal.clone(), feedback: fb_tx, done: done_tx },
         );
         state.queue.ahead_of(id).unwrap_or(0) + state.current.is_some() as usize
     };
@@ -251,11 +218,7 @@ async fn handle(
         speaker.stop_current(None);
     }
     speaker.wake.notify_one();
-    ctx.feedback(&SayFeedback {
-        state: SayState::Queued,
-        ahead: ahead as u32,
-    })
-    .await;
+    ctx.feedback(&SayFeedback { state: SayState::Queued, ahead: ahead as u32 }).await;
     loop {
         tokio::select! {
             Some(fb) = fb_rx.recv() => ctx.feedback(&fb).await,
@@ -286,15 +249,10 @@ pub async fn serve(node: &Node, config: SpeechConfig) -> Result<(), BusError> {
         wav_dir = %config.wav_dir.display(),
         "speech node ready"
     );
-    let speaker = Arc::new(Speaker {
-        config,
-        device,
-        state: Mutex::new(State::default()),
-        wake: Notify::new(),
-    });
+    let speaker =
+        Arc::new(Speaker { config, device, state: Mutex::new(State::default()), wake: Notify::new() });
     tokio::spawn(speaker.clone().speak_loop());
-    node.serve::<Say, _, _>(move |goal, ctx| handle(speaker.clone(), goal, ctx))
-        .await
+    node.serve::<Say, _, _>(move |goal, ctx| handle(speaker.clone(), goal, ctx)).await
 }
 
 #[cfg(test)]

@@ -19,10 +19,7 @@ struct Entry<T> {
 
 impl<T> Default for UtteranceQueue<T> {
     fn default() -> Self {
-        UtteranceQueue {
-            items: Vec::new(),
-            next_seq: 0,
-        }
+        UtteranceQueue { items: Vec::new(), next_seq: 0 }
     }
 }
 
@@ -34,13 +31,7 @@ impl<T> UtteranceQueue<T> {
     pub fn push(&mut self, id: u64, priority: i32, interrupt: bool, item: T) {
         let seq = self.next_seq;
         self.next_seq += 1;
-        self.items.push(Entry {
-            id,
-            interrupt,
-            priority,
-            seq,
-            item,
-        });
+        self.items.push(Entry { id, interrupt, priority, seq, item });
         // Keep the next one last, so that pop is O(1) and positions are a scan.
         self.items.sort_by_key(|e| Self::key(e));
     }

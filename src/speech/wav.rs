@@ -7,10 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum WavError {
     #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    Io { path: String, source: std::io::Error },
     #[error("{path}: not a WAV file ({why})")]
     Format { path: String, why: &'static str },
 }
@@ -40,16 +37,12 @@ impl WavInfo {
 
 /// Parses the header of a WAV held in memory.
 pub fn parse(bytes: &[u8], path: &str) -> Result<WavInfo, WavError> {
-    let bad = |why| WavError::Format {
-        path: path.to_string(),
-        why,
-    };
+    let bad = |why| WavError::Format { path: path.to_string(), why };
     if bytes.len() < 12 || &bytes[0..4] != b"RIFF" || &bytes[8..12] != b"WAVE" {
         return Err(bad("no RIFF/WAVE header"));
     }
     let u16_at = |i: usize| u16::from_le_bytes([bytes[i], bytes[i + 1]]);
-    let u32_at =
-        |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    let u32_at = |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
     let mut pos = 12;
     let mut fmt = None;
     while pos + 8 <= bytes.len() {
@@ -65,17 +58,10 @@ pub fn parse(bytes: &[u8], path: &str) -> Result<WavInfo, WavError> {
             }
             fmt = Some((u16_at(body + 2), u32_at(body + 4), u16_at(body + 14)));
         } else if id == b"data" {
-            let (channels, sample_rate_hz, bits_per_sample) =
-                fmt.ok_or_else(|| bad("data before fmt"))?;
+            let (channels, sample_rate_hz, bits_per_sample) = fmt.ok_or_else(|| bad("data before fmt"))?;
             // espeak-ng streaming to a pipe leaves the size at its maximum: trust the file.
             let data_len = size.min(bytes.len() - body);
-            return Ok(WavInfo {
-                sample_rate_hz,
-                channels,
-                bits_per_sample,
-                data_offset: body,
-                data_len,
-            });
+            return Ok(WavInfo { sample_rate_hz, channels, bits_per_sample, data_offset: body, data_len });
         }
         pos = body + size + (size & 1);
     }
@@ -85,20 +71,14 @@ pub fn parse(bytes: &[u8], path: &str) -> Result<WavInfo, WavError> {
 /// Reads the header of a WAV file.
 pub fn read_info(path: &Path) -> Result<WavInfo, WavError> {
     let shown = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| WavError::Io {
-        path: shown.clone(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| WavError::Io { path: shown.clone(), source })?;
     parse(&bytes, &shown)
 }
 
 /// Cuts a WAV file to its first `keep_s` seconds, fixing the RIFF and data sizes.
 pub fn truncate(path: &Path, keep_s: f64) -> Result<WavInfo, WavError> {
     let shown = path.display().to_string();
-    let io = |source| WavError::Io {
-        path: shown.clone(),
-        source,
-    };
+    let io = |source| WavError::Io { path: shown.clone(), source };
     let mut bytes = std::fs::read(path).map_err(io)?;
     let info = parse(&bytes, &shown)?;
     let frame = info.channels as usize * (info.bits_per_sample as usize / 8).max(1);
@@ -109,10 +89,7 @@ pub fn truncate(path: &Path, keep_s: f64) -> Result<WavInfo, WavError> {
     bytes[4..8].copy_from_slice(&riff.to_le_bytes());
     bytes[info.data_offset - 4..info.data_offset].copy_from_slice(&(keep as u32).to_le_bytes());
     std::fs::write(path, &bytes).map_err(io)?;
-    Ok(WavInfo {
-        data_len: keep,
-        ..info
-    })
+    Ok(WavInfo { data_len: keep, ..info })
 }
 
 /// A mono 16-bit PCM WAV of `samples` (for tests and tools).

@@ -78,14 +78,8 @@ pub fn spawn_with(cell: &str, port: u16, args: &[&str], env: &[(&str, &str)]) ->
     let mut child = cmd.spawn().expect("spawn ambidex");
     let (tx, rx) = mpsc::channel();
     for stream in [
-        child
-            .stdout
-            .take()
-            .map(|s| Box::new(s) as Box<dyn std::io::Read + Send>),
-        child
-            .stderr
-            .take()
-            .map(|s| Box::new(s) as Box<dyn std::io::Read + Send>),
+        child.stdout.take().map(|s| Box::new(s) as Box<dyn std::io::Read + Send>),
+        child.stderr.take().map(|s| Box::new(s) as Box<dyn std::io::Read + Send>),
     ]
     .into_iter()
     .flatten()
@@ -99,10 +93,7 @@ pub fn spawn_with(cell: &str, port: u16, args: &[&str], env: &[(&str, &str)]) ->
             }
         });
     }
-    Proc {
-        child,
-        lines: Some(rx),
-    }
+    Proc { child, lines: Some(rx) }
 }
 
 /// Runs `ambidex ARGS...` to completion: (exit code, stdout, stderr).
@@ -123,17 +114,13 @@ pub fn run(cell: &str, port: u16, args: &[&str]) -> (i32, String, String) {
 }
 
 pub async fn bus(cell: &str, port: u16) -> Bus {
-    Bus::open(&BusOptions::loopback(cell, port))
-        .await
-        .expect("open bus")
+    Bus::open(&BusOptions::loopback(cell, port)).await.expect("open bus")
 }
 
 /// Waits until some node serves `skill`.
 pub async fn wait_skill(bus: &Bus, skill: &str) {
     assert!(
-        ambidex::bus::presence::wait_for_skill(bus, skill, Duration::from_secs(30))
-            .await
-            .unwrap(),
+        ambidex::bus::presence::wait_for_skill(bus, skill, Duration::from_secs(30)).await.unwrap(),
         "no node served {skill} within 30 s"
     );
 }
@@ -142,11 +129,7 @@ pub async fn wait_skill(bus: &Bus, skill: &str) {
 pub struct TempDir(pub PathBuf);
 impl TempDir {
     pub fn new(tag: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!(
-            "ambidex-test-{tag}-{}-{}",
-            std::process::id(),
-            port()
-        ));
+        let p = std::env::temp_dir().join(format!("ambidex-test-{tag}-{}-{}", std::process::id(), port()));
         std::fs::create_dir_all(&p).unwrap();
         TempDir(p)
     }
