@@ -2,9 +2,13 @@
 # Installs the system packages ambidex needs (Debian), only those missing. Idempotent.
 #   espeak-ng  text to speech for the speech node
 #   sox        measuring and converting the WAV files it writes (used by tests)
+#   graphviz   `ambidex chart render --format svg`
+#   libopencv-dev libopencv-contrib-dev clang libclang-dev pkg-config
+#              OpenCV 4.6 with the contrib ArUco module, and what the opencv crate needs
+#              to generate its bindings (vision/)
 set -euo pipefail
 
-packages=(espeak-ng sox)
+packages=(espeak-ng sox graphviz libopencv-dev libopencv-contrib-dev clang libclang-dev pkg-config)
 
 missing=()
 for p in "${packages[@]}"; do

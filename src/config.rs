@@ -45,16 +45,19 @@ pub fn parse_yaml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, Co
 pub enum NodeKind {
     /// Text to speech (`speech.say`).
     Speech,
-    /// Diagnostics: serves `bus.echo` and `bus.count`, publishes a heartbeat.
+    /// Diagnostics: serves `bus.echo`, `bus.count` and `bus.stream`.
     Diag,
+    /// The statechart that coordinates the cell.
+    Hsm,
 }
 
 impl NodeKind {
-    pub const ALL: [NodeKind; 2] = [NodeKind::Speech, NodeKind::Diag];
+    pub const ALL: [NodeKind; 3] = [NodeKind::Speech, NodeKind::Diag, NodeKind::Hsm];
     pub fn as_str(self) -> &'static str {
         match self {
             NodeKind::Speech => "speech",
             NodeKind::Diag => "diag",
+            NodeKind::Hsm => "hsm",
         }
     }
 }
@@ -80,6 +83,9 @@ pub struct NodeSpec {
     pub kind: NodeKind,
     #[serde(default)]
     pub backend: Backend,
+    /// hsm: the statechart to run.
+    #[serde(default)]
+    pub chart: Option<PathBuf>,
 }
 
 impl NodeSpec {

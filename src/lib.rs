@@ -5,9 +5,12 @@
 //! [`config`] (the cell file), [`cell`] (running nodes embedded or one per process),
 //! [`launch`] (child processes of a launch file), and [`cli`] (the `ambidex` command).
 
+pub mod adaptive;
 pub mod bus;
 pub mod cell;
 pub mod cli;
 pub mod config;
+pub mod hsm;
+pub mod kinematics;
 pub mod launch;
 pub mod speech;

@@ -19,8 +19,18 @@ async fn nodes_and_clients_share_one_session() {
     let mut cell =
         CellConfig::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cell.yaml")).unwrap();
     cell.nodes = vec![
-        NodeSpec { name: Some("diag/a".into()), kind: NodeKind::Diag, backend: Default::default() },
-        NodeSpec { name: Some("diag/b".into()), kind: NodeKind::Diag, backend: Default::default() },
+        NodeSpec {
+            name: Some("diag/a".into()),
+            kind: NodeKind::Diag,
+            backend: Default::default(),
+            chart: None,
+        },
+        NodeSpec {
+            name: Some("diag/b".into()),
+            kind: NodeKind::Diag,
+            backend: Default::default(),
+            chart: None,
+        },
     ];
     let nodes = ambidex::cell::start_all(&bus, &cell).await.unwrap();
     let mut appeared = Vec::new();

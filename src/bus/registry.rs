@@ -100,6 +100,7 @@ fn all_types() -> &'static [TypeEntry] {
             TypeEntry::of::<sp::SayGoal>(),
             TypeEntry::of::<sp::SayFeedback>(),
             TypeEntry::of::<sp::SayResult>(),
+            TypeEntry::of::<crate::hsm::node::TraceRecord>(),
         ]
     })
 }

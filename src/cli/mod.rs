@@ -78,6 +78,18 @@ pub enum Command {
     /// Inspect and use the bus: nodes, topics, skills.
     #[command(subcommand)]
     Bus(bus_cmd::BusCommand),
+    /// Statecharts: check, run, render, import and export.
+    #[command(subcommand)]
+    Chart(crate::hsm::cli::Command),
+    #[command(flatten)]
+    Kinematics(crate::kinematics::cli::Command),
+    /// Adaptive hands: exploration, trials, primitives, task models.
+    #[command(subcommand)]
+    Adaptive(crate::adaptive::cli::Command),
+    /// Marker vision: detect, print markers, calibrate, track, bench.
+    #[cfg(feature = "vision")]
+    #[command(subcommand)]
+    Vision(ambidex_vision::cli::Command),
 }
 
 #[derive(Args, Debug)]
@@ -88,12 +100,26 @@ pub struct NodeArgs {
     /// Node name on the bus (default: the kind).
     #[arg(long)]
     pub name: Option<String>,
+    /// hsm: the statechart to run (YAML or SCXML).
+    #[arg(long, required_if_eq("kind", "hsm"))]
+    pub chart: Option<PathBuf>,
+    /// hsm: skill catalogue to check the chart's invokes against.
+    #[arg(long)]
+    pub skills: Option<PathBuf>,
+    /// hsm: append every macrostep to this JSON-lines file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// hsm: keep running after a top-level final state.
+    #[arg(long)]
+    pub keep_running: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum NodeKindArg {
     Speech,
     Diag,
+    /// The statechart (`--chart FILE`).
+    Hsm,
 }
 
 impl From<NodeKindArg> for NodeKind {
@@ -101,6 +127,7 @@ impl From<NodeKindArg> for NodeKind {
         match k {
             NodeKindArg::Speech => NodeKind::Speech,
             NodeKindArg::Diag => NodeKind::Diag,
+            NodeKindArg::Hsm => NodeKind::Hsm,
         }
     }
 }
@@ -239,7 +266,46 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                     }
                     s
                 })
-                .unwrap_or(NodeSpec { name: args.name.clone(), kind, backend: Default::default() });
+                .unwrap_or(NodeSpec {
+                    name: args.name.clone(),
+                    kind,
+                    backend: Default::default(),
+                    chart: None,
+                });
+            if kind == NodeKind::Hsm {
+                let chart = args
+                    .chart
+                    .clone()
+                    .or(spec.chart.clone())
+                    .ok_or_else(|| anyhow::anyhow!("node hsm needs --chart FILE"))?;
+                let options = crate::hsm::node::HsmOptions {
+                    chart,
+                    skills: args.skills.clone(),
+                    trace_file: args.trace.clone(),
+                    exit_on_final: !args.keep_running,
+                };
+                // Load errors are reported before joining the bus.
+                crate::hsm::node::load_chart(&options.chart, options.skills.as_deref())?;
+                return runtime()?.block_on(async {
+                    let bus = Bus::open(&global.bus_options(&cell)).await?;
+                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                    eprintln!(
+                        "node {} running {} in cell {}",
+                        node.name(),
+                        options.chart.display(),
+                        bus.cell()
+                    );
+                    let outcome =
+                        crate::hsm::node::run(node.clone(), &options, crate::cell::shutdown_signal()).await?;
+                    println!(
+                        "{}",
+                        serde_json::json!({"final": outcome.final_state, "macrosteps": outcome.macrosteps})
+                    );
+                    node.shutdown();
+                    bus.close().await.ok();
+                    Ok(if outcome.final_state.is_some() { 0 } else { 1 })
+                });
+            }
             runtime()?.block_on(async {
                 let bus = Bus::open(&global.bus_options(&cell)).await?;
                 let node = crate::cell::start_node(&bus, &spec, &cell).await?;
@@ -276,6 +342,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 Ok(0)
             })
         }
+        Command::Chart(cmd) => crate::hsm::cli::run(cmd),
+        Command::Kinematics(cmd) => crate::kinematics::cli::run(cmd),
+        Command::Adaptive(cmd) => crate::adaptive::cli::run(cmd),
+        #[cfg(feature = "vision")]
+        Command::Vision(cmd) => ambidex_vision::cli::run(cmd),
         Command::Bus(cmd) => {
             let cell = global.cell_config()?;
             runtime()?.block_on(bus_cmd::run(cmd, &global, &cell))

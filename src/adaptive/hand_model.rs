@@ -1,0 +1,349 @@
+//! Adaptive-hand descriptions loaded from `config/adaptive/*.yaml`.
+//!
+//! A hand is a set of tendon-driven, spring-loaded fingers, each driven by one motor through a
+//! pulley. Planar hands (T42 variants, P3) have fingers in the hand's x-y plane; the hand frame
+//! has its origin at the palm centre, +y pointing from the palm towards the fingertips and +x
+//! to the hand's right. Units: metres, radians, newtons, newton-metres.
+//!
+//! Loading never panics: a malformed file yields a [`HandModelError`] naming the file and the
+//! line/column (YAML syntax or type errors) or the element (`fingers[1].phalanges[0]`) and why.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Why a hand file could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum HandModelError {
+    #[error("{path}: cannot read: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}:{line}:{column}: {message}")]
+    Syntax { path: PathBuf, line: usize, column: usize, message: String },
+    #[error("{path}: {element}: {message}")]
+    Invalid { path: PathBuf, element: String, message: String },
+    #[error("no hand named '{name}' in {dir} (known: {known})")]
+    Unknown { name: String, dir: PathBuf, known: String },
+}
+
+/// How a finger joint is built. Flexures are modelled as pin joints with the flexure's
+/// equivalent bending stiffness placed at the flexure's middle (a pseudo-rigid-body
+/// approximation; the seed's smooth-curvature model is not implemented).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointKind {
+    Pin,
+    Flexure,
+}
+
+/// Which side of the palm a planar finger sits on; it flexes towards the palm centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// One phalanx and the joint at its base.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phalanx {
+    pub length_m: f64,
+    pub joint: JointKind,
+    pub stiffness_nm_per_rad: f64,
+    /// Moment arm of the tendon about this joint.
+    pub tendon_radius_m: f64,
+    /// Spring rest angle (flexion, 0 = straight).
+    #[serde(default)]
+    pub rest_rad: f64,
+    /// Flexion limits [min, max].
+    pub limits_rad: [f64; 2],
+}
+
+/// One finger: base position in the hand frame, side, phalanges from the palm outwards.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Finger {
+    pub name: String,
+    /// Base (first joint) position in the hand frame, [x, y] for planar hands, [x, y, z] for
+    /// spatial ones.
+    pub base_m: Vec<f64>,
+    #[serde(default)]
+    pub side: Option<Side>,
+    /// For spatial hands: the finger's flexion plane azimuth about the palm normal.
+    #[serde(default)]
+    pub azimuth_rad: f64,
+    /// Index into `motors` of the motor that pulls this finger's tendon.
+    pub motor: usize,
+    /// Index into `motors` of the abduction motor rotating this finger's base, if any.
+    #[serde(default)]
+    pub abduction_motor: Option<usize>,
+    /// Sign of this finger's base rotation for positive abduction motor motion.
+    #[serde(default = "one")]
+    pub abduction_sign: f64,
+    pub phalanges: Vec<Phalanx>,
+    /// Where on the distal phalanx (fraction of its length) the grasp should touch.
+    pub pad_fraction: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One Dynamixel servo.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motor {
+    pub name: String,
+    /// Servo model, e.g. "MX-28".
+    pub model: String,
+    /// Bus id.
+    pub id: u8,
+    /// Dynamixel protocol version (1 for RX/MX on protocol 1 firmware, 2 for X series).
+    pub protocol: u8,
+    /// Tendon spool radius.
+    pub spool_radius_m: f64,
+    /// Usable travel [min, max] of the output shaft, measured from the fingers-open zero.
+    pub range_rad: [f64; 2],
+    pub stall_torque_nm: f64,
+    /// Encoder ticks per revolution (4096 for MX/X, 1024 for RX).
+    pub ticks_per_rev: u32,
+    /// Gear backlash of the output shaft (used by the rougher experiment model).
+    pub backlash_rad: f64,
+    /// Position noise, standard deviation (experiment model).
+    pub noise_rad: f64,
+}
+
+/// Geometry of the hand: planar (x-y plane) or spatial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HandKind {
+    Planar,
+    Spatial,
+}
+
+/// A whole hand description.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HandModel {
+    pub hand: String,
+    pub description: String,
+    pub kind: HandKind,
+    /// Coulomb friction between finger pads and object.
+    pub friction: f64,
+    pub fingers: Vec<Finger>,
+    pub motors: Vec<Motor>,
+    /// Extra tendon tension above the wrist-offset load, applied to secure the grasp.
+    pub grasp_preload_n: f64,
+    /// Fraction of stall torque the driver allows (0.4 in the public OpenHand driver).
+    #[serde(default = "default_torque_fraction")]
+    pub torque_limit_fraction: f64,
+    /// Where each number came from (free text per field group).
+    #[serde(default)]
+    pub sources: std::collections::BTreeMap<String, String>,
+}
+
+fn default_torque_fraction() -> f64 {
+    0.4
+}
+
+impl HandModel {
+    /// Parses a hand from YAML text; `path` is used in error messages only.
+    pub fn from_yaml_str(text: &str, path: &Path) -> Result<Self, HandModelError> {
+        let hand: HandModel = serde_yaml::from_str(text).map_err(|e| {
+            let (line, column) = e.location().map(|l| (l.line(), l.column())).unwrap_or((0, 0));
+            HandModelError::Syntax { path: path.to_path_buf(), line, column, message: e.to_string() }
+        })?;
+        hand.validate(path)?;
+        Ok(hand)
+    }
+
+    /// Loads and validates a hand file.
+    pub fn load(path: &Path) -> Result<Self, HandModelError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| HandModelError::Io { path: path.to_path_buf(), source })?;
+        Self::from_yaml_str(&text, path)
+    }
+
+    /// Loads `DIR/NAME.yaml`, listing the known names when it does not exist.
+    pub fn load_named(dir: &Path, name: &str) -> Result<Self, HandModelError> {
+        let path = dir.join(format!("{name}.yaml"));
+        if !path.exists() {
+            let mut known: Vec<String> = std::fs::read_dir(dir)
+                .map(|rd| {
+                    rd.filter_map(|e| e.ok())
+                        .filter_map(|e| {
+                            let p = e.path();
+                            if p.extension()? != "yaml" {
+                                return None;
+                            }
+                            Some(p.file_stem()?.to_string_lossy().into_owned())
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            known.sort();
+            return Err(HandModelError::Unknown {
+                name: name.to_string(),
+                dir: dir.to_path_buf(),
+                known: known.join(", "),
+            });
+        }
+        Self::load(&path)
+    }
+
+    /// The default directory of hand files in the repo layout.
+    pub fn default_dir() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("config/adaptive")
+    }
+
+    fn validate(&self, path: &Path) -> Result<(), HandModelError> {
+        let bad = |element: String, message: String| HandModelError::Invalid {
+            path: path.to_path_buf(),
+            element,
+            message,
+        };
+        if !(self.friction > 0.0 && self.friction.is_finite()) {
+            return Err(bad("friction".into(), format!("must be > 0, got {}", self.friction)));
+        }
+        if self.fingers.is_empty() {
+            return Err(bad("fingers".into(), "at least one finger is needed".into()));
+        }
+        if self.motors.is_empty() {
+            return Err(bad("motors".into(), "at least one motor is needed".into()));
+        }
+        if !(self.torque_limit_fraction > 0.0 && self.torque_limit_fraction <= 1.0) {
+            return Err(bad(
+                "torque_limit_fraction".into(),
+                format!("must be in (0, 1], got {}", self.torque_limit_fraction),
+            ));
+        }
+        let dim = match self.kind {
+            HandKind::Planar => 2,
+            HandKind::Spatial => 3,
+        };
+        for (i, f) in self.fingers.iter().enumerate() {
+            let el = format!("fingers[{i}] ({})", f.name);
+            if f.base_m.len() != dim {
+                return Err(bad(
+                    format!("{el}.base_m"),
+                    format!("needs {dim} coordinates for a {:?} hand, got {}", self.kind, f.base_m.len()),
+                ));
+            }
+            if self.kind == HandKind::Planar && f.side.is_none() {
+                return Err(bad(format!("{el}.side"), "planar fingers need side: left|right".into()));
+            }
+            if f.motor >= self.motors.len() {
+                return Err(bad(
+                    format!("{el}.motor"),
+                    format!("index {} but only {} motors", f.motor, self.motors.len()),
+                ));
+            }
+            if let Some(a) = f.abduction_motor {
+                if a >= self.motors.len() {
+                    return Err(bad(
+                        format!("{el}.abduction_motor"),
+                        format!("index {a} but only {} motors", self.motors.len()),
+                    ));
+                }
+            }
+            if f.phalanges.is_empty() {
+                return Err(bad(format!("{el}.phalanges"), "at least one phalanx".into()));
+            }
+            if !(f.pad_fraction > 0.0 && f.pad_fraction < 1.0) {
+                return Err(bad(
+                    format!("{el}.pad_fraction"),
+                    format!("must be in (0, 1), got {}", f.pad_fraction),
+                ));
+            }
+            for (j, p) in f.phalanges.iter().enumerate() {
+                let pel = format!("{el}.phalanges[{j}]");
+                for (name, v) in [
+                    ("length_m", p.length_m),
+                    ("stiffness_nm_per_rad", p.stiffness_nm_per_rad),
+                    ("tendon_radius_m", p.tendon_radius_m),
+                ] {
+                    if !(v > 0.0 && v.is_finite()) {
+                        return Err(bad(format!("{pel}.{name}"), format!("must be > 0, got {v}")));
+                    }
+                }
+                if p.limits_rad[0] >= p.limits_rad[1] {
+                    return Err(bad(
+                        format!("{pel}.limits_rad"),
+                        format!("min {} must be below max {}", p.limits_rad[0], p.limits_rad[1]),
+                    ));
+                }
+            }
+        }
+        for (i, m) in self.motors.iter().enumerate() {
+            let el = format!("motors[{i}] ({})", m.name);
+            if m.protocol != 1 && m.protocol != 2 {
+                return Err(bad(format!("{el}.protocol"), format!("must be 1 or 2, got {}", m.protocol)));
+            }
+            if m.range_rad[0] >= m.range_rad[1] {
+                return Err(bad(
+                    format!("{el}.range_rad"),
+                    format!("min {} must be below max {}", m.range_rad[0], m.range_rad[1]),
+                ));
+            }
+            if m.spool_radius_m.is_nan()
+                || m.spool_radius_m <= 0.0
+                || m.stall_torque_nm.is_nan()
+                || m.stall_torque_nm <= 0.0
+                || m.ticks_per_rev == 0
+            {
+                return Err(bad(el, "spool_radius_m, stall_torque_nm and ticks_per_rev must be > 0".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Motor angle (rad) to the OpenHand driver's normalised command in [0, 1].
+    pub fn normalise(&self, motor: usize, angle_rad: f64) -> f64 {
+        let [lo, hi] = self.motors[motor].range_rad;
+        (angle_rad - lo) / (hi - lo)
+    }
+
+    /// Normalised command in [0, 1] back to a motor angle (rad).
+    pub fn denormalise(&self, motor: usize, fraction: f64) -> f64 {
+        let [lo, hi] = self.motors[motor].range_rad;
+        lo + fraction * (hi - lo)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_hands_load() {
+        let dir = HandModel::default_dir();
+        for name in ["t42_pp", "t42_pf", "t42_ff", "p3", "model_o"] {
+            let h = HandModel::load_named(&dir, name).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(h.hand, name);
+        }
+    }
+
+    #[test]
+    fn syntax_error_has_location() {
+        let err = HandModelError::to_string(
+            &HandModel::from_yaml_str("hand: x\nkind: [\n", Path::new("bad.yaml")).unwrap_err(),
+        );
+        assert!(err.starts_with("bad.yaml:"), "{err}");
+        assert!(err.contains(":2:") || err.contains(":3:"), "{err}");
+    }
+
+    #[test]
+    fn invalid_value_names_element() {
+        let dir = HandModel::default_dir();
+        let text = std::fs::read_to_string(dir.join("t42_pp.yaml")).unwrap();
+        let broken = text.replacen("motor: 1", "motor: 7", 1);
+        let err = HandModel::from_yaml_str(&broken, Path::new("t.yaml")).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("fingers[1]") && msg.contains("motor"), "{msg}");
+    }
+
+    #[test]
+    fn unknown_hand_lists_known() {
+        let err = HandModel::load_named(&HandModel::default_dir(), "t43").unwrap_err();
+        assert!(err.to_string().contains("t42_pp"), "{err}");
+    }
+}

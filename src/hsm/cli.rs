@@ -1,0 +1,327 @@
+//! `ambidex chart ...`: check, run, render, schema, bench, import and export statecharts.
+//!
+//! [`Command`] is a `clap::Subcommand` enum; [`run`] returns the process exit code.
+
+use super::duration::parse_duration_ms;
+use super::load::{load_catalogue, load_file};
+use super::sim::{run_simulated, Script};
+use anyhow::Context;
+use clap::{Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum RenderFormat {
+    Dot,
+    Mermaid,
+    Svg,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check charts: every problem with file:line:col; exit 1 on any error.
+    #[command(
+        long_about = "Check YAML (or .scxml) statecharts and report every problem with file, line and column.\n\nExample:\n  ambidex chart check statecharts/jar_unscrew.yaml --skills skills/catalogue.yaml"
+    )]
+    Check {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Skill catalogue (YAML) to check invoked skills and their `with:` arguments against.
+        #[arg(long)]
+        skills: Option<PathBuf>,
+        /// Print diagnostics as JSON lines.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a chart headless on simulated time and print the final configuration.
+    #[command(
+        long_about = "Run a chart headless on simulated time (delays elapse at once, in order), feeding events from a script of `at TIME EVENT [JSON]` lines; invoked skills complete per `skill NAME done|error [after DURATION] [JSON]` lines (default: done after 1s).\nExit 0 when a top-level final state is reached, 1 when not, 2 on a load error.\n\nExample:\n  ambidex chart run statecharts/examples/traffic_light.yaml --events events.txt --max-time 5m --json"
+    )]
+    Run {
+        file: PathBuf,
+        /// Events script.
+        #[arg(long)]
+        events: Option<PathBuf>,
+        /// Simulated time limit (e.g. 90s, 10m). Default 1h.
+        #[arg(long, default_value = "1h")]
+        max_time: String,
+        /// Print each macrostep as a JSON line; the last line is the summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Draw a chart as Graphviz dot, Mermaid or SVG.
+    #[command(
+        long_about = "Draw a chart: nested states as clusters, parallel regions marked, transitions labelled `event [guard]`.\n\nExample:\n  ambidex chart render statecharts/jar_unscrew.yaml --format svg -o jar.svg"
+    )]
+    Render {
+        file: PathBuf,
+        #[arg(long, value_enum, default_value = "dot")]
+        format: RenderFormat,
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Print the JSON Schema of the YAML chart format.
+    #[command(
+        long_about = "Print the JSON Schema of the YAML chart format, for editors.\n\nExample:\n  ambidex chart schema > statechart.schema.json"
+    )]
+    Schema,
+    /// Measure interpreter throughput (and hand-written statig machines of the same shapes).
+    #[command(
+        long_about = "Measure transitions per second on flat, nested (3 levels, entry/exit actions) and parallel (4 regions) charts, next to hand-written statig machines of the same shapes. Use a release build.\n\nExample:\n  ambidex chart bench --json"
+    )]
+    Bench {
+        #[arg(long)]
+        json: bool,
+        /// Events per shape and run.
+        #[arg(long, default_value_t = 1_000_000)]
+        events: u64,
+        #[arg(long, default_value_t = 3)]
+        repeats: u32,
+    },
+    /// Convert an SCXML document to a YAML chart.
+    #[command(
+        long_about = "Convert an SCXML document to a YAML chart.\n\nExample:\n  ambidex chart import door.scxml -o statecharts/door.yaml"
+    )]
+    Import {
+        file: PathBuf,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Convert a YAML chart to SCXML.
+    #[command(
+        long_about = "Convert a YAML chart to an SCXML document.\n\nExample:\n  ambidex chart export statecharts/jar_unscrew.yaml -o jar_unscrew.scxml"
+    )]
+    Export {
+        file: PathBuf,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+}
+
+pub fn run(cmd: Command) -> anyhow::Result<i32> {
+    match cmd {
+        Command::Check { files, skills, json } => {
+            let cat = match &skills {
+                Some(p) => match load_catalogue(p) {
+                    Ok(c) => Some(c),
+                    Err(e) => {
+                        eprintln!("{e}");
+                        return Ok(1);
+                    }
+                },
+                None => None,
+            };
+            let mut failed = false;
+            for f in &files {
+                let diags = match load_file(f, cat.as_ref()) {
+                    Ok(l) => {
+                        if !json {
+                            let n = l.chart.states.len() - 1;
+                            let t = l.chart.transitions().count();
+                            println!(
+                                "{}: ok ({n} states, {t} transitions, {} warnings)",
+                                f.display(),
+                                l.warnings.len()
+                            );
+                        }
+                        l.warnings
+                    }
+                    Err(e) => {
+                        failed = true;
+                        e.diagnostics
+                    }
+                };
+                for d in diags {
+                    if json {
+                        println!("{}", serde_json::to_string(&d)?);
+                    } else {
+                        eprintln!("{d}");
+                    }
+                }
+            }
+            Ok(if failed { 1 } else { 0 })
+        }
+        Command::Run { file, events, max_time, json } => {
+            let loaded = match load_file(&file, None) {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(2);
+                }
+            };
+            let script = match &events {
+                Some(p) => {
+                    let text = std::fs::read_to_string(p)
+                        .with_context(|| format!("reading events script {}", p.display()));
+                    let text = match text {
+                        Ok(t) => t,
+                        Err(e) => {
+                            eprintln!("error: {e:#}");
+                            return Ok(2);
+                        }
+                    };
+                    match Script::parse(&text, &p.display().to_string()) {
+                        Ok(s) => s,
+                        Err(e) => {
+                            eprintln!("{e}");
+                            return Ok(2);
+                        }
+                    }
+                }
+                None => Script::default(),
+            };
+            let max_ms = match parse_duration_ms(&max_time) {
+                Ok(m) => m,
+                Err(e) => {
+                    eprintln!("error: --max-time: {e}");
+                    return Ok(2);
+                }
+            };
+            let out = match run_simulated(Arc::new(loaded.chart), &script, max_ms) {
+                Ok(o) => o,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return Ok(2);
+                }
+            };
+            for t in &out.traces {
+                if json {
+                    println!("{}", serde_json::to_string(t)?);
+                } else {
+                    let ev = t.event.as_ref().map_or("(start)".to_string(), |e| e.name.clone());
+                    print!("[{:>9.3}s] {ev}", t.time_ms as f64 / 1000.0);
+                    if !t.exited.is_empty() {
+                        print!("  exit {}", t.exited.join(","));
+                    }
+                    if !t.entered.is_empty() {
+                        print!("  enter {}", t.entered.join(","));
+                    }
+                    println!();
+                    for a in &t.actions {
+                        match a {
+                            super::trace::Effect::Say { text } => {
+                                println!("             say: {text}")
+                            }
+                            super::trace::Effect::Log { label, value } => println!(
+                                "             log{}: {value}",
+                                label.as_ref().map(|l| format!(" {l}")).unwrap_or_default()
+                            ),
+                            super::trace::Effect::StartSkill { invoke_id, skill, args } => {
+                                println!("             start {skill} as {invoke_id} {args}")
+                            }
+                            super::trace::Effect::CancelSkill { invoke_id } => {
+                                println!("             cancel {invoke_id}")
+                            }
+                            super::trace::Effect::Error { message } => {
+                                println!("             error: {message}")
+                            }
+                            super::trace::Effect::Send { event, target: Some(t), .. } => {
+                                println!("             send {event} to {t}")
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+            }
+            if json {
+                #[derive(serde::Serialize)]
+                struct Summary<'a> {
+                    #[serde(rename = "final")]
+                    final_state: Option<&'a str>,
+                    configuration: &'a [String],
+                    macrosteps: u64,
+                }
+                let summary = Summary {
+                    final_state: out.final_state.as_deref(),
+                    configuration: &out.configuration,
+                    macrosteps: out.macrosteps,
+                };
+                println!("{}", serde_json::to_string(&summary)?);
+            } else {
+                println!("final: {}", out.final_state.as_deref().unwrap_or("(none)"));
+                println!("configuration: {}", out.configuration.join(" "));
+                println!(
+                    "macrosteps: {}  simulated time: {:.3}s",
+                    out.macrosteps,
+                    out.time_ms as f64 / 1000.0
+                );
+            }
+            Ok(if out.final_state.is_some() { 0 } else { 1 })
+        }
+        Command::Render { file, format, output } => {
+            let loaded = match load_file(&file, None) {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(2);
+                }
+            };
+            let text = match format {
+                RenderFormat::Dot => super::render::to_dot(&loaded.chart),
+                RenderFormat::Mermaid => super::render::to_mermaid(&loaded.chart),
+                RenderFormat::Svg => match super::render::to_svg(&loaded.chart) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return Ok(1);
+                    }
+                },
+            };
+            match output {
+                Some(p) => std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?,
+                None => print!("{text}"),
+            }
+            Ok(0)
+        }
+        Command::Schema => {
+            print!("{}", super::schema::CHART_SCHEMA);
+            Ok(0)
+        }
+        Command::Bench { json, events, repeats } => {
+            let r = super::bench::run_bench(events, repeats);
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("build: {}  events per shape: {}", r.build, r.events_per_shape);
+                println!("{:<10} {:>16} {:>16}", "shape", "ambidex tr/s", "statig tr/s");
+                println!(
+                    "{:<10} {:>16.0} {:>16.0}",
+                    "flat", r.flat_transitions_per_s, r.statig_flat_transitions_per_s
+                );
+                println!(
+                    "{:<10} {:>16.0} {:>16.0}",
+                    "nested", r.nested_transitions_per_s, r.statig_nested_transitions_per_s
+                );
+                println!(
+                    "{:<10} {:>16.0} {:>16.0}",
+                    "parallel", r.parallel_transitions_per_s, r.statig_parallel_transitions_per_s
+                );
+            }
+            Ok(0)
+        }
+        Command::Import { file, output } => {
+            let loaded = match load_file(&file, None) {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(2);
+                }
+            };
+            std::fs::write(&output, super::yaml_writer::to_yaml(&loaded.chart))
+                .with_context(|| format!("writing {}", output.display()))?;
+            Ok(0)
+        }
+        Command::Export { file, output } => {
+            let loaded = match load_file(&file, None) {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(2);
+                }
+            };
+            std::fs::write(&output, super::scxml::export(&loaded.chart))
+                .with_context(|| format!("writing {}", output.display()))?;
+            Ok(0)
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! `ambidex node hsm --chart FILE`: the statechart on real time, driving the cell over the bus.
+//!
+//! The interpreter stays pure; this adapter feeds it and carries out what it asks:
+//! - events in: every `BusEvent` on `ambidex/<cell>/events/**` becomes the statechart event
+//!   `<source>.<name>` (a source `arm/right` reads `arm.right`), nodes appearing and vanishing
+//!   become `node.<name>.appear` / `node.<name>.vanish`, and skill completions become
+//!   `done.invoke.ID` / `error.invoke.ID` (with the result or `{"error", "kind"}` as data);
+//!   feedback arrives as `feedback.invoke.ID`;
+//! - effects out: invoked skills start and cancel over the bus ([`BusSkillRunner`]), `say`
+//!   calls `speech.say`, `send` with a target publishes on `ambidex/<cell>/<target>/inbox`;
+//! - every macrostep is published on `ambidex/<cell>/hsm/trace` and appended to a JSON-lines
+//!   trace file.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+use tokio::sync::{mpsc, oneshot};
+
+use super::interpreter::{Clock, Interpreter, SkillRunner, SystemClock};
+use super::trace::{Effect, Event, MacrostepTrace};
+use crate::bus::presence::{NodeWatcher, PresenceKind};
+use crate::bus::skill::{CallOptions, FailureKind, RawEvent, SkillClient, SkillError};
+use crate::bus::{codec, registry, Message, Node};
+
+/// One macrostep on the bus: the trace record as JSON text (its shape is
+/// [`MacrostepTrace`]'s serde form).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TraceRecord {
+    pub chart: String,
+    pub json: String,
+}
+impl Message for TraceRecord {
+    const TYPE_NAME: &'static str = "hsm.TraceRecord";
+}
+
+/// How to run the chart node.
+#[derive(Debug, Clone)]
+pub struct HsmOptions {
+    pub chart: PathBuf,
+    /// Skill catalogue to check `invoke`s against before running.
+    pub skills: Option<PathBuf>,
+    /// JSON-lines trace file (appended).
+    pub trace_file: Option<PathBuf>,
+    /// Stop when a top-level final state is reached.
+    pub exit_on_final: bool,
+}
+
+/// What the run ended with.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct HsmOutcome {
+    pub final_state: Option<String>,
+    pub macrosteps: u64,
+}
+
+/// The statechart event name of a bus event from `source`.
+pub fn event_name(source: &str, name: &str) -> String {
+    format!("{}.{}", source.replace('/', "."), name)
+}
+
+/// Starts and cancels invoked skills over the bus; completions come back as events.
+pub struct BusSkillRunner {
+    client: SkillClient,
+    events: mpsc::UnboundedSender<Event>,
+    running: HashMap<String, oneshot::Sender<()>>,
+}
+
+impl BusSkillRunner {
+    pub fn new(client: SkillClient, events: mpsc::UnboundedSender<Event>) -> Self {
+        BusSkillRunner { client, events, running: HashMap::new() }
+    }
+}
+
+fn error_kind(e: &SkillError) -> &'static str {
+    match e {
+        SkillError::NoServer { .. } => "no_server",
+        SkillError::Timeout { .. } => "timeout",
+        SkillError::Failed { failure, .. } => match failure.kind {
+            FailureKind::BadGoal => "bad_goal",
+            FailureKind::Rejected => "rejected",
+            FailureKind::Aborted => "aborted",
+            FailureKind::Cancelled => "cancelled",
+        },
+        SkillError::ServerVanished { .. } => "server_vanished",
+        SkillError::Codec { .. } => "codec",
+        SkillError::Bus { .. } => "bus",
+    }
+}
+
+impl SkillRunner for BusSkillRunner {
+    fn start(&mut self, invoke_id: &str, skill: &str, args: &serde_json::Value) {
+        let events = self.events.clone();
+        let error = move |id: &str, kind: &str, message: String| {
+            let _ = events.send(Event::with_data(
+                format!("error.invoke.{id}"),
+                serde_json::json!({"error": message, "kind": kind}),
+            ));
+        };
+        let Some(entry) = registry::skill(skill) else {
+            error(invoke_id, "unknown_skill", format!("this build knows no skill `{skill}`"));
+            return;
+        };
+        let goal = match entry.encode_goal(args.clone()) {
+            Ok(g) => g,
+            Err(e) => {
+                error(invoke_id, "bad_goal", format!("not a valid goal for `{skill}`: {e}"));
+                return;
+            }
+        };
+        let (cancel_tx, mut cancel_rx) = oneshot::channel();
+        self.running.insert(invoke_id.to_string(), cancel_tx);
+        let client = self.client.clone();
+        let events = self.events.clone();
+        let id = invoke_id.to_string();
+        let skill = skill.to_string();
+        tokio::spawn(async move {
+            let mut goal = match client.start_raw(&skill, goal, CallOptions::default()).await {
+                Ok(g) => g,
+                Err(e) => {
+                    error(&id, error_kind(&e), e.to_string());
+                    return;
+                }
+            };
+            loop {
+                let next = tokio::select! {
+                    n = goal.next() => n,
+                    _ = &mut cancel_rx => {
+                        // The interpreter has left the invoking state: it ignores what follows.
+                        goal.cancel().await;
+                        return;
+                    }
+                };
+                let Some(next) = next else { return };
+                let json = |bytes: &[u8]| {
+                    registry::to_json(bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null)
+                };
+                match next {
+                    Ok(RawEvent::Feedback(bytes)) => {
+                        let _ = events.send(Event::with_data(format!("feedback.invoke.{id}"), json(&bytes)));
+                    }
+                    Ok(RawEvent::Done(bytes)) => {
+                        let _ = events.send(Event::with_data(format!("done.invoke.{id}"), json(&bytes)));
+                        return;
+                    }
+                    Err(e) => {
+                        error(&id, error_kind(&e), e.to_string());
+                        return;
+                    }
+                }
+            }
+        });
+    }
+
+    fn cancel(&mut self, invoke_id: &str) {
+        if let Some(tx) = self.running.remove(invoke_id) {
+            let _ = tx.send(());
+        }
+    }
+}
+
+struct TraceSink {
+    chart: String,
+    file: Option<std::fs::File>,
+    publisher: crate::bus::pubsub::Publisher<TraceRecord>,
+}
+
+impl TraceSink {
+    async fn emit(&mut self, trace: &MacrostepTrace) {
+        let json = serde_json::to_string(trace).unwrap_or_default();
+        if let Some(f) = &mut self.file {
+            if let Err(e) = writeln!(f, "{json}").and_then(|_| f.flush()) {
+                tracing::error!(error = %e, "cannot write the trace file");
+            }
+        }
+        let record = TraceRecord { chart: self.chart.clone(), json };
+        if let Err(e) = self.publisher.put(&record).await {
+            tracing::warn!(error = %e, "trace not published");
+        }
+    }
+}
+
+/// Carries out the effects of a macrostep that leave the interpreter.
+fn perform(node: &Node, effects: &[Effect]) {
+    for effect in effects {
+        match effect {
+            Effect::Say { text } => {
+                let client = node.client();
+                let goal =
+                    crate::speech::SayGoal { text: text.clone(), voice: None, priority: 0, interrupt: false };
+                tokio::spawn(async move {
+                    let opts = CallOptions::timeout(Duration::from_secs(120));
+                    if let Err(e) = client.call::<crate::speech::Say>(&goal, opts).await {
+                        tracing::warn!(error = %e, text = %goal.text, "could not say");
+                    }
+                });
+            }
+            Effect::Send { event, target: Some(target), data, .. } => {
+                let key = format!("ambidex/{}/{}/inbox", node.cell(), target);
+                let msg = crate::bus::messages::BusEvent {
+                    name: event.clone(),
+                    source: node.name().to_string(),
+                    t_unix_ns: 0,
+                    data_json: data.to_string(),
+                };
+                let session = node.bus().session().clone();
+                tokio::spawn(async move {
+                    if let Err(e) = session.put(key.clone(), codec::encode(&msg)).await {
+                        tracing::warn!(error = %e, %key, "send not delivered");
+                    }
+                });
+            }
+            Effect::Log { label, value } => {
+                tracing::info!(label = label.as_deref().unwrap_or(""), value = %value, "chart log");
+            }
+            Effect::Error { message } => tracing::warn!(%message, "chart error"),
+            _ => {}
+        }
+    }
+}
+
+/// Loads a chart (YAML or SCXML), checked against the catalogue when one is given; the
+/// error lists every problem with file, line and column.
+pub fn load_chart(path: &Path, skills: Option<&Path>) -> anyhow::Result<super::model::Chart> {
+    let catalogue = match skills {
+        Some(p) => Some(super::load::load_catalogue(p).map_err(|e| anyhow::anyhow!("{e}"))?),
+        None => None,
+    };
+    let loaded = super::load::load_file(path, catalogue.as_ref()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    for w in &loaded.warnings {
+        tracing::warn!("{w}");
+    }
+    Ok(loaded.chart)
+}
+
+/// Runs the chart on `node` until a final state (if asked), the shutdown future, or forever.
+pub async fn run(
+    node: Arc<Node>,
+    options: &HsmOptions,
+    shutdown: impl std::future::Future<Output = ()>,
+) -> anyhow::Result<HsmOutcome> {
+    let chart = load_chart(&options.chart, options.skills.as_deref())?;
+    let name = chart.name.clone();
+    let mut it =
+        Interpreter::new(Arc::new(chart)).map_err(|e| anyhow::anyhow!("{}: {e}", options.chart.display()))?;
+    let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
+    let mut runner = BusSkillRunner::new(node.client(), tx.clone());
+    let file = match &options.trace_file {
+        Some(p) => {
+            if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)?;
+            }
+            Some(std::fs::OpenOptions::new().create(true).append(true).open(p)?)
+        }
+        None => None,
+    };
+    let mut sink = TraceSink { chart: name, file, publisher: node.publisher::<TraceRecord>("trace").await? };
+
+    // Bus events and presence become statechart events.
+    let events = node
+        .subscribe::<crate::bus::messages::BusEvent>(&format!("ambidex/{}/events/**", node.cell()))
+        .await?;
+    let tx_events = tx.clone();
+    let own = node.name().to_string();
+    tokio::spawn(async move {
+        while let Some(r) = events.recv().await {
+            let ev = r.msg;
+            let data = serde_json::from_str(&ev.data_json).unwrap_or(serde_json::Value::Null);
+            if tx_events.send(Event::with_data(event_name(&ev.source, &ev.name), data)).is_err() {
+                break;
+            }
+        }
+    });
+    let watcher = NodeWatcher::new(node.bus()).await?;
+    let tx_presence = tx.clone();
+    tokio::spawn(async move {
+        while let Some(p) = watcher.next().await {
+            if p.node == own {
+                continue;
+            }
+            let what = match p.event {
+                PresenceKind::Appear => "appear",
+                PresenceKind::Vanish => "vanish",
+            };
+            let ev = Event::with_data(
+                format!("node.{}.{what}", p.node.replace('/', ".")),
+                serde_json::json!({"node": p.node}),
+            );
+            if tx_presence.send(ev).is_err() {
+                break;
+            }
+        }
+    });
+
+    let mut clock = SystemClock::default();
+    let first = it.start(&mut runner);
+    perform(&node, &first.actions);
+    sink.emit(&first).await;
+    tokio::pin!(shutdown);
+    loop {
+        if !it.is_running() || (options.exit_on_final && it.final_state().is_some()) {
+            break;
+        }
+        let wait = it.next_timer_ms().map(|due| Duration::from_millis(due.saturating_sub(clock.now_ms())));
+        let mut traces = Vec::new();
+        tokio::select! {
+            ev = rx.recv() => {
+                let Some(ev) = ev else { break };
+                traces.extend(it.advance_to(clock.now_ms(), &mut runner));
+                it.push_event(ev);
+                // Take whatever else arrived at the same moment in the same pass.
+                while let Ok(more) = rx.try_recv() {
+                    it.push_event(more);
+                }
+                traces.extend(it.run_pending(&mut runner));
+            }
+            _ = async { match wait { Some(w) => tokio::time::sleep(w).await, None => std::future::pending().await } } => {
+                traces.extend(it.advance_to(clock.now_ms(), &mut runner));
+            }
+            _ = &mut shutdown => break,
+        }
+        for t in &traces {
+            perform(&node, &t.actions);
+            sink.emit(t).await;
+        }
+    }
+    Ok(HsmOutcome { final_state: it.final_state().map(str::to_string), macrosteps: it.macrosteps() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::event_name;
+
+    #[test]
+    fn bus_event_names() {
+        assert_eq!(event_name("vision", "jar.visible"), "vision.jar.visible");
+        assert_eq!(event_name("arm/right", "reached"), "arm.right.reached");
+    }
+}

@@ -1,0 +1,248 @@
+//! Command line of the kinematics module (`ambidex ik ...`, `ambidex reach-map`).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{bail, Context};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+
+use super::budget_clock::BudgetClock;
+use super::cell::{Cell, Side};
+use super::chain::SerialChain;
+use super::ik::{IkConfig, IkSolver, IkStatus, IkTarget};
+use super::reach_map::{self, ReachMapConfig};
+use super::symmetry::Strategy;
+use super::trac_ik_protocol;
+use super::urdf_loader::load_urdf_file;
+
+/// Subcommands of the kinematics module; wire as `ambidex ik ...` and `ambidex reach-map`.
+#[derive(Debug, clap::Subcommand)]
+pub enum Command {
+    /// Inverse kinematics: benchmark and single solves.
+    #[command(subcommand)]
+    Ik(IkCommand),
+    /// The seed's Fig. 7 reachability map on the bimanual cell.
+    #[command(
+        about = "Reachability map of jar poses for the right arm (e.g. `ambidex reach-map --strategy search --out reach_search.png --json`)",
+        long_about = "Jar positions on a grid over the table, rotations about the jar axis every 30 deg, heights 0/15/30 cm: can the right arm pick the lid (IK within limits, security box, no collision) and bring the jar to the hand-over pose. Draws the map like the seed's Fig. 7 and prints the counts (and every pose with --json).\n\nExample:\n  ambidex reach-map --strategy eq1 --out reach_eq1.png --json"
+    )]
+    ReachMap(ReachMapArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReachMapArgs {
+    /// How the free rotation about the jar axis is chosen.
+    #[arg(long, value_enum)]
+    pub strategy: Strategy,
+    /// PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Repository root holding config/cell_geometry.yaml.
+    #[arg(long, default_value = ".")]
+    pub root: PathBuf,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print the full result (every pose) as one JSON object; otherwise a summary line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum IkCommand {
+    /// Benchmark IK on the TRAC-IK protocol for any URDF chain.
+    #[command(
+        about = "Benchmark IK on the TRAC-IK protocol (e.g. `ambidex ik bench --urdf config/robots/pa10.urdf --base base_link --tip flange --json`)",
+        long_about = "Random joint configurations inside the limits -> FK -> IK from the middle of the limits; success when x, y, z, roll, pitch, yaw are each within --tol.\n\nExample:\n  ambidex ik bench --urdf config/robots/pa10.urdf --base base_link --tip flange --samples 10000 --timeout-ms 5 --tol 1e-5 --json"
+    )]
+    Bench(BenchArgs),
+    /// Solve IK for one pose.
+    #[command(
+        about = "Solve IK for one pose (e.g. `ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --pose '0.4 0 0.6 0 1 0 0' --json`)",
+        long_about = "Solves for the tip pose `x y z qx qy qz qw` (metres, unit quaternion) in the base link's frame, from the middle of the limits or --seed-q.\nExit code 0 when converged, 1 otherwise.\n\nExample:\n  ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --pose '0.4 0 0.6 0 1 0 0' --json"
+    )]
+    Solve(SolveArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ChainArgs {
+    /// URDF file.
+    #[arg(long)]
+    pub urdf: PathBuf,
+    /// Base link of the chain.
+    #[arg(long)]
+    pub base: String,
+    /// Tip link of the chain.
+    #[arg(long)]
+    pub tip: String,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    #[arg(long, default_value_t = 10_000)]
+    pub samples: usize,
+    #[arg(long, default_value_t = 5.0)]
+    pub timeout_ms: f64,
+    #[arg(long, default_value_t = 1e-5)]
+    pub tol: f64,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// What --timeout-ms measures: `wall` (TRAC-IK's choice) or `thread-cpu` (immune to other
+    /// processes on a shared machine).
+    #[arg(long, value_enum, default_value_t = BudgetClock::Wall)]
+    pub clock: BudgetClock,
+    /// Print one JSON object (otherwise a human-readable line).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// Target `x y z qx qy qz qw` of the tip in the base frame.
+    #[arg(long, allow_hyphen_values = true)]
+    pub pose: String,
+    /// Start configuration (space-separated, radians); default: middle of the limits.
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed_q: Option<String>,
+    #[arg(long, default_value_t = 5.0)]
+    pub timeout_ms: f64,
+    #[arg(long, default_value_t = 1e-5)]
+    pub tol: f64,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(cmd: Command) -> anyhow::Result<i32> {
+    match cmd {
+        Command::Ik(IkCommand::Bench(a)) => bench(a),
+        Command::Ik(IkCommand::Solve(a)) => solve(a),
+        Command::ReachMap(a) => reach_map_cmd(a),
+    }
+}
+
+fn reach_map_cmd(a: ReachMapArgs) -> anyhow::Result<i32> {
+    let cell = Cell::load(&a.root)?;
+    let cfg = ReachMapConfig { seed: a.seed, ..ReachMapConfig::default() };
+    let map = reach_map::run(&cell, a.strategy, &cfg);
+    let shoulder = |side| {
+        let arm = cell.arm(side);
+        let p = arm.chain.joint_frame(&arm.rest_q, 1).pos;
+        (p.x, p.y)
+    };
+    reach_map::draw_png(&map, &cfg, [shoulder(Side::Right), shoulder(Side::Left)], &a.out)
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    if a.json {
+        println!("{}", serde_json::to_string(&map)?);
+    } else {
+        println!(
+            "{:?}: {} poses, pick {} , pick+handover {}, (position, height) cells with some rotation picked {}/{}, with all rotations {}",
+            map.strategy, map.total, map.pick_ok, map.handover_ok, map.cells_pick_any_rotation, map.cells, map.cells_pick_all_rotations
+        );
+    }
+    Ok(0)
+}
+
+fn load_chain(a: &ChainArgs) -> anyhow::Result<SerialChain> {
+    let model = load_urdf_file(&a.urdf)?;
+    Ok(SerialChain::new(&model, &a.base, &a.tip)?)
+}
+
+fn config(timeout_ms: f64, tol: f64, seed: u64) -> anyhow::Result<IkConfig> {
+    if !(timeout_ms > 0.0 && timeout_ms.is_finite()) {
+        bail!("--timeout-ms must be a positive number, got {timeout_ms}");
+    }
+    if !(tol > 0.0 && tol.is_finite()) {
+        bail!("--tol must be a positive number, got {tol}");
+    }
+    Ok(IkConfig {
+        tolerance: tol,
+        timeout: Duration::from_secs_f64(timeout_ms * 1e-3),
+        seed,
+        ..IkConfig::default()
+    })
+}
+
+fn bench(a: BenchArgs) -> anyhow::Result<i32> {
+    let chain = load_chain(&a.chain)?;
+    if a.samples == 0 {
+        bail!("--samples must be at least 1");
+    }
+    let mut cfg = config(a.timeout_ms, a.tol, a.seed)?;
+    cfg.clock = a.clock;
+    let mut solver = IkSolver::new(chain, cfg);
+    let report = trac_ik_protocol::run(&mut solver, a.samples, a.seed);
+    if a.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        println!(
+            "{} samples, {} dof: success {:.4}, mean {:.1} us, median {:.1} us, p99 {:.1} us",
+            report.samples, report.dof, report.success_rate, report.mean_us, report.median_us, report.p99_us
+        );
+    }
+    Ok(0)
+}
+
+fn parse_numbers(s: &str, what: &str) -> anyhow::Result<Vec<f64>> {
+    s.split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|t| !t.is_empty())
+        .map(|t| {
+            let v: f64 = t.parse().with_context(|| format!("{what}: `{t}` is not a number"))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                bail!("{what}: `{t}` is not finite")
+            }
+        })
+        .collect()
+}
+
+/// `x y z qx qy qz qw` into `base_from_tip`.
+pub fn parse_pose(s: &str) -> anyhow::Result<Isometry3<f64>> {
+    let v = parse_numbers(s, "--pose")?;
+    if v.len() != 7 {
+        bail!("--pose needs 7 numbers `x y z qx qy qz qw`, got {}", v.len());
+    }
+    let q = Quaternion::new(v[6], v[3], v[4], v[5]);
+    if q.norm() < 1e-9 {
+        bail!("--pose: the quaternion is zero");
+    }
+    Ok(Isometry3::from_parts(Translation3::new(v[0], v[1], v[2]), UnitQuaternion::from_quaternion(q)))
+}
+
+fn solve(a: SolveArgs) -> anyhow::Result<i32> {
+    let chain = load_chain(&a.chain)?;
+    let target = parse_pose(&a.pose)?;
+    let seed_q = match &a.seed_q {
+        Some(s) => parse_numbers(s, "--seed-q")?,
+        None => chain.mid_configuration(),
+    };
+    chain.check_dof(seed_q.len()).context("--seed-q")?;
+    let names = chain.joint_names().to_vec();
+    let mut solver = IkSolver::new(chain, config(a.timeout_ms, a.tol, a.seed)?);
+    let r = solver.solve(&IkTarget::Pose(target), &seed_q)?;
+    if a.json {
+        let out = serde_json::json!({
+            "status": r.status,
+            "joint_names": names,
+            "q": r.q,
+            "position_error_m": r.position_error_m,
+            "rotation_error_rad": r.rotation_error_rad,
+            "max_component_error": r.max_component_error,
+            "iterations": r.iterations,
+            "restarts": r.restarts,
+            "elapsed_us": r.elapsed_us,
+        });
+        println!("{out}");
+    } else {
+        println!("{:?} after {:.1} us ({} restarts)", r.status, r.elapsed_us, r.restarts);
+        for (n, q) in names.iter().zip(&r.q) {
+            println!("  {n} = {q:.6}");
+        }
+    }
+    Ok(if r.status == IkStatus::Converged { 0 } else { 1 })
+}

@@ -1,0 +1,62 @@
+//! Symmetry-based redundancy resolution for rotationally symmetric objects (seed Sec. IV).
+//!
+//! A grasp is a fixed `object_from_tool` transform recorded for a normalised object pose. For an
+//! object symmetric about its z axis any rotation about z gives an equally valid object frame:
+//! - `classic`: the object frame as seen (no use of the symmetry);
+//! - `eq1`: the seed's Eq. 1, `O' = [y' x z, y', z, p]` with `y' = z x d / |z x d|` and
+//!   `d = (p - e)` projected on the table (`e` the elbow in its rest posture), so that the
+//!   tool's x axis points away from the elbow;
+//! - `search` (ours): candidate angles about z starting at Eq. 1's, scored by feasibility,
+//!   joint-limit margin, manipulability and distance from rest (see `reach_map`).
+
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Strategy {
+    Classic,
+    Eq1,
+    Search,
+}
+
+/// Eq. 1: the object frame rotated about its own z axis so that its x axis, projected on the
+/// table (world z = 0), is parallel to the elbow-to-object vector. Falls back to the object
+/// frame itself when the object's z axis is parallel to that vector.
+pub fn eq1_frame(world_from_object: &Isometry3<f64>, world_elbow: &Point3<f64>) -> Isometry3<f64> {
+    let p = world_from_object.translation.vector;
+    let z = world_from_object.rotation * Vector3::z();
+    let mut d = p - world_elbow.coords;
+    d.z = 0.0;
+    let Some(y) = z.cross(&d).try_normalize(1e-12) else {
+        return *world_from_object;
+    };
+    let x = y.cross(&z);
+    let rot = Rotation3::from_basis_unchecked(&[x, y, z]);
+    Isometry3::from_parts(Translation3::from(p), UnitQuaternion::from_rotation_matrix(&rot))
+}
+
+/// The object frame turned by `angle_rad` about its own z axis.
+pub fn rotate_about_object_z(world_from_object: &Isometry3<f64>, angle_rad: f64) -> Isometry3<f64> {
+    world_from_object * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle_rad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq1_aligns_x_with_the_elbow_to_object_direction_and_keeps_z() {
+        let obj = Isometry3::new(Vector3::new(0.6, -0.2, 0.15), Vector3::z() * 2.0);
+        let elbow = Point3::new(0.1, -0.5, 0.4);
+        let o = eq1_frame(&obj, &elbow);
+        let x = o.rotation * Vector3::x();
+        let d = Vector3::new(0.5, 0.3, 0.0).normalize();
+        assert!((x - d).norm() < 1e-12, "{x} vs {d}");
+        assert!(((o.rotation * Vector3::z()) - Vector3::z()).norm() < 1e-12);
+        assert_eq!(o.translation, obj.translation);
+        // Independent of the object's own yaw: that is the point of the normalisation.
+        let turned = rotate_about_object_z(&obj, 1.0);
+        let o2 = eq1_frame(&turned, &elbow);
+        assert!((o2.to_homogeneous() - o.to_homogeneous()).abs().max() < 1e-12);
+    }
+}

@@ -1,0 +1,152 @@
+//! `ambidex chart ...` exercised through the library CLI entry point, as the binary does.
+
+use ambidex::hsm::cli::{run, Command, RenderFormat};
+use std::path::{Path, PathBuf};
+use std::process::Command as Proc;
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn tmp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ambidex-hsm-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn check_accepts_the_shipped_examples_with_the_catalogue() {
+    let files: Vec<PathBuf> = std::fs::read_dir(repo("statecharts/examples"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    assert!(files.len() >= 3);
+    let code =
+        run(Command::Check { files, skills: Some(repo("skills/catalogue.yaml")), json: false }).unwrap();
+    assert_eq!(code, 0);
+}
+
+#[test]
+fn check_fails_on_a_bad_chart() {
+    let p = tmp("bad.yaml", "states:\n  a: { on: { go: nowhere } }\n");
+    assert_eq!(run(Command::Check { files: vec![p], skills: None, json: true }).unwrap(), 1);
+}
+
+#[test]
+fn run_exit_codes_final_not_final_and_load_error() {
+    let ok = run(Command::Run {
+        file: repo("statecharts/examples/pick_and_place.yaml"),
+        events: Some(repo("statecharts/examples/pick_and_place.events")),
+        max_time: "1h".into(),
+        json: true,
+    });
+    assert_eq!(ok.unwrap(), 0);
+    let stuck = tmp("stuck.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
+    assert_eq!(
+        run(Command::Run { file: stuck, events: None, max_time: "10s".into(), json: false }).unwrap(),
+        1
+    );
+    let broken = tmp("broken.yaml", "states:\n  a: { on: { go: c } }\n");
+    assert_eq!(
+        run(Command::Run { file: broken, events: None, max_time: "10s".into(), json: false }).unwrap(),
+        2
+    );
+}
+
+#[test]
+fn max_time_stops_a_run_before_a_late_event() {
+    let chart = tmp("late.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
+    let ev = tmp("late.events", "at 2m go\n");
+    assert_eq!(
+        run(Command::Run {
+            file: chart.clone(),
+            events: Some(ev.clone()),
+            max_time: "1m".into(),
+            json: false
+        })
+        .unwrap(),
+        1
+    );
+    assert_eq!(
+        run(Command::Run { file: chart, events: Some(ev), max_time: "3m".into(), json: false }).unwrap(),
+        0
+    );
+}
+
+/// The binary's stdout: the last line of `--json` is the documented summary.
+#[test]
+fn binary_json_summary_is_the_last_line() {
+    let Some(bin) = option_env!("CARGO_BIN_EXE_ambidex") else {
+        return;
+    };
+    let out = Proc::new(bin)
+        .args(["chart", "run"])
+        .arg(repo("statecharts/examples/traffic_light.yaml"))
+        .arg("--events")
+        .arg(repo("statecharts/examples/traffic_light.events"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let last = stdout.lines().last().unwrap();
+    assert_eq!(last, r#"{"final":"done","configuration":["done"],"macrosteps":6}"#);
+}
+
+#[test]
+fn render_dot_and_mermaid() {
+    let chart = ambidex::hsm::load::load_file(&repo("statecharts/examples/bimanual_handover.yaml"), None)
+        .unwrap()
+        .chart;
+    let dot = ambidex::hsm::render::to_dot(&chart);
+    assert!(dot.contains("subgraph \"cluster_both_arms\""));
+    assert!(dot.contains("label=\"both_arms (parallel)\"; style=dashed;"));
+    assert!(dot.contains("label=\"right.reached [In('left_hold') || In('left_done')]\""), "{dot}");
+    let mm = ambidex::hsm::render::to_mermaid(&chart);
+    assert!(mm.starts_with("stateDiagram-v2\n"));
+    assert!(mm.contains("state both_arms {"));
+    assert!(
+        mm.contains("  right_reach --> right_ready : right.reached [In('left_hold') || In('left_done')]"),
+        "{mm}"
+    );
+    let out = tmp("r.dot", "");
+    assert_eq!(
+        run(Command::Render {
+            file: repo("statecharts/examples/bimanual_handover.yaml"),
+            format: RenderFormat::Dot,
+            output: Some(out.clone())
+        })
+        .unwrap(),
+        0
+    );
+    assert_eq!(std::fs::read_to_string(out).unwrap(), dot);
+}
+
+#[test]
+fn render_svg_when_graphviz_is_installed() {
+    if Proc::new("dot").arg("-V").output().is_err() {
+        eprintln!("graphviz not installed: svg not tested");
+        return;
+    }
+    let chart =
+        ambidex::hsm::load::load_file(&repo("statecharts/examples/traffic_light.yaml"), None).unwrap().chart;
+    let svg = ambidex::hsm::render::to_svg(&chart).unwrap();
+    assert!(svg.contains("<svg"));
+    assert!(svg.contains("button.pressed"));
+}
+
+#[test]
+fn import_and_export_commands_round_trip() {
+    let xml = tmp("t.scxml", "");
+    let yaml = tmp("t.yaml", "");
+    assert_eq!(
+        run(Command::Export { file: repo("statecharts/examples/traffic_light.yaml"), output: xml.clone() })
+            .unwrap(),
+        0
+    );
+    assert_eq!(run(Command::Import { file: xml, output: yaml.clone() }).unwrap(), 0);
+    assert_eq!(run(Command::Check { files: vec![yaml], skills: None, json: false }).unwrap(), 0);
+}

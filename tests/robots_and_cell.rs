@@ -1,0 +1,141 @@
+//! The shipped hand, arm and cell descriptions, the cell's feasibility test and the reach map.
+
+use std::path::Path;
+use std::time::Duration;
+
+use ambidex::kinematics::cell::{Cell, Infeasible, Side};
+use ambidex::kinematics::reach_map::{self, ReachMapConfig};
+use ambidex::kinematics::symmetry::Strategy;
+use ambidex::kinematics::{load_urdf_file, IkConfig, IkSolver, IkStatus, IkTarget, JointKind, SerialChain};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn shadow_hands_have_24_joints_coupled_and_mirrored() {
+    let r = load_urdf_file(root().join("config/robots/shadow_hand_right.urdf")).unwrap();
+    let l = load_urdf_file(root().join("config/robots/shadow_hand_left.urdf")).unwrap();
+    for m in [&r, &l] {
+        let moving: Vec<_> = m.joints.iter().filter(|j| j.kind == JointKind::Revolute).collect();
+        assert_eq!(moving.len(), 24);
+        for f in ["FF", "MF", "RF", "LF"] {
+            let j1 = &m.joints[m.joint_index(&format!("{f}J1")).unwrap()];
+            let mimic = j1.mimic.expect("J1 follows J2");
+            assert_eq!(m.joints[mimic.master].name, format!("{f}J2"));
+        }
+    }
+    // Fingertips at the zero posture: the left hand is the right one mirrored in x.
+    for tip in ["FFtip", "LFtip", "THtip"] {
+        let pr = SerialChain::new(&r, "forearm", tip).unwrap();
+        let pl = SerialChain::new(&l, "forearm", tip).unwrap();
+        let (a, b) = (pr.fk(&vec![0.0; pr.dof()]), pl.fk(&vec![0.0; pl.dof()]));
+        let (a, b) = (a.translation.vector, b.translation.vector);
+        assert!(
+            (a.x + b.x).abs() < 1e-12 && (a.y - b.y).abs() < 1e-12 && (a.z - b.z).abs() < 1e-12,
+            "{tip}: {a} vs {b}"
+        );
+    }
+    // Middle finger length from the knuckle: 0.045 + 0.025 + 0.026.
+    let mf = SerialChain::new(&r, "palm", "MFtip").unwrap();
+    let t = mf.fk(&vec![0.0; mf.dof()]).translation.vector;
+    assert!((t.z - (0.099 + 0.096)).abs() < 1e-12);
+}
+
+#[test]
+fn other_arms_solve_the_trac_ik_protocol() {
+    for file in ["iiwa14_like.urdf", "panda_like.urdf"] {
+        let m = load_urdf_file(root().join("config/robots").join(file)).unwrap();
+        let c = SerialChain::new(&m, "base_link", "flange").unwrap();
+        assert_eq!(c.dof(), 7);
+        let cfg = IkConfig { timeout: Duration::from_millis(200), ..IkConfig::default() };
+        let mut s = IkSolver::new(c, cfg);
+        let r = ambidex::kinematics::trac_ik_protocol::run(&mut s, 40, 3);
+        assert!(r.success_rate >= 0.95, "{file}: {r:?}");
+    }
+}
+
+#[test]
+fn cell_feasibility_sees_the_box_the_table_and_the_rest_posture() {
+    let cell = Cell::load(root()).unwrap();
+    let right = cell.arm(Side::Right);
+    assert_eq!(right.chain.dof(), 7);
+    let left_rest = cell.arm(Side::Left).rest_q.clone();
+    assert_eq!(cell.check(Side::Right, &right.rest_q, &left_rest), Ok(()));
+    assert_eq!(cell.check(Side::Left, &left_rest, &right.rest_q), Ok(()));
+    // Hanging straight down: the hand goes through the table.
+    let down = vec![0.0; 7];
+    match cell.check(Side::Right, &down, &left_rest) {
+        Err(Infeasible::Collision { with, .. }) => assert_eq!(with, "table"),
+        Err(Infeasible::OutsideSecurityBox { .. }) => {}
+        other => panic!("arm through the table: {other:?}"),
+    }
+    // Swung out sideways (shoulder pitch about the base x axis): the elbow leaves the box.
+    let side = vec![0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert!(matches!(cell.check(Side::Right, &side, &left_rest), Err(Infeasible::OutsideSecurityBox { .. })));
+    // The cell is one tree with both arms: a chain from one grasp frame to the other.
+    let across = SerialChain::new(&cell.model, "right_grasp", "left_grasp").unwrap();
+    assert_eq!(across.dof(), 2 * 7 + 4);
+    // IK into a pose in front of the robot.
+    let target = right.chain.fk(&right.rest_q);
+    let mut s = IkSolver::new(
+        right.chain.clone(),
+        IkConfig { timeout: Duration::from_millis(500), ..IkConfig::default() },
+    );
+    let r = s.solve(&IkTarget::Pose(target), &right.chain.mid_configuration()).unwrap();
+    assert_eq!(r.status, IkStatus::Converged);
+}
+
+#[test]
+fn reach_map_search_picks_whatever_eq1_picks_and_draws() {
+    let cell = Cell::load(root()).unwrap();
+    let cfg = ReachMapConfig {
+        xs_m: vec![0.65, 0.85],
+        ys_m: vec![-0.45],
+        heights_m: vec![0.0, 0.3],
+        rotation_step_deg: 180.0,
+        search_steps: 4,
+        // Bounded by restarts, not by time, so the debug build gives the same answers.
+        ik_timeout: Duration::from_secs(30),
+        ik_max_restarts: 3,
+        ..ReachMapConfig::default()
+    };
+    let eq1 = reach_map::run(&cell, Strategy::Eq1, &cfg);
+    let search = reach_map::run(&cell, Strategy::Search, &cfg);
+    assert_eq!(eq1.total, 2 * 2 * 2);
+    assert_eq!(search.total, eq1.total);
+    for (a, b) in eq1.poses.iter().zip(&search.poses) {
+        assert!(!a.pick_ok || b.pick_ok, "search must keep eq1's picks: {a:?} vs {b:?}");
+        assert!(!b.handover_ok || b.pick_ok);
+    }
+    assert!(search.pick_ok > 0, "{search:?}");
+    let json = serde_json::to_value(&search).unwrap();
+    assert!(json["poses"].is_array() && json["pick_ok"].is_u64() && json["handover_ok"].is_u64());
+    let png = std::env::temp_dir().join(format!("ambidex_reach_{}.png", std::process::id()));
+    reach_map::draw_png(&search, &cfg, [(0.0, -0.4), (0.0, 0.4)], &png).unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    let _ = std::fs::remove_file(&png);
+}
+
+#[test]
+fn cell_sees_the_hand_hitting_its_own_upper_arm() {
+    let cell = Cell::load(root()).unwrap();
+    let left_rest = cell.arm(Side::Left).rest_q.clone();
+    // Fold elbow and wrist (all within limits) until the hand comes back to the upper arm.
+    let mut hits = Vec::new();
+    for i in 0..=12 {
+        for k in 0..=12 {
+            let j4 = -2.39 + 4.78 * i as f64 / 12.0;
+            let j6 = -2.88 + 5.76 * k as f64 / 12.0;
+            let q = vec![std::f64::consts::FRAC_PI_2, 0.6, 0.0, j4, 0.0, j6, 0.0];
+            if let Err(Infeasible::Collision { link, with }) = cell.check(Side::Right, &q, &left_rest) {
+                hits.push((link, with));
+            }
+        }
+    }
+    let upper = ["right_link1", "right_link2", "right_link3"];
+    assert!(
+        hits.iter().any(|(l, w)| upper.contains(&w.as_str()) && !upper.contains(&l.as_str())),
+        "no hand / upper-arm collision found: {hits:?}"
+    );
+}
