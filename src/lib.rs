@@ -13,4 +13,5 @@ pub mod config;
 pub mod hsm;
 pub mod kinematics;
 pub mod launch;
+pub mod sim;
 pub mod speech;

@@ -83,6 +83,9 @@ pub enum Command {
     Chart(crate::hsm::cli::Command),
     #[command(flatten)]
     Kinematics(crate::kinematics::cli::Command),
+    /// The simulated world: run scenarios with scripts, render the camera, benchmark.
+    #[command(subcommand)]
+    Sim(crate::sim::cli::Command),
     /// Adaptive hands: exploration, trials, primitives, task models.
     #[command(subcommand)]
     Adaptive(crate::adaptive::cli::Command),
@@ -112,6 +115,9 @@ pub struct NodeArgs {
     /// hsm: keep running after a top-level final state.
     #[arg(long)]
     pub keep_running: bool,
+    /// hsm: how long an invoke waits for a node serving its skill before it fails.
+    #[arg(long, default_value_t = 3000)]
+    pub discover_ms: u64,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -283,6 +289,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                     skills: args.skills.clone(),
                     trace_file: args.trace.clone(),
                     exit_on_final: !args.keep_running,
+                    discover: std::time::Duration::from_millis(args.discover_ms),
                 };
                 // Load errors are reported before joining the bus.
                 crate::hsm::node::load_chart(&options.chart, options.skills.as_deref())?;
@@ -345,6 +352,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Chart(cmd) => crate::hsm::cli::run(cmd),
         Command::Kinematics(cmd) => crate::kinematics::cli::run(cmd),
         Command::Adaptive(cmd) => crate::adaptive::cli::run(cmd),
+        Command::Sim(cmd) => crate::sim::cli::run(cmd),
         #[cfg(feature = "vision")]
         Command::Vision(cmd) => ambidex_vision::cli::run(cmd),
         Command::Bus(cmd) => {

@@ -47,6 +47,8 @@ pub struct HsmOptions {
     pub trace_file: Option<PathBuf>,
     /// Stop when a top-level final state is reached.
     pub exit_on_final: bool,
+    /// How long an invoke waits for a node serving its skill to appear.
+    pub discover: Duration,
 }
 
 /// What the run ended with.
@@ -64,13 +66,22 @@ pub fn event_name(source: &str, name: &str) -> String {
 /// Starts and cancels invoked skills over the bus; completions come back as events.
 pub struct BusSkillRunner {
     client: SkillClient,
+    client_bus: crate::bus::Bus,
     events: mpsc::UnboundedSender<Event>,
     running: HashMap<String, oneshot::Sender<()>>,
+    /// How long an invoke waits for a node serving its skill before `error.invoke.ID`.
+    discover: Duration,
 }
 
 impl BusSkillRunner {
-    pub fn new(client: SkillClient, events: mpsc::UnboundedSender<Event>) -> Self {
-        BusSkillRunner { client, events, running: HashMap::new() }
+    pub fn new(node: &Node, events: mpsc::UnboundedSender<Event>, discover: Duration) -> Self {
+        BusSkillRunner {
+            client: node.client(),
+            client_bus: node.bus().clone(),
+            events,
+            running: HashMap::new(),
+            discover,
+        }
     }
 }
 
@@ -116,7 +127,16 @@ impl SkillRunner for BusSkillRunner {
         let events = self.events.clone();
         let id = invoke_id.to_string();
         let skill = skill.to_string();
+        let bus = self.client_bus.clone();
+        let discover = self.discover;
         tokio::spawn(async move {
+            // A node that is starting up may not be known yet: give it a moment to appear.
+            if let Ok(false) = crate::bus::presence::wait_for_skill(&bus, &skill, discover).await {
+                let cell = bus.cell().to_string();
+                let e = SkillError::NoServer { cell, skill: skill.clone() };
+                error(&id, error_kind(&e), format!("{e} (waited {discover:?})"));
+                return;
+            }
             let mut goal = match client.start_raw(&skill, goal, CallOptions::default()).await {
                 Ok(g) => g,
                 Err(e) => {
@@ -246,7 +266,7 @@ pub async fn run(
     let mut it =
         Interpreter::new(Arc::new(chart)).map_err(|e| anyhow::anyhow!("{}: {e}", options.chart.display()))?;
     let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
-    let mut runner = BusSkillRunner::new(node.client(), tx.clone());
+    let mut runner = BusSkillRunner::new(&node, tx.clone(), options.discover);
     let file = match &options.trace_file {
         Some(p) => {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -294,6 +314,8 @@ pub async fn run(
         }
     });
 
+    // Learn about the cell's other processes before the first invoke.
+    node.bus().settle(Duration::from_secs(2)).await;
     let mut clock = SystemClock::default();
     let first = it.start(&mut runner);
     perform(&node, &first.actions);

@@ -1,0 +1,15 @@
+# The person presents the jar in the hand-over area and keeps holding it until the robot's
+# fingers press it with 5 N in total for 0.5 s.
+name: handover
+seed: 1
+physics: {rate_hz: 500, solver_iterations: 4}
+jar:
+  lid_radius_m: 0.03
+  thread: {pitch_m: 0.003, turns_to_release: 1.5, static_torque_nm: 0.04, dynamic_torque_nm: 0.025}
+person:
+  hold: {xyz_m: [0.0, -0.25, 1.05], rpy_rad: [0.0, 0.0, 0.0]}
+  hold_jitter_m: [0.02, 0.02, 0.01]
+  hold_jitter_yaw_rad: 0.3
+  let_go_on_grasp_n: 5.0
+  let_go_after_s: 0.5
+camera: {noise_sigma: 2.0, blur_sigma_px: 0.5, exposure: 1.0}

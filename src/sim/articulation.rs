@@ -1,0 +1,445 @@
+//! Robots from URDF as chains of rigid bodies joined by position-controlled impulse joints.
+//!
+//! Each link is a dynamic body with the link's collision shapes; each revolute (or continuous)
+//! joint is a rapier impulse joint whose free rotation has a position motor (spring-damper in
+//! N m/rad and N m s/rad) capped at the URDF effort, so a posture commanded inside an object
+//! gives a bounded torque and hence a bounded contact force. Impulse joints rather than a
+//! reduced-coordinate multibody: rapier's multibody contacts misbehave (rapier issues 968, 656,
+//! 907). The commanded target is approached by a set-point that moves at most at the URDF
+//! velocity limit and stays inside the position limits. Fixed joints weld links; other joint
+//! types are rejected with a located error.
+//!
+//! Frames: a link's body frame is its URDF link frame. A joint's rapier frame has its x axis
+//! along the URDF joint axis, so the joint angle is the rotation about that x.
+
+use super::error::SimError;
+use super::jar::GROUP_OBJECT;
+use super::probe::GROUP_ROBOT;
+use super::world::GROUP_CELL;
+use nalgebra as na;
+use rapier3d::prelude::*;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Motor gains of a group of joints. The gains are those of a joint with the default effort;
+/// a joint with a larger effort limit (a wrist) gets gains scaled by its effort.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// Position gain at the default effort (N m/rad).
+    pub stiffness: f64,
+    /// Velocity gain at the default effort (N m s/rad).
+    pub damping: f64,
+    /// Applied when the URDF gives no effort limit (N m).
+    pub default_effort_nm: f64,
+    /// Density for links without an URDF mass (kg/m^3).
+    pub density_kg_m3: f64,
+    /// Gravity on the links (0 = the servo compensates it, as the PA-10's controller does).
+    pub gravity_scale: f64,
+    /// Armature: inertia added to every link about each axis (kg m^2).
+    pub min_inertia_kg_m2: f64,
+}
+
+/// How the root link is held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseMode {
+    /// Welded to the world (an arm on its mount).
+    Fixed,
+    /// Moved by the user (a hand on a test stand).
+    Kinematic,
+    /// A dynamic body the caller attaches (a hand welded to an arm's flange).
+    Dynamic,
+}
+
+/// One actuated joint.
+#[derive(Debug, Clone)]
+pub struct ActuatedJoint {
+    pub name: String,
+    pub handle: ImpulseJointHandle,
+    pub parent: RigidBodyHandle,
+    pub child: RigidBodyHandle,
+    /// `parent_from_joint` and `child_from_joint` (rapier joint frames).
+    frame1: Pose,
+    frame2: Pose,
+    pub lower_rad: f64,
+    pub upper_rad: f64,
+    pub max_velocity_rad_s: f64,
+    pub effort_nm: f64,
+    /// Commanded target (rad).
+    pub target_rad: f64,
+    /// Position and velocity gains of this joint (N m/rad, N m s/rad).
+    pub stiffness: f64,
+    pub damping: f64,
+    /// Rate-limited set-point the motor tracks (rad).
+    pub setpoint_rad: f64,
+    /// Measured, unwrapped angle (rad).
+    pub position_rad: f64,
+    pub velocity_rad_s: f64,
+}
+
+/// A robot built from URDF.
+#[derive(Debug, Clone)]
+pub struct Articulation {
+    /// Group name, e.g. `right_arm`.
+    pub group: String,
+    pub root: RigidBodyHandle,
+    pub joints: Vec<ActuatedJoint>,
+    /// Bodies by URDF link name.
+    pub links: HashMap<String, RigidBodyHandle>,
+    /// Colliders by URDF link name.
+    pub link_colliders: HashMap<String, Vec<ColliderHandle>>,
+    /// The link farthest from the root along the first chain (the flange of an arm).
+    pub tip_link: String,
+    /// (parent body, child body) of every URDF joint, fixed ones included.
+    edges: Vec<(RigidBodyHandle, RigidBodyHandle)>,
+}
+
+fn urdf_err(path: &Path, message: impl Into<String>) -> SimError {
+    SimError::Urdf { path: path.to_path_buf(), message: message.into() }
+}
+
+fn pose_of(o: &urdf_rs::Pose) -> Pose {
+    let [x, y, z] = o.xyz.0;
+    let [r, p, yw] = o.rpy.0;
+    let q = na::UnitQuaternion::from_euler_angles(r, p, yw);
+    super::convert::to_pose(&na::Isometry3::from_parts(na::Translation3::new(x, y, z), q))
+}
+
+/// Rotation taking x onto `axis` (unit).
+fn x_to(axis: Vector) -> Rotation {
+    Rotation::from_rotation_arc(Vector::X, axis)
+}
+
+impl Articulation {
+    /// Reads `urdf_path` and builds the robot with its root link at `world_from_root`.
+    pub fn build(
+        world: &mut PhysicsWorld,
+        urdf_path: &Path,
+        group: &str,
+        world_from_root: Pose,
+        base: BaseMode,
+        gains: Gains,
+    ) -> Result<Articulation, SimError> {
+        let robot = urdf_rs::read_file(urdf_path).map_err(|e| urdf_err(urdf_path, e.to_string()))?;
+        let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+        let mut has_parent = std::collections::HashSet::new();
+        for j in &robot.joints {
+            children.entry(j.parent.link.as_str()).or_default().push(j);
+            if !has_parent.insert(j.child.link.as_str()) {
+                return Err(urdf_err(urdf_path, format!("link `{}` has two parent joints", j.child.link)));
+            }
+        }
+        let roots: Vec<_> = robot.links.iter().filter(|l| !has_parent.contains(l.name.as_str())).collect();
+        let [root_link] = roots.as_slice() else {
+            return Err(urdf_err(urdf_path, format!("expected one root link, found {}", roots.len())));
+        };
+        let link_by_name: HashMap<&str, &urdf_rs::Link> =
+            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+
+        let groups = InteractionGroups::new(GROUP_ROBOT, GROUP_OBJECT | GROUP_CELL, InteractionTestMode::And);
+        let mut art = Articulation {
+            group: group.to_string(),
+            root: RigidBodyHandle::invalid(),
+            joints: Vec::new(),
+            links: HashMap::new(),
+            link_colliders: HashMap::new(),
+            tip_link: root_link.name.clone(),
+            edges: Vec::new(),
+        };
+        let insert_link = |world: &mut PhysicsWorld, link: &urdf_rs::Link, pose: Pose, mode: BaseMode| {
+            let rb = match mode {
+                BaseMode::Fixed => RigidBodyBuilder::fixed(),
+                BaseMode::Kinematic => RigidBodyBuilder::kinematic_position_based(),
+                BaseMode::Dynamic => RigidBodyBuilder::dynamic(),
+            }
+            .pose(pose)
+            .gravity_scale(gains.gravity_scale as f32)
+            .can_sleep(false);
+            let h = world.insert_body(rb);
+            let shapes: Vec<(SharedShape, Pose)> = link
+                .collision
+                .iter()
+                .filter_map(|c| shape_of(&c.geometry).map(|s| (s.0, pose_of(&c.origin) * s.1)))
+                .collect();
+            let urdf_mass = link.inertial.mass.value;
+            let volume: f64 = shapes.iter().map(|(s, _)| s.mass_properties(1.0).mass() as f64).sum();
+            let mut cols = Vec::new();
+            for (shape, p) in &shapes {
+                let v = shape.mass_properties(1.0).mass() as f64;
+                let m =
+                    if urdf_mass > 0.0 { urdf_mass * v / volume.max(1e-12) } else { v * gains.density_kg_m3 };
+                let c = ColliderBuilder::new(shape.clone())
+                    .position(*p)
+                    .mass(m as f32)
+                    .friction(1.0)
+                    .collision_groups(groups);
+                cols.push(world.colliders.insert_with_parent(c, h, &mut world.bodies));
+            }
+            // Armature: every link gets at least `min_inertia` about each axis. A real joint's
+            // motor and transmission add reflected inertia; without it the centimetre finger
+            // links (~1e-7 kg m^2) in a chain with a 0.3 kg palm make the impulse solver ring.
+            let arm = gains.min_inertia_kg_m2 as f32;
+            if shapes.is_empty() {
+                // A link without shapes still needs inertia: a 1 cm ball of the URDF mass.
+                let m = if urdf_mass > 0.0 { urdf_mass } else { 0.01 };
+                let mp = MassProperties::from_ball(1.0, 0.01);
+                let scale = (m / mp.mass() as f64) as f32;
+                world.bodies[h].set_additional_mass_properties(
+                    MassProperties::new(
+                        Vector::ZERO,
+                        m as f32,
+                        mp.principal_inertia() * scale + Vector::splat(arm),
+                    ),
+                    true,
+                );
+            } else if arm > 0.0 {
+                world.bodies[h].set_additional_mass_properties(
+                    MassProperties::new(Vector::ZERO, 0.0, Vector::splat(arm)),
+                    true,
+                );
+            }
+            (h, cols)
+        };
+        let (root_h, root_cols) = insert_link(world, root_link, world_from_root, base);
+        art.root = root_h;
+        art.links.insert(root_link.name.clone(), root_h);
+        art.link_colliders.insert(root_link.name.clone(), root_cols);
+
+        // Depth-first over the tree, in URDF joint order.
+        let mut stack: Vec<(&str, Pose, usize)> = vec![(root_link.name.as_str(), world_from_root, 0)];
+        let mut deepest = 0;
+        while let Some((parent_name, world_from_parent, depth)) = stack.pop() {
+            let Some(js) = children.get(parent_name) else {
+                continue;
+            };
+            for j in js.iter().rev() {
+                let child = link_by_name.get(j.child.link.as_str()).ok_or_else(|| {
+                    urdf_err(urdf_path, format!("joint `{}`: unknown child link `{}`", j.name, j.child.link))
+                })?;
+                let parent_from_child = pose_of(&j.origin);
+                let world_from_child = world_from_parent * parent_from_child;
+                let (ch, cols) = insert_link(world, child, world_from_child, BaseMode::Dynamic);
+                art.links.insert(child.name.clone(), ch);
+                art.link_colliders.insert(child.name.clone(), cols);
+                if depth + 1 > deepest {
+                    deepest = depth + 1;
+                    art.tip_link = child.name.clone();
+                }
+                let ph = art.links[parent_name];
+                art.edges.push((ph, ch));
+                match &j.joint_type {
+                    urdf_rs::JointType::Fixed => {
+                        let fj = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+                            .local_frame1(parent_from_child)
+                            .contacts_enabled(false)
+                            .build();
+                        world.insert_impulse_joint(ph, ch, fj);
+                    }
+                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                        let a = j.axis.xyz.0;
+                        let axis = Vector::new(a[0] as f32, a[1] as f32, a[2] as f32);
+                        if axis.length() < 1e-6 {
+                            return Err(urdf_err(urdf_path, format!("joint `{}`: zero axis", j.name)));
+                        }
+                        let r = x_to(axis.normalize());
+                        let frame1 = parent_from_child * Pose::from_rotation(r);
+                        let frame2 = Pose::from_rotation(r);
+                        let continuous = matches!(j.joint_type, urdf_rs::JointType::Continuous);
+                        let (lo, hi) = if continuous || j.limit.lower >= j.limit.upper {
+                            (f64::NEG_INFINITY, f64::INFINITY)
+                        } else {
+                            (j.limit.lower, j.limit.upper)
+                        };
+                        let effort =
+                            if j.limit.effort > 0.0 { j.limit.effort } else { gains.default_effort_nm };
+                        let vel = if j.limit.velocity > 0.0 { j.limit.velocity } else { 1.0 };
+                        let scale = effort / gains.default_effort_nm;
+                        let (k, c) = (gains.stiffness * scale, gains.damping * scale);
+                        let mut b = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                            .local_frame1(frame1)
+                            .local_frame2(frame2)
+                            .contacts_enabled(false)
+                            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                            .motor_position(JointAxis::AngX, 0.0, k as f32, c as f32)
+                            .motor_max_force(JointAxis::AngX, effort as f32);
+                        if lo.is_finite() && lo > -3.1 && hi < 3.1 {
+                            b = b.limits(JointAxis::AngX, [lo as f32, hi as f32]);
+                        }
+                        let handle = world.insert_impulse_joint(ph, ch, b.build());
+                        let zero = 0.0f64.clamp(lo, hi);
+                        art.joints.push(ActuatedJoint {
+                            name: j.name.clone(),
+                            handle,
+                            parent: ph,
+                            child: ch,
+                            frame1,
+                            frame2,
+                            lower_rad: lo,
+                            upper_rad: hi,
+                            max_velocity_rad_s: vel,
+                            effort_nm: effort,
+                            stiffness: k,
+                            damping: c,
+                            target_rad: zero,
+                            setpoint_rad: 0.0,
+                            position_rad: 0.0,
+                            velocity_rad_s: 0.0,
+                        });
+                    }
+                    other => {
+                        return Err(urdf_err(
+                            urdf_path,
+                            format!(
+                                "joint `{}`: type {other:?} is not supported (revolute, continuous, fixed)",
+                                j.name
+                            ),
+                        ))
+                    }
+                }
+                stack.push((child.name.as_str(), world_from_child, depth + 1));
+            }
+        }
+        Ok(art)
+    }
+
+    /// Sets the targets of all actuated joints (rad), clamped to the limits.
+    pub fn set_targets(&mut self, targets_rad: &[f64]) -> Result<(), SimError> {
+        if targets_rad.len() != self.joints.len() {
+            return Err(SimError::Command(format!(
+                "group `{}` has {} joints, got {} targets",
+                self.group,
+                self.joints.len(),
+                targets_rad.len()
+            )));
+        }
+        if let Some(i) = targets_rad.iter().position(|t| !t.is_finite()) {
+            return Err(SimError::Command(format!(
+                "group `{}`: target of `{}` is not finite",
+                self.group, self.joints[i].name
+            )));
+        }
+        for (j, t) in self.joints.iter_mut().zip(targets_rad) {
+            j.target_rad = t.clamp(j.lower_rad, j.upper_rad);
+        }
+        Ok(())
+    }
+
+    /// Moves the set-points towards the targets within the velocity limits and hands them to
+    /// the motors; call before a step.
+    pub fn before_step(&mut self, world: &mut PhysicsWorld, dt_s: f64) {
+        for j in &mut self.joints {
+            let max = j.max_velocity_rad_s * dt_s;
+            j.setpoint_rad += (j.target_rad - j.setpoint_rad).clamp(-max, max);
+            // The motor works on the wrapped angle; keep its target next to the measured one.
+            let motor_target = j.setpoint_rad - (j.position_rad - wrap(j.position_rad));
+            if let Some(ij) = world.impulse_joints.get_mut(j.handle, false) {
+                ij.data.set_motor_position(
+                    JointAxis::AngX,
+                    motor_target as f32,
+                    j.stiffness as f32,
+                    j.damping as f32,
+                );
+            }
+        }
+    }
+
+    /// Measures joint angles and speeds; call after a step.
+    pub fn after_step(&mut self, world: &PhysicsWorld) {
+        for j in &mut self.joints {
+            let p = world.bodies[j.parent].position();
+            let c = world.bodies[j.child].position();
+            let f1 = *p * j.frame1;
+            let f2 = *c * j.frame2;
+            let rel = f1.rotation.inverse() * f2.rotation;
+            let raw = 2.0 * (rel.x as f64).atan2(rel.w as f64);
+            j.position_rad += wrap(raw - wrap(j.position_rad));
+            let axis = f1.rotation * Vector::X;
+            j.velocity_rad_s =
+                (world.bodies[j.child].angvel() - world.bodies[j.parent].angvel()).dot(axis) as f64;
+        }
+    }
+
+    /// Torque each motor applies now (N m): the spring-damper law, capped at the effort.
+    pub fn efforts_nm(&self) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| {
+                (j.stiffness * (j.setpoint_rad - j.position_rad) - j.damping * j.velocity_rad_s)
+                    .clamp(-j.effort_nm, j.effort_nm)
+            })
+            .collect()
+    }
+
+    /// Puts every joint at `q_rad` at once (bodies teleported), e.g. a start posture.
+    pub fn set_targets_now(&mut self, world: &mut PhysicsWorld, q_rad: &[f64]) -> Result<(), SimError> {
+        self.set_targets(q_rad)?;
+        // Forward kinematics over the joints in tree order (parents come first).
+        for k in 0..self.joints.len() {
+            let j = &mut self.joints[k];
+            j.setpoint_rad = j.target_rad;
+            j.position_rad = j.target_rad;
+            let p = *world.bodies[j.parent].position();
+            let c = p
+                * j.frame1
+                * Pose::from_rotation(Rotation::from_rotation_x(j.target_rad as f32))
+                * j.frame2.inverse();
+            let delta = c * world.bodies[j.child].position().inverse();
+            // Move the whole subtree rigidly with the child.
+            let sub = self.subtree(self.joints[k].child);
+            for h in sub {
+                let np = delta * *world.bodies[h].position();
+                world.bodies[h].set_position(np, true);
+                world.bodies[h].set_linvel(Vector::ZERO, true);
+                world.bodies[h].set_angvel(Vector::ZERO, true);
+            }
+        }
+        Ok(())
+    }
+
+    /// Bodies of `h` and every link below it.
+    fn subtree(&self, h: RigidBodyHandle) -> Vec<RigidBodyHandle> {
+        let mut out = vec![h];
+        let mut i = 0;
+        while i < out.len() {
+            let cur = out[i];
+            for (p, c) in &self.edges {
+                if *p == cur && !out.contains(c) {
+                    out.push(*c);
+                }
+            }
+            i += 1;
+        }
+        out
+    }
+}
+
+/// rapier shape of an URDF geometry, with the shape's own offset (cylinders are along y in
+/// rapier, along z in URDF). Meshes are skipped (no mesh loader in the simulation).
+fn shape_of(g: &urdf_rs::Geometry) -> Option<(SharedShape, Pose)> {
+    let to_z = Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2));
+    match g {
+        urdf_rs::Geometry::Box { size } => {
+            let [x, y, z] = size.0;
+            Some((SharedShape::cuboid(0.5 * x as f32, 0.5 * y as f32, 0.5 * z as f32), Pose::identity()))
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            Some((SharedShape::cylinder(0.5 * *length as f32, *radius as f32), to_z))
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            Some((SharedShape::capsule_z(0.5 * *length as f32, *radius as f32), Pose::identity()))
+        }
+        urdf_rs::Geometry::Sphere { radius } => Some((SharedShape::ball(*radius as f32), Pose::identity())),
+        urdf_rs::Geometry::Mesh { .. } => None,
+    }
+}
+
+/// Wraps an angle to (-pi, pi].
+pub(crate) fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let mut a = a % t;
+    if a > std::f64::consts::PI {
+        a -= t;
+    } else if a <= -std::f64::consts::PI {
+        a += t;
+    }
+    a
+}

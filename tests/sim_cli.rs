@@ -1,0 +1,47 @@
+//! The `ambidex sim` commands as the binary calls them.
+
+use ambidex::sim::cli::{bench, run, Command};
+use ambidex::sim::Scenario;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
+    let code = run(Command::Run {
+        scenario: root().join("config/scenarios/small_lid_stuck.yaml"),
+        script: root().join("config/scenarios/scripts/close_right_hand.yaml"),
+        json: false,
+        seed: Some(4),
+        frames: None,
+        frame_every_s: 0.5,
+    })
+    .unwrap();
+    assert_eq!(code, 0);
+    let dir = std::env::temp_dir().join(format!("ambidex-sim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad_script.yaml");
+    std::fs::write(&bad, "duration_s: 1\ncommands:\n  - {at_s: 0, group: right_hand, q_rad: [0.1]}\n")
+        .unwrap();
+    let e = run(Command::Run {
+        scenario: root().join("config/scenarios/handover.yaml"),
+        script: bad,
+        json: true,
+        seed: None,
+        frames: None,
+        frame_every_s: 0.5,
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("commands[0]") && e.to_string().contains("24"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bench_reports_its_figures() {
+    let b = bench(&Scenario::default(), Path::new(&root()), 0.05, 1).unwrap();
+    assert!(b.realtime_factor > 0.0 && b.render_ms > 0.0);
+    assert_eq!((b.width, b.height), (1280, 720));
+    assert_eq!(b.physics_rate_hz, 500.0);
+}

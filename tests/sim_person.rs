@@ -1,0 +1,58 @@
+//! The person: holds the jar where the scenario says, moves it on the schedule (the
+//! "relocated during grasping" case), lets go on the schedule or once the robot grasps it.
+
+use ambidex::sim::{Scenario, World};
+use nalgebra as na;
+use std::path::Path;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn person_moves_the_jar_on_schedule_and_lets_go() {
+    let mut s = Scenario::load(&root().join("config/scenarios/relocated_during_grasping.yaml")).unwrap();
+    s.robot.enabled = false;
+    let mut w = World::from_scenario(&s, root()).unwrap();
+    w.run_until(0.9);
+    let start = w.ground_truth().world_from_jar.translation.vector;
+    assert!((start - na::Vector3::new(0.0, -0.25, 1.05)).norm() < 0.005, "held at {start}");
+    w.run_until(3.0);
+    let gt = w.ground_truth();
+    let moved = gt.world_from_jar.translation.vector;
+    // Target (0.08, -0.22, 1.07), yaw 0.4; the grip's sag under the jar's weight is ~2 mm.
+    assert!((moved - na::Vector3::new(0.08, -0.22, 1.07)).norm() < 0.005, "moved to {moved}");
+    let (_, _, yaw) = gt.world_from_jar.rotation.euler_angles();
+    assert!((yaw - 0.4).abs() < 0.02, "yaw {yaw}");
+    assert!(gt.person_holding);
+    w.run_until(6.6);
+    let gt = w.ground_truth();
+    assert!(!gt.person_holding);
+    // Dropped onto the table (top at 0.75 m): upright (base at 0.75) or tipped over (base
+    // centre a half-width above the table).
+    let z = gt.world_from_jar.translation.z;
+    assert!((0.745..0.80).contains(&z), "jar at z = {z}");
+}
+
+#[test]
+fn person_lets_go_once_the_robot_presses_the_jar() {
+    let s = Scenario::parse(
+        "robot: {enabled: false}\nperson: {let_go_on_grasp_n: 5.0, let_go_after_s: 0.3}",
+        Path::new("t.yaml"),
+    )
+    .unwrap();
+    let mut w = World::from_scenario(&s, root()).unwrap();
+    // Two probes squeezing the jar body from both sides.
+    let jar = w.ground_truth().world_from_jar;
+    let b = s.jar.body_semi_axes_m[1];
+    let a = w.add_probe("a", Default::default(), &(jar * na::Translation3::new(0.0, -(b + 0.012), 0.05)));
+    let c = w.add_probe("c", Default::default(), &(jar * na::Translation3::new(0.0, b + 0.012, 0.05)));
+    w.run_until(0.5);
+    assert!(w.ground_truth().person_holding, "let go before any grasp");
+    w.set_probe_anchor(a, &(jar * na::Translation3::new(0.0, -(b + 0.002), 0.05))).unwrap();
+    w.set_probe_anchor(c, &(jar * na::Translation3::new(0.0, b + 0.002, 0.05))).unwrap();
+    w.run_until(0.6);
+    assert!(w.ground_truth().person_holding, "let go too early");
+    w.run_until(1.2);
+    assert!(!w.ground_truth().person_holding, "still holding after a 0.3 s grasp");
+}
