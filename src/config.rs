@@ -49,15 +49,18 @@ pub enum NodeKind {
     Diag,
     /// The statechart that coordinates the cell.
     Hsm,
+    /// Marker vision: objects' poses and visible/lost/moved events.
+    Vision,
 }
 
 impl NodeKind {
-    pub const ALL: [NodeKind; 3] = [NodeKind::Speech, NodeKind::Diag, NodeKind::Hsm];
+    pub const ALL: [NodeKind; 4] = [NodeKind::Speech, NodeKind::Diag, NodeKind::Hsm, NodeKind::Vision];
     pub fn as_str(self) -> &'static str {
         match self {
             NodeKind::Speech => "speech",
             NodeKind::Diag => "diag",
             NodeKind::Hsm => "hsm",
+            NodeKind::Vision => "vision",
         }
     }
 }

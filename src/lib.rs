@@ -15,3 +15,5 @@ pub mod kinematics;
 pub mod launch;
 pub mod sim;
 pub mod speech;
+#[cfg(feature = "vision")]
+pub mod vision;

@@ -140,3 +140,34 @@ impl Skill for Stream {
     type Feedback = StreamFeedback;
     type Result = StreamResult;
 }
+
+/// An 8-bit grey camera image, row-major, `stride_bytes` per row. Published by the simulated
+/// camera on `ambidex/<cell>/sim/camera`; the vision node reads it (`--source bus`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GrayFrame {
+    /// Capture time, seconds (simulated time in lockstep, else UNIX time).
+    pub t_s: f64,
+    pub width: u32,
+    pub height: u32,
+    pub stride_bytes: u32,
+    pub data: Vec<u8>,
+}
+impl Message for GrayFrame {
+    const TYPE_NAME: &'static str = "ambidex.GrayFrame";
+}
+
+/// A tracked object's pose in the camera frame, published by the vision node on
+/// `ambidex/<cell>/vision/objects/<object>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectPoseMsg {
+    pub t_s: f64,
+    pub object: String,
+    pub visible: bool,
+    /// `camera_from_object`: translation in metres.
+    pub position_m: [f64; 3],
+    /// `camera_from_object`: rotation as a unit quaternion (x, y, z, w).
+    pub quaternion_xyzw: [f64; 4],
+}
+impl Message for ObjectPoseMsg {
+    const TYPE_NAME: &'static str = "vision.ObjectPose";
+}

@@ -93,6 +93,8 @@ fn all_types() -> &'static [TypeEntry] {
             TypeEntry::of::<StreamGoal>(),
             TypeEntry::of::<StreamFeedback>(),
             TypeEntry::of::<StreamResult>(),
+            TypeEntry::of::<GrayFrame>(),
+            TypeEntry::of::<ObjectPoseMsg>(),
             TypeEntry::of::<crate::bus::skill::SkillRequest>(),
             TypeEntry::of::<crate::bus::skill::SkillReply>(),
             TypeEntry::of::<crate::bus::skill::CancelRequest>(),

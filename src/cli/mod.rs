@@ -115,6 +115,16 @@ pub struct NodeArgs {
     /// hsm: keep running after a top-level final state.
     #[arg(long)]
     pub keep_running: bool,
+    /// vision: where frames come from: `bus` (the simulated camera), a video file, an image
+    /// folder, `v4l2:N` or `/dev/videoN`.
+    #[arg(long, default_value = "bus")]
+    pub source: String,
+    /// vision: camera, objects, detector and tracker settings.
+    #[arg(long, default_value = "config/vision.yaml")]
+    pub vision_config: PathBuf,
+    /// vision: frame rate assumed for files and folders.
+    #[arg(long, default_value_t = 30.0)]
+    pub fps: f64,
     /// hsm: how long an invoke waits for a node serving its skill before it fails.
     #[arg(long, default_value_t = 3000)]
     pub discover_ms: u64,
@@ -126,6 +136,9 @@ pub enum NodeKindArg {
     Diag,
     /// The statechart (`--chart FILE`).
     Hsm,
+    /// Marker vision (`--source bus|FILE|FOLDER|v4l2:N`).
+    #[cfg(feature = "vision")]
+    Vision,
 }
 
 impl From<NodeKindArg> for NodeKind {
@@ -134,6 +147,8 @@ impl From<NodeKindArg> for NodeKind {
             NodeKindArg::Speech => NodeKind::Speech,
             NodeKindArg::Diag => NodeKind::Diag,
             NodeKindArg::Hsm => NodeKind::Hsm,
+            #[cfg(feature = "vision")]
+            NodeKindArg::Vision => NodeKind::Vision,
         }
     }
 }
@@ -311,6 +326,24 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                     node.shutdown();
                     bus.close().await.ok();
                     Ok(if outcome.final_state.is_some() { 0 } else { 1 })
+                });
+            }
+            #[cfg(feature = "vision")]
+            if kind == NodeKind::Vision {
+                let options = crate::vision::VisionOptions {
+                    source: args.source.clone(),
+                    config: args.vision_config.clone(),
+                    fps: args.fps,
+                };
+                return runtime()?.block_on(async {
+                    let bus = Bus::open(&global.bus_options(&cell)).await?;
+                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                    let frames =
+                        crate::vision::run(node.clone(), &options, crate::cell::shutdown_signal()).await?;
+                    eprintln!("vision: {frames} frame(s)");
+                    node.shutdown();
+                    bus.close().await.ok();
+                    Ok(0)
                 });
             }
             runtime()?.block_on(async {

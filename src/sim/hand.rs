@@ -74,12 +74,14 @@ impl ShadowHand {
                 .collect();
             match found.as_slice() {
                 [i] => order.push(*i),
-                [] => return Err(SimError::Urdf {
-                    path: urdf_path.to_path_buf(),
-                    message: format!(
+                [] => {
+                    return Err(SimError::Urdf {
+                        path: urdf_path.to_path_buf(),
+                        message: format!(
                         "Shadow hand joint `{name}` not found (revolute joint named `{name}` or `*_{name}`)"
                     ),
-                }),
+                    })
+                }
                 _ => {
                     return Err(SimError::Urdf {
                         path: urdf_path.to_path_buf(),
