@@ -137,6 +137,25 @@ pub enum SkillError {
 }
 
 impl SkillError {
+    /// A short machine-readable name of the failure (`no_server`, `timeout`, `bad_goal`,
+    /// `rejected`, `aborted`, `cancelled`, `server_vanished`, `codec`, `bus`), for JSON output
+    /// and statechart guards on `error.invoke.ID`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SkillError::NoServer { .. } => "no_server",
+            SkillError::Timeout { .. } => "timeout",
+            SkillError::Failed { failure, .. } => match failure.kind {
+                FailureKind::BadGoal => "bad_goal",
+                FailureKind::Rejected => "rejected",
+                FailureKind::Aborted => "aborted",
+                FailureKind::Cancelled => "cancelled",
+            },
+            SkillError::ServerVanished { .. } => "server_vanished",
+            SkillError::Codec { .. } => "codec",
+            SkillError::Bus { .. } => "bus",
+        }
+    }
+
     /// Whether the goal ended because it was cancelled.
     pub fn is_cancelled(&self) -> bool {
         matches!(self, SkillError::Failed { failure, .. } if failure.kind == FailureKind::Cancelled)

@@ -7,7 +7,7 @@ use clap::{Args, Subcommand};
 use super::GlobalArgs;
 use crate::bus::presence::{self, NodeWatcher};
 use crate::bus::registry;
-use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};
+use crate::bus::skill::{CallOptions, RawEvent, SkillClient};
 use crate::bus::Bus;
 use crate::config::CellConfig;
 
@@ -109,20 +109,7 @@ pub struct CallArgs {
 }
 
 fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
-    candidates.map(|c| (levenshtein(name, c), c)).filter(|(d, _)| *d <= 3).min().map(|(_, c)| c)
-}
-
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur.push((prev[j] + (ca != *cb) as usize).min(prev[j + 1] + 1).min(cur[j] + 1));
-        }
-        prev = cur;
-    }
-    prev[b.len()]
+    candidates.map(|c| (strsim::levenshtein(name, c), c)).filter(|(d, _)| *d <= 3).min().map(|(_, c)| c)
 }
 
 pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> anyhow::Result<i32> {
@@ -321,7 +308,7 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
             }
             Err(e) => {
                 if args.json {
-                    println!("{}", serde_json::json!({"error": e.to_string(), "kind": error_kind(&e)}));
+                    println!("{}", serde_json::json!({"error": e.to_string(), "kind": e.kind()}));
                 }
                 eprintln!("error: {e}");
                 return Ok(1);
@@ -329,20 +316,4 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
         }
     }
     Ok(1)
-}
-
-fn error_kind(e: &SkillError) -> &'static str {
-    match e {
-        SkillError::NoServer { .. } => "no_server",
-        SkillError::Timeout { .. } => "timeout",
-        SkillError::Failed { failure, .. } => match failure.kind {
-            crate::bus::skill::FailureKind::BadGoal => "bad_goal",
-            crate::bus::skill::FailureKind::Rejected => "rejected",
-            crate::bus::skill::FailureKind::Aborted => "aborted",
-            crate::bus::skill::FailureKind::Cancelled => "cancelled",
-        },
-        SkillError::ServerVanished { .. } => "server_vanished",
-        SkillError::Codec { .. } => "codec",
-        SkillError::Bus { .. } => "bus",
-    }
 }

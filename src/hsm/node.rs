@@ -23,7 +23,7 @@ use tokio::sync::{mpsc, oneshot};
 use super::interpreter::{Clock, Interpreter, SkillRunner, SystemClock};
 use super::trace::{Effect, Event, MacrostepTrace};
 use crate::bus::presence::{NodeWatcher, PresenceKind};
-use crate::bus::skill::{CallOptions, FailureKind, RawEvent, SkillClient, SkillError};
+use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};
 use crate::bus::{codec, registry, Message, Node};
 
 /// One macrostep on the bus: the trace record as JSON text (its shape is
@@ -85,22 +85,6 @@ impl BusSkillRunner {
     }
 }
 
-fn error_kind(e: &SkillError) -> &'static str {
-    match e {
-        SkillError::NoServer { .. } => "no_server",
-        SkillError::Timeout { .. } => "timeout",
-        SkillError::Failed { failure, .. } => match failure.kind {
-            FailureKind::BadGoal => "bad_goal",
-            FailureKind::Rejected => "rejected",
-            FailureKind::Aborted => "aborted",
-            FailureKind::Cancelled => "cancelled",
-        },
-        SkillError::ServerVanished { .. } => "server_vanished",
-        SkillError::Codec { .. } => "codec",
-        SkillError::Bus { .. } => "bus",
-    }
-}
-
 impl SkillRunner for BusSkillRunner {
     fn start(&mut self, invoke_id: &str, skill: &str, args: &serde_json::Value) {
         let events = self.events.clone();
@@ -134,13 +118,13 @@ impl SkillRunner for BusSkillRunner {
             if let Ok(false) = crate::bus::presence::wait_for_skill(&bus, &skill, discover).await {
                 let cell = bus.cell().to_string();
                 let e = SkillError::NoServer { cell, skill: skill.clone() };
-                error(&id, error_kind(&e), format!("{e} (waited {discover:?})"));
+                error(&id, e.kind(), format!("{e} (waited {discover:?})"));
                 return;
             }
             let mut goal = match client.start_raw(&skill, goal, CallOptions::default()).await {
                 Ok(g) => g,
                 Err(e) => {
-                    error(&id, error_kind(&e), e.to_string());
+                    error(&id, e.kind(), e.to_string());
                     return;
                 }
             };
@@ -166,7 +150,7 @@ impl SkillRunner for BusSkillRunner {
                         return;
                     }
                     Err(e) => {
-                        error(&id, error_kind(&e), e.to_string());
+                        error(&id, e.kind(), e.to_string());
                         return;
                     }
                 }
