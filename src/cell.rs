@@ -37,6 +37,21 @@ pub async fn start_all(bus: &Bus, cell: &CellConfig) -> Result<Vec<Arc<Node>>, B
 /// The diagnostic skills: `bus.echo` answers at once, `bus.count` streams and can be cancelled.
 pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
     node.serve::<Echo, _, _>(|goal, _ctx| async move { Ok(EchoResult { seq: goal.seq }) }).await?;
+    // A bare Zenoh queryable that returns its payload: the baseline `bus bench` compares the
+    // skill round trip with, to show what the framework adds on top of Zenoh.
+    let key = format!("ambidex/{}/{}/_raw_echo", node.cell(), node.name());
+    let reply_key = key.clone();
+    node.bus()
+        .session()
+        .declare_queryable(key)
+        .callback(move |query| {
+            use zenoh::Wait;
+            let payload = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+            let _ = query.reply(reply_key.clone(), payload).wait();
+        })
+        .background()
+        .await
+        .map_err(BusError::zenoh)?;
     node.serve::<Count, _, _>(|goal, ctx| async move {
         if goal.period_ms == 0 && goal.to > 1000 {
             return Err(SkillFailure::bad_goal("period_ms = 0 allows at most 1000 counts"));

@@ -49,6 +49,9 @@ pub struct BenchReport {
     pub skill_rtt_p50_us: f64,
     pub skill_rtt_p99_us: f64,
     pub skill_rtt_samples: usize,
+    /// The same round trip on bare Zenoh (get on a queryable that returns the payload).
+    pub zenoh_query_rtt_p50_us: f64,
+    pub zenoh_query_rtt_p99_us: f64,
     pub stream_hz: f64,
     pub stream_jitter_p50_us: f64,
     pub stream_jitter_p99_us: f64,
@@ -118,6 +121,26 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
         anyhow::ensure!(r.seq == seq, "echo returned {} for {seq}", r.seq);
     }
     rtt_us.sort_by(f64::total_cmp);
+
+    // The same round trip on bare Zenoh (a queryable that returns the payload), same processes.
+    let raw_key = format!("ambidex/{cell}/bench/peer/_raw_echo");
+    let mut raw_us = Vec::with_capacity(options.rtt_samples);
+    for i in 0..(options.rtt_samples + 200) {
+        let t0 = Instant::now();
+        let replies = bus
+            .session()
+            .get(&raw_key)
+            .payload(vec![1u8; 24])
+            .consolidation(zenoh::query::ConsolidationMode::None)
+            .express(true)
+            .await
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        replies.recv_async().await.map_err(|e| anyhow::anyhow!("raw echo: {e}"))?;
+        if i >= 200 {
+            raw_us.push(t0.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    raw_us.sort_by(f64::total_cmp);
 
     // Streams: arrival times are taken in zenoh's receive callback.
     let arrivals: Arc<Mutex<Vec<Instant>>> = Arc::default();
@@ -213,6 +236,8 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
         skill_rtt_p50_us: percentile(&rtt_us, 0.50),
         skill_rtt_p99_us: percentile(&rtt_us, 0.99),
         skill_rtt_samples: rtt_us.len(),
+        zenoh_query_rtt_p50_us: percentile(&raw_us, 0.50),
+        zenoh_query_rtt_p99_us: percentile(&raw_us, 0.99),
         stream_hz,
         stream_jitter_p50_us: percentile(&jitter_us, 0.50),
         stream_jitter_p99_us: percentile(&jitter_us, 0.99),
