@@ -17,8 +17,8 @@ pub async fn start_node(bus: &Bus, spec: &NodeSpec, cell: &CellConfig) -> Result
     match spec.kind {
         NodeKind::Speech => crate::speech::node::serve(&node, cell.speech.clone()).await?,
         NodeKind::Diag => serve_diag(&node).await?,
-        // These run in the foreground (`hsm::node::run`, `vision::run`); they serve no skill.
-        NodeKind::Hsm | NodeKind::Vision => {}
+        // These run in the foreground (`hsm::node::run`, `vision::run`, `sim::node::run_node`); they serve no skill.
+        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim => {}
     }
     node.announce().await?;
     tracing::info!(node = %node.name(), kind = spec.kind.as_str(), "node up");

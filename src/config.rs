@@ -51,16 +51,20 @@ pub enum NodeKind {
     Hsm,
     /// Marker vision: objects' poses and visible/lost/moved events.
     Vision,
+    /// The simulated world.
+    Sim,
 }
 
 impl NodeKind {
-    pub const ALL: [NodeKind; 4] = [NodeKind::Speech, NodeKind::Diag, NodeKind::Hsm, NodeKind::Vision];
+    pub const ALL: [NodeKind; 5] =
+        [NodeKind::Speech, NodeKind::Diag, NodeKind::Hsm, NodeKind::Vision, NodeKind::Sim];
     pub fn as_str(self) -> &'static str {
         match self {
             NodeKind::Speech => "speech",
             NodeKind::Diag => "diag",
             NodeKind::Hsm => "hsm",
             NodeKind::Vision => "vision",
+            NodeKind::Sim => "sim",
         }
     }
 }

@@ -103,6 +103,9 @@ fn all_types() -> &'static [TypeEntry] {
             TypeEntry::of::<sp::SayFeedback>(),
             TypeEntry::of::<sp::SayResult>(),
             TypeEntry::of::<crate::hsm::node::TraceRecord>(),
+            TypeEntry::of::<crate::sim::bus_adapter::SimStep>(),
+            TypeEntry::of::<crate::sim::bus_adapter::FingertipForces>(),
+            TypeEntry::of::<crate::sim::bus_adapter::GroundTruthMsg>(),
         ]
     })
 }

@@ -125,6 +125,15 @@ pub struct NodeArgs {
     /// vision: frame rate assumed for files and folders.
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
+    /// sim: the scenario to simulate.
+    #[arg(long, default_value = "config/scenarios/handover.yaml")]
+    pub scenario: PathBuf,
+    /// sim: step only when asked (`SimStep` on ambidex/<cell>/sim/step), deterministically.
+    #[arg(long)]
+    pub lockstep: bool,
+    /// sim: camera frames per second of simulated time.
+    #[arg(long, default_value_t = 10.0)]
+    pub camera_hz: f64,
     /// hsm: how long an invoke waits for a node serving its skill before it fails.
     #[arg(long, default_value_t = 3000)]
     pub discover_ms: u64,
@@ -139,6 +148,8 @@ pub enum NodeKindArg {
     /// Marker vision (`--source bus|FILE|FOLDER|v4l2:N`).
     #[cfg(feature = "vision")]
     Vision,
+    /// The simulated world (`--scenario FILE`, `--lockstep`).
+    Sim,
 }
 
 impl From<NodeKindArg> for NodeKind {
@@ -149,6 +160,7 @@ impl From<NodeKindArg> for NodeKind {
             NodeKindArg::Hsm => NodeKind::Hsm,
             #[cfg(feature = "vision")]
             NodeKindArg::Vision => NodeKind::Vision,
+            NodeKindArg::Sim => NodeKind::Sim,
         }
     }
 }
@@ -326,6 +338,45 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                     node.shutdown();
                     bus.close().await.ok();
                     Ok(if outcome.final_state.is_some() { 0 } else { 1 })
+                });
+            }
+            if kind == NodeKind::Sim {
+                let root = std::env::current_dir()?;
+                // Scenario errors are reported before joining the bus.
+                let mut world = crate::sim::World::from_scenario_file(&args.scenario, &root)?;
+                let pacing = if args.lockstep {
+                    crate::sim::node::Pacing::Lockstep
+                } else {
+                    crate::sim::node::Pacing::RealTime
+                };
+                let camera_hz = args.camera_hz;
+                return runtime()?.block_on(async {
+                    let bus = Bus::open(&global.bus_options(&cell)).await?;
+                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                    let stop = Arc::new(AtomicBool::new(false));
+                    let mut sim_bus =
+                        crate::sim::bus_adapter::ZenohSimBus::new(node.clone(), stop.clone()).await?;
+                    eprintln!(
+                        "node {} simulating {} in cell {}",
+                        node.name(),
+                        args.scenario.display(),
+                        bus.cell()
+                    );
+                    let run = tokio::task::spawn_blocking(move || {
+                        crate::sim::node::run_node(&mut world, &mut sim_bus, pacing, camera_hz)
+                    });
+                    tokio::pin!(run);
+                    let steps = tokio::select! {
+                        r = &mut run => r?,
+                        _ = crate::cell::shutdown_signal() => {
+                            stop.store(true, std::sync::atomic::Ordering::SeqCst);
+                            run.await?
+                        }
+                    };
+                    eprintln!("sim: {steps} steps");
+                    node.shutdown();
+                    bus.close().await.ok();
+                    Ok(0)
                 });
             }
             #[cfg(feature = "vision")]

@@ -17,6 +17,7 @@
 
 pub mod articulation;
 pub mod aruco;
+pub mod bus_adapter;
 pub mod camera;
 pub mod cli;
 pub mod convert;
