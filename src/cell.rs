@@ -20,7 +20,11 @@ pub async fn start_node(bus: &Bus, spec: &NodeSpec, cell: &CellConfig) -> Result
         // These run in the foreground (`hsm::node::run`, `vision::run`, `sim::node::run_node`); they serve no skill.
         NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim => {}
     }
-    node.announce().await?;
+    // Nodes that run in the foreground announce themselves once their subscriptions are
+    // declared, so that whoever sees them appear can talk to them at once.
+    if !matches!(spec.kind, NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim) {
+        node.announce().await?;
+    }
     tracing::info!(node = %node.name(), kind = spec.kind.as_str(), "node up");
     Ok(node)
 }

@@ -100,6 +100,7 @@ pub async fn run(
         }
     });
 
+    node.announce().await?;
     node.bus().settle(std::time::Duration::from_secs(1)).await;
     let (out_tx, mut out_rx) = mpsc::unbounded_channel::<Out>();
     let shown = names.join(", ");

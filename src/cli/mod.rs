@@ -356,6 +356,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                     let stop = Arc::new(AtomicBool::new(false));
                     let mut sim_bus =
                         crate::sim::bus_adapter::ZenohSimBus::new(node.clone(), stop.clone()).await?;
+                    node.announce().await?;
                     eprintln!(
                         "node {} simulating {} in cell {}",
                         node.name(),

@@ -298,6 +298,7 @@ pub async fn run(
         }
     });
 
+    node.announce().await?;
     // Learn about the cell's other processes before the first invoke.
     node.bus().settle(Duration::from_secs(2)).await;
     let mut clock = SystemClock::default();
