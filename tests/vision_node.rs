@@ -11,7 +11,7 @@ use ambidex::bus::Node;
 use ambidex_vision::camera::{repo_path, CameraModel};
 use ambidex_vision::config::VisionConfig;
 use ambidex_vision::objects::ObjectSet;
-use ambidex_vision::synth::{self, Patch, RenderOptions, Texture};
+use ambidex_vision::synth::{self, RenderOptions};
 use common::*;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -25,15 +25,10 @@ fn jar_pose() -> Isometry3<f64> {
 }
 
 fn render(cam: &CameraModel, set: &ObjectSet, jar: Option<Isometry3<f64>>, seed: u64) -> Vec<u8> {
-    let mut patches = Vec::new();
-    if let Some(jar) = jar {
-        for m in &set.object("jar").unwrap().markers {
-            patches.push(Patch {
-                camera_from_patch: jar * m.object_from_marker,
-                texture: Texture::marker(set.dictionary, m.id, m.length_m, m.length_m / 6.0).unwrap(),
-            });
-        }
-    }
+    let patches = match jar {
+        Some(jar) => synth::object_patches(set, "jar", &jar).unwrap(),
+        None => Vec::new(),
+    };
     synth::render(cam, &patches, &RenderOptions { noise_sigma: 2.0, seed, ..Default::default() })
 }
 

@@ -11,6 +11,7 @@
 use crate::camera::CameraModel;
 use crate::dictionary::DictionaryName;
 use crate::error::{CvContext, VisionError};
+use crate::objects::ObjectSet;
 use nalgebra::{Isometry3, Point2, Point3};
 use opencv::core::{Mat, Ptr};
 use opencv::prelude::*;
@@ -261,4 +262,28 @@ pub fn facing_pose(position_m: [f64; 3], tilt_x_deg: f64, tilt_y_deg: f64, spin_
         * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_y_deg.to_radians())
         * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), spin_deg.to_radians());
     Isometry3::from_parts(Translation3::new(position_m[0], position_m[1], position_m[2]), facing * tilt)
+}
+
+/// The marker patches of object `name` of `set` at `camera_from_object` (metres), each marker
+/// with a white quiet zone of one sixth of its side, ready for [`render`].
+pub fn object_patches(
+    set: &ObjectSet,
+    name: &str,
+    camera_from_object: &Isometry3<f64>,
+) -> Result<Vec<Patch>, VisionError> {
+    let object = set.object(name).ok_or_else(|| VisionError::BadParameter {
+        name: "object",
+        value: name.to_string(),
+        why: "not an object of objects.yaml",
+    })?;
+    object
+        .markers
+        .iter()
+        .map(|m| {
+            Ok(Patch {
+                camera_from_patch: camera_from_object * m.object_from_marker,
+                texture: Texture::marker(set.dictionary, m.id, m.length_m, m.length_m / 6.0)?,
+            })
+        })
+        .collect()
 }

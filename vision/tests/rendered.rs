@@ -142,12 +142,7 @@ fn render_objects(
 ) -> opencv::core::Mat {
     let mut patches = Vec::new();
     for (name, camera_from_object) in poses {
-        for m in &set.object(name).unwrap().markers {
-            patches.push(Patch {
-                camera_from_patch: camera_from_object * m.object_from_marker,
-                texture: Texture::marker(set.dictionary, m.id, m.length_m, m.length_m / 6.0).unwrap(),
-            });
-        }
+        patches.extend(synth::object_patches(set, name, camera_from_object).unwrap());
     }
     let img = synth::render(cam, &patches, &RenderOptions { noise_sigma: 2.0, seed, ..Default::default() });
     synth::gray_mat(cam.width_px as usize, cam.height_px as usize, &img).unwrap()

@@ -5,7 +5,7 @@ use ambidex_vision::camera::{repo_path, CameraModel};
 use ambidex_vision::config::VisionConfig;
 use ambidex_vision::objects::ObjectSet;
 use ambidex_vision::source::{CaptureSource, ChannelSource, FrameSource, ImageFolderSource, RawFrame};
-use ambidex_vision::synth::{self, Patch, RenderOptions, Texture};
+use ambidex_vision::synth::{self, RenderOptions};
 use ambidex_vision::tracker::{TrackEvent, Tracker};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use opencv::prelude::*;
@@ -30,15 +30,10 @@ fn jar_at(x_m: f64) -> Isometry3<f64> {
 
 /// Grey pixels of a frame with the jar at `jar` (or an empty scene).
 fn frame(cam: &CameraModel, set: &ObjectSet, jar: Option<Isometry3<f64>>, seed: u64) -> Vec<u8> {
-    let mut patches = Vec::new();
-    if let Some(jar) = jar {
-        for m in &set.object("jar").unwrap().markers {
-            patches.push(Patch {
-                camera_from_patch: jar * m.object_from_marker,
-                texture: Texture::marker(set.dictionary, m.id, m.length_m, m.length_m / 6.0).unwrap(),
-            });
-        }
-    }
+    let patches = match jar {
+        Some(jar) => synth::object_patches(set, "jar", &jar).unwrap(),
+        None => Vec::new(),
+    };
     synth::render(cam, &patches, &RenderOptions { noise_sigma: 2.0, seed, ..Default::default() })
 }
 
