@@ -17,12 +17,13 @@ pub async fn start_node(bus: &Bus, spec: &NodeSpec, cell: &CellConfig) -> Result
     match spec.kind {
         NodeKind::Speech => crate::speech::node::serve(&node, cell.speech.clone()).await?,
         NodeKind::Diag => serve_diag(&node).await?,
-        // These run in the foreground (`hsm::node::run`, `vision::run`, `sim::node::run_node`); they serve no skill.
-        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim => {}
+        // These run in the foreground (`hsm::node::run`, `vision::run`, `sim::node::run_node`,
+        // `adaptive::node::serve` after loading the hand); they declare their own skills.
+        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive => {}
     }
     // Nodes that run in the foreground announce themselves once their subscriptions are
     // declared, so that whoever sees them appear can talk to them at once.
-    if !matches!(spec.kind, NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim) {
+    if !matches!(spec.kind, NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive) {
         node.announce().await?;
     }
     tracing::info!(node = %node.name(), kind = spec.kind.as_str(), "node up");

@@ -53,11 +53,19 @@ pub enum NodeKind {
     Vision,
     /// The simulated world.
     Sim,
+    /// An adaptive (underactuated) hand: primitives and task models.
+    Adaptive,
 }
 
 impl NodeKind {
-    pub const ALL: [NodeKind; 5] =
-        [NodeKind::Speech, NodeKind::Diag, NodeKind::Hsm, NodeKind::Vision, NodeKind::Sim];
+    pub const ALL: [NodeKind; 6] = [
+        NodeKind::Speech,
+        NodeKind::Diag,
+        NodeKind::Hsm,
+        NodeKind::Vision,
+        NodeKind::Sim,
+        NodeKind::Adaptive,
+    ];
     pub fn as_str(self) -> &'static str {
         match self {
             NodeKind::Speech => "speech",
@@ -65,6 +73,7 @@ impl NodeKind {
             NodeKind::Hsm => "hsm",
             NodeKind::Vision => "vision",
             NodeKind::Sim => "sim",
+            NodeKind::Adaptive => "adaptive",
         }
     }
 }

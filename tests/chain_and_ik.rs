@@ -212,10 +212,12 @@ fn cli_bench_and_solve_run_and_reject_bad_input() {
     assert_eq!(run(bench("flange", 5)).unwrap(), 0);
     assert!(run(bench("no_such_link", 5)).unwrap_err().to_string().contains("no_such_link"));
     assert!(run(bench("flange", 0)).is_err());
-    let solve = |pose: &str| {
+    let solve_with = |pose: Option<&str>, position: Option<&str>, free_axis: Option<&str>| {
         Command::Ik(IkCommand::Solve(SolveArgs {
             chain: chain("flange"),
-            pose: pose.into(),
+            pose: pose.map(String::from),
+            position: position.map(String::from),
+            free_axis: free_axis.map(String::from),
             seed_q: None,
             timeout_ms: 200.0,
             tol: 1e-5,
@@ -223,9 +225,18 @@ fn cli_bench_and_solve_run_and_reject_bad_input() {
             json: true,
         }))
     };
+    let solve = |pose: &str| solve_with(Some(pose), None, None);
     assert_eq!(run(solve("0.4 0.1 0.6 1 0 0 0")).unwrap(), 0);
     assert_eq!(run(solve("3 0 0.6 0 0 0 1")).unwrap(), 1);
     assert!(run(solve("0.4 0.1")).is_err());
     assert!(run(solve("0.4 0.1 x 0 0 0 1")).is_err());
     assert!(run(solve("0.4 0.1 0.6 0 0 0 0")).is_err());
+    // Position only, and a pose free about the tip's z axis.
+    assert_eq!(run(solve_with(None, Some("0.4 0.1 0.6"), None)).unwrap(), 0);
+    assert_eq!(run(solve_with(None, Some("3 0 0.6"), None)).unwrap(), 1);
+    assert!(run(solve_with(None, Some("0.4 0.1"), None)).is_err());
+    assert_eq!(run(solve_with(Some("0.4 0.1 0.6 1 0 0 0"), None, Some("0 0 1"))).unwrap(), 0);
+    let zero_axis = run(solve_with(Some("0.4 0.1 0.6 1 0 0 0"), None, Some("0 0 0"))).unwrap_err();
+    assert!(zero_axis.to_string().contains("--free-axis"), "{zero_axis}");
+    assert!(run(solve_with(None, None, None)).is_err());
 }

@@ -56,6 +56,23 @@ fn other_arms_solve_the_trac_ik_protocol() {
 }
 
 #[test]
+fn vendor_urdfs_load_and_solve_the_trac_ik_protocol() {
+    // Files as users bring them (pybullet_data's iiwa and Franka's Panda), unchanged.
+    for (file, base, tip) in [
+        ("vendor/kuka_iiwa14.urdf", "lbr_iiwa_link_0", "lbr_iiwa_link_7"),
+        ("vendor/franka_panda.urdf", "panda_link0", "panda_link8"),
+    ] {
+        let m = load_urdf_file(root().join("config/robots").join(file)).unwrap();
+        let c = SerialChain::new(&m, base, tip).unwrap();
+        assert_eq!(c.dof(), 7, "{file}");
+        let cfg = IkConfig { timeout: Duration::from_millis(200), ..IkConfig::default() };
+        let mut s = IkSolver::new(c, cfg);
+        let r = ambidex::kinematics::trac_ik_protocol::run(&mut s, 40, 5);
+        assert!(r.success_rate >= 0.95, "{file}: {r:?}");
+    }
+}
+
+#[test]
 fn cell_feasibility_sees_the_box_the_table_and_the_rest_posture() {
     let cell = Cell::load(root()).unwrap();
     let right = cell.arm(Side::Right);

@@ -177,6 +177,11 @@ impl PrimitiveExecutor {
         Self { synergies, task_models, max_step: 0.005 }
     }
 
+    /// Whether task models are loaded (for `plan_move_object`).
+    pub fn has_task_models(&self) -> bool {
+        self.task_models.is_some()
+    }
+
     /// Normalised motor positions of the grasp start.
     pub fn grasp_positions(&self) -> &[f64] {
         &self.synergies.grasp_motors

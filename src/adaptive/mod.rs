@@ -25,6 +25,7 @@ pub mod grasp;
 pub mod hand_model;
 pub mod kkt;
 pub mod kmeans;
+pub mod node;
 pub mod pca;
 pub mod planar;
 pub mod plot;

@@ -25,4 +25,6 @@ pub mod skill;
 pub use codec::Message;
 pub use node::Node;
 pub use session::{Bus, BusError, BusOptions};
-pub use skill::{CallOptions, GoalContext, Skill, SkillClient, SkillError, SkillFailure};
+pub use skill::{
+    CallOptions, FailureKind, GoalContext, GoalEvent, Skill, SkillClient, SkillError, SkillFailure,
+};

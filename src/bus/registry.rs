@@ -106,6 +106,11 @@ fn all_types() -> &'static [TypeEntry] {
             TypeEntry::of::<crate::sim::bus_adapter::SimStep>(),
             TypeEntry::of::<crate::sim::bus_adapter::FingertipForces>(),
             TypeEntry::of::<crate::sim::bus_adapter::GroundTruthMsg>(),
+            TypeEntry::of::<crate::adaptive::node::HandGoal>(),
+            TypeEntry::of::<crate::adaptive::node::PrimitiveSkillGoal>(),
+            TypeEntry::of::<crate::adaptive::node::MoveObjectSkillGoal>(),
+            TypeEntry::of::<crate::adaptive::node::MotionFeedback>(),
+            TypeEntry::of::<crate::adaptive::node::MotionResult>(),
         ]
     })
 }
@@ -121,6 +126,14 @@ fn all_skills() -> &'static [SkillEntry] {
             SkillEntry::of::<Echo>(r#"{"seq": 1}"#),
             SkillEntry::of::<Count>(r#"{"to": 5, "period_ms": 100}"#),
             SkillEntry::of::<Stream>(r#"{"hz": 1000.0, "count": 1000, "joints": 7}"#),
+            SkillEntry::of::<crate::adaptive::node::Grasp>(r#"{"hand": "t42_pp"}"#),
+            SkillEntry::of::<crate::adaptive::node::Release>(r#"{"hand": "t42_pp"}"#),
+            SkillEntry::of::<crate::adaptive::node::Primitive>(
+                r#"{"hand": "t42_pp", "synergy_set": "S1", "component": 1, "amplitude": 0.04}"#,
+            ),
+            SkillEntry::of::<crate::adaptive::node::MoveObject>(
+                r#"{"hand": "t42_pp", "start": {"x_m": 0.0, "y_m": 0.0873, "theta_rad": 0.0}, "end": {"x_m": 0.01, "y_m": 0.086, "theta_rad": 0.0}}"#,
+            ),
         ]
     })
 }

@@ -137,6 +137,33 @@ pub struct NodeArgs {
     /// hsm: how long an invoke waits for a node serving its skill before it fails.
     #[arg(long, default_value_t = 3000)]
     pub discover_ms: u64,
+    /// adaptive: the hand (`config/adaptive/HAND.yaml`), e.g. t42_pp.
+    #[arg(long, default_value = "t42_pp")]
+    pub hand: String,
+    /// adaptive: diameter of the cylinder in the hand (mm); picks the synergy sets of the
+    /// nearest size.
+    #[arg(long, default_value_t = 30.0)]
+    pub diameter_mm: f64,
+    /// adaptive: `sim` (the quasistatic model) or `dynamixel` (servos on --port).
+    #[arg(long, value_enum, default_value = "sim")]
+    pub hand_backend: crate::adaptive::cli::Backend,
+    /// adaptive: serial port of the servos.
+    #[arg(long, default_value = "/dev/ttyUSB0")]
+    pub serial_port: String,
+    #[arg(long, default_value_t = 57600)]
+    pub baud: u32,
+    /// adaptive: synergy library (default skills/primitives/HAND.yaml).
+    #[arg(long)]
+    pub primitives: Option<PathBuf>,
+    /// adaptive: trials database to train the task models for `adaptive.move_object` from.
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// adaptive: motor command period (ms).
+    #[arg(long, default_value_t = 10.0)]
+    pub period_ms: f64,
+    /// adaptive: seed of the task models' forests.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -150,6 +177,8 @@ pub enum NodeKindArg {
     Vision,
     /// The simulated world (`--scenario FILE`, `--lockstep`).
     Sim,
+    /// An adaptive hand (`--hand t42_pp --hand-backend sim|dynamixel`).
+    Adaptive,
 }
 
 impl From<NodeKindArg> for NodeKind {
@@ -161,6 +190,7 @@ impl From<NodeKindArg> for NodeKind {
             #[cfg(feature = "vision")]
             NodeKindArg::Vision => NodeKind::Vision,
             NodeKindArg::Sim => NodeKind::Sim,
+            NodeKindArg::Adaptive => NodeKind::Adaptive,
         }
     }
 }
@@ -375,6 +405,48 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                         }
                     };
                     eprintln!("sim: {steps} steps");
+                    node.shutdown();
+                    bus.close().await.ok();
+                    Ok(0)
+                });
+            }
+            if kind == NodeKind::Adaptive {
+                use crate::adaptive::node::{AdaptiveNodeConfig, HandBackendKind, LoadedHand};
+                let root = std::env::current_dir()?;
+                let mut cfg = AdaptiveNodeConfig::new(&root, &args.hand);
+                cfg.diameter_mm = args.diameter_mm;
+                if let Some(p) = &args.primitives {
+                    cfg.primitives = p.clone();
+                }
+                cfg.db = args.db.clone();
+                if !(args.period_ms > 0.0 && args.period_ms.is_finite()) {
+                    anyhow::bail!("--period-ms must be a positive number, got {}", args.period_ms);
+                }
+                cfg.period = std::time::Duration::from_secs_f64(args.period_ms * 1e-3);
+                cfg.seed = args.seed;
+                cfg.backend = match args.hand_backend {
+                    crate::adaptive::cli::Backend::Sim => HandBackendKind::Sim,
+                    crate::adaptive::cli::Backend::Dynamixel => {
+                        HandBackendKind::Dynamixel { port: args.serial_port.clone(), baud: args.baud }
+                    }
+                };
+                // Model, synergy and task-model errors are reported before joining the bus.
+                let loaded = LoadedHand::load(&cfg)?;
+                let move_object = loaded.has_task_models();
+                return runtime()?.block_on(async {
+                    let bus = Bus::open(&global.bus_options(&cell)).await?;
+                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                    crate::adaptive::node::serve(&node, loaded).await?;
+                    node.announce().await?;
+                    eprintln!(
+                        "node {} drives {} ({} mm object{}) in cell {}; Ctrl-C stops it",
+                        node.name(),
+                        cfg.hand,
+                        cfg.diameter_mm,
+                        if move_object { ", task models trained" } else { ", no task models: pass --db" },
+                        bus.cell()
+                    );
+                    crate::cell::shutdown_signal().await;
                     node.shutdown();
                     bus.close().await.ok();
                     Ok(0)

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::budget_clock::BudgetClock;
 use super::cell::{Cell, Side};
@@ -58,7 +58,7 @@ pub enum IkCommand {
     /// Solve IK for one pose.
     #[command(
         about = "Solve IK for one pose (e.g. `ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --pose '0.4 0 0.6 0 1 0 0' --json`)",
-        long_about = "Solves for the tip pose `x y z qx qy qz qw` (metres, unit quaternion) in the base link's frame, from the middle of the limits or --seed-q.\nExit code 0 when converged, 1 otherwise.\n\nExample:\n  ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --pose '0.4 0 0.6 0 1 0 0' --json"
+        long_about = "Solves for the tip pose `x y z qx qy qz qw` (metres, unit quaternion) in the base link's frame, from the middle of the limits or --seed-q. --position `x y z` solves for the tip origin only; --free-axis `ax ay az` with --pose leaves the rotation about that tip axis free.\nExit code 0 when converged, 1 otherwise.\n\nExamples:\n  ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --pose '0.4 0 0.6 0 1 0 0' --json\n  ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --position '0.4 0 0.6' --json\n  ambidex ik solve --urdf config/robots/pa10.urdf --base base_link --tip flange --pose '0.4 0 0.6 0 1 0 0' --free-axis '0 0 1' --json"
     )]
     Solve(SolveArgs),
 }
@@ -101,9 +101,21 @@ pub struct BenchArgs {
 pub struct SolveArgs {
     #[command(flatten)]
     pub chain: ChainArgs,
-    /// Target `x y z qx qy qz qw` of the tip in the base frame.
+    /// Target `x y z qx qy qz qw` of the tip in the base frame (metres, unit quaternion).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "position",
+        conflicts_with = "position"
+    )]
+    pub pose: Option<String>,
+    /// Position-only target `x y z` of the tip origin in the base frame (metres).
     #[arg(long, allow_hyphen_values = true)]
-    pub pose: String,
+    pub position: Option<String>,
+    /// With --pose: leave the rotation about this tip-frame axis `ax ay az` free (a rotationally
+    /// symmetric object): only the position and that axis' direction are constrained.
+    #[arg(long, allow_hyphen_values = true, requires = "pose")]
+    pub free_axis: Option<String>,
     /// Start configuration (space-separated, radians); default: middle of the limits.
     #[arg(long, allow_hyphen_values = true)]
     pub seed_q: Option<String>,
@@ -214,9 +226,38 @@ pub fn parse_pose(s: &str) -> anyhow::Result<Isometry3<f64>> {
     Ok(Isometry3::from_parts(Translation3::new(v[0], v[1], v[2]), UnitQuaternion::from_quaternion(q)))
 }
 
+/// `ax ay az` into a unit axis.
+fn parse_axis(s: &str) -> anyhow::Result<Unit<Vector3<f64>>> {
+    let v = parse_numbers(s, "--free-axis")?;
+    if v.len() != 3 {
+        bail!("--free-axis needs 3 numbers `ax ay az`, got {}", v.len());
+    }
+    let axis = Vector3::new(v[0], v[1], v[2]);
+    if axis.norm() < 1e-9 {
+        bail!("--free-axis: the axis is zero");
+    }
+    Ok(Unit::new_normalize(axis))
+}
+
 fn solve(a: SolveArgs) -> anyhow::Result<i32> {
     let chain = load_chain(&a.chain)?;
-    let target = parse_pose(&a.pose)?;
+    let target = match (&a.pose, &a.position) {
+        (Some(pose), None) => {
+            let base_from_tip = parse_pose(pose)?;
+            match &a.free_axis {
+                None => IkTarget::Pose(base_from_tip),
+                Some(axis) => IkTarget::FreeAxis { base_from_tip, tip_axis: parse_axis(axis)? },
+            }
+        }
+        (None, Some(position)) => {
+            let v = parse_numbers(position, "--position")?;
+            if v.len() != 3 {
+                bail!("--position needs 3 numbers `x y z`, got {}", v.len());
+            }
+            IkTarget::Position(Vector3::new(v[0], v[1], v[2]))
+        }
+        _ => bail!("give exactly one of --pose and --position"),
+    };
     let seed_q = match &a.seed_q {
         Some(s) => parse_numbers(s, "--seed-q")?,
         None => chain.mid_configuration(),
@@ -224,7 +265,7 @@ fn solve(a: SolveArgs) -> anyhow::Result<i32> {
     chain.check_dof(seed_q.len()).context("--seed-q")?;
     let names = chain.joint_names().to_vec();
     let mut solver = IkSolver::new(chain, config(a.timeout_ms, a.tol, a.seed)?);
-    let r = solver.solve(&IkTarget::Pose(target), &seed_q)?;
+    let r = solver.solve(&target, &seed_q)?;
     if a.json {
         let out = serde_json::json!({
             "status": r.status,

@@ -1,6 +1,7 @@
 //! Distances between simple convex shapes: capsules (segment + radius) and oriented boxes, and
 //! containment in an axis-aligned box. Enough for arm links, hands, table, frame bars and the
-//! security box; lighter than a general collision library.
+//! security box. Capsule-capsule is Ericson's closed form in f64; capsule-box is parry3d's
+//! closest-point query (the geometry rapier is built on).
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
@@ -85,21 +86,22 @@ pub fn point_box_distance(p: &Point3<f64>, b: &OrientedBox) -> f64 {
     d2.sqrt()
 }
 
-/// Distance from a segment to a box: the point-to-box distance along the segment is convex,
-/// so a ternary search over the segment parameter finds its minimum.
+/// Distance from a segment to a box, by parry3d (rapier's geometry): the exact closest-point
+/// query of a zero-radius capsule against a cuboid (GJK), in f32 (about 1e-7 m at these scales).
 pub fn segment_box_distance(a: &Point3<f64>, b: &Point3<f64>, bx: &OrientedBox) -> f64 {
-    let f = |t: f64| point_box_distance(&(a + (b - a) * t), bx);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    for _ in 0..60 {
-        let m1 = lo + (hi - lo) / 3.0;
-        let m2 = hi - (hi - lo) / 3.0;
-        if f(m1) <= f(m2) {
-            hi = m2;
-        } else {
-            lo = m1;
-        }
+    use rapier3d::math::{Pose, Rotation, Vector};
+    use rapier3d::parry::{query, shape};
+    let v = |x: f64, y: f64, z: f64| Vector::new(x as f32, y as f32, z as f32);
+    let segment = shape::Segment::new(v(a.x, a.y, a.z), v(b.x, b.y, b.z));
+    let cuboid = shape::Cuboid::new(v(bx.half_extents.x, bx.half_extents.y, bx.half_extents.z));
+    let q = nalgebra::UnitQuaternion::from_matrix(&bx.rot);
+    let rotation = Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize();
+    let box_pose = Pose::from_parts(v(bx.center.x, bx.center.y, bx.center.z), rotation);
+    match query::distance(&Pose::IDENTITY, &segment, &box_pose, &cuboid) {
+        Ok(d) => d.distance as f64,
+        // parry supports segment-cuboid; keep a conservative answer should it ever refuse.
+        Err(_) => 0.0,
     }
-    f(0.5 * (lo + hi)).min(f(0.0)).min(f(1.0))
 }
 
 /// Signed clearance between two capsules (negative: penetrating).

@@ -1,0 +1,501 @@
+//! The adaptive-hand node: `ambidex node adaptive --hand HAND --backend sim|dynamixel`.
+//!
+//! Serves, for one hand and one object size:
+//! - `adaptive.grasp`: close on the object at the grasp start (equal motor loads);
+//! - `adaptive.primitive`: one principal component of a synergy set with an amplitude;
+//! - `adaptive.move_object`: desired start and end object pose → classifier → task model →
+//!   motor trajectory;
+//! - `adaptive.release`: open the hand.
+//!
+//! Motor commands go out at the control rate (`period`), each a small step (at most 0.005 of a
+//! motor's range), so a goal takes physical time and a cancel stops the hand within one period.
+//! The planning and playing is [`PrimitiveExecutor`]'s; this file only puts it on the bus.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::executor::{
+    BackendError, MotorBackend, MoveObjectGoal, PlayResult, PrimitiveExecutor, PrimitiveGoal, SimBackend,
+};
+use super::grasp::{grasp_start, GraspStart};
+use super::hand_model::HandModel;
+use super::planar::{Disc, PlanarHand, Pose2};
+use super::primitives::SynergyLibrary;
+use super::store::{TrialSource, TrialStore};
+use super::task_model::{ForestParams, TaskModels};
+use crate::bus::{BusError, GoalContext, Message, Node, Skill, SkillFailure};
+
+// ---------------------------------------------------------------------------------------------
+// Skills
+
+/// `adaptive.grasp`.
+pub struct Grasp;
+/// `adaptive.release`.
+pub struct Release;
+/// `adaptive.primitive`.
+pub struct Primitive;
+/// `adaptive.move_object`.
+pub struct MoveObject;
+
+/// Goal of `adaptive.grasp` and `adaptive.release`: the hand it is meant for (checked against
+/// the node's, so that a chart written for one hand does not drive another).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandGoal {
+    #[serde(default)]
+    pub hand: Option<String>,
+}
+
+/// Goal of `adaptive.primitive`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrimitiveSkillGoal {
+    #[serde(default)]
+    pub hand: Option<String>,
+    pub synergy_set: String,
+    /// 1-based, as in the tables.
+    pub component: usize,
+    /// Normalised motor units along the component.
+    pub amplitude: f64,
+}
+
+/// Goal of `adaptive.move_object`: object poses in the hand frame (metres, radians).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MoveObjectSkillGoal {
+    #[serde(default)]
+    pub hand: Option<String>,
+    pub start: Pose2,
+    pub end: Pose2,
+}
+
+/// Feedback of the motion skills: progress and the motors just commanded (normalised).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionFeedback {
+    pub step: usize,
+    pub steps: usize,
+    pub positions: Vec<f64>,
+}
+
+/// Result of every adaptive skill.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionResult {
+    pub hand: String,
+    pub steps_sent: usize,
+    /// Motor positions read back at the end (normalised).
+    pub final_positions: Vec<f64>,
+    /// Object pose in the hand frame at the end, where the backend observes it (sim).
+    pub object: Option<Pose2>,
+}
+
+impl Message for HandGoal {
+    const TYPE_NAME: &'static str = "adaptive.HandGoal";
+}
+impl Message for PrimitiveSkillGoal {
+    const TYPE_NAME: &'static str = "adaptive.PrimitiveGoal";
+}
+impl Message for MoveObjectSkillGoal {
+    const TYPE_NAME: &'static str = "adaptive.MoveObjectGoal";
+}
+impl Message for MotionFeedback {
+    const TYPE_NAME: &'static str = "adaptive.MotionFeedback";
+}
+impl Message for MotionResult {
+    const TYPE_NAME: &'static str = "adaptive.MotionResult";
+}
+impl Skill for Grasp {
+    const NAME: &'static str = "adaptive.grasp";
+    type Goal = HandGoal;
+    type Feedback = MotionFeedback;
+    type Result = MotionResult;
+}
+impl Skill for Release {
+    const NAME: &'static str = "adaptive.release";
+    type Goal = HandGoal;
+    type Feedback = MotionFeedback;
+    type Result = MotionResult;
+}
+impl Skill for Primitive {
+    const NAME: &'static str = "adaptive.primitive";
+    type Goal = PrimitiveSkillGoal;
+    type Feedback = MotionFeedback;
+    type Result = MotionResult;
+}
+impl Skill for MoveObject {
+    const NAME: &'static str = "adaptive.move_object";
+    type Goal = MoveObjectSkillGoal;
+    type Feedback = MotionFeedback;
+    type Result = MotionResult;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Configuration
+
+/// Which motors the node drives.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum HandBackendKind {
+    /// The quasistatic model of `super::planar`.
+    Sim,
+    /// Dynamixel servos on a serial port.
+    Dynamixel { port: String, baud: u32 },
+}
+
+/// Everything `ambidex node adaptive` needs.
+#[derive(Debug, Clone)]
+pub struct AdaptiveNodeConfig {
+    /// Hand name, e.g. `t42_pp` (`config/adaptive/HAND.yaml`).
+    pub hand: String,
+    pub config_dir: PathBuf,
+    pub diameter_mm: f64,
+    pub backend: HandBackendKind,
+    /// Synergy library; default `skills/primitives/HAND.yaml`.
+    pub primitives: PathBuf,
+    /// Trials database to train the task models from (experiment trials of this hand and
+    /// size); without one, `adaptive.move_object` fails with a reason.
+    pub db: Option<PathBuf>,
+    /// Control period: one motor command per period.
+    pub period: Duration,
+    pub seed: u64,
+}
+
+impl AdaptiveNodeConfig {
+    /// Defaults for `hand` relative to the repository root `root`.
+    pub fn new(root: &std::path::Path, hand: &str) -> Self {
+        AdaptiveNodeConfig {
+            hand: hand.to_string(),
+            config_dir: root.join("config/adaptive"),
+            diameter_mm: 30.0,
+            backend: HandBackendKind::Sim,
+            primitives: root.join(format!("skills/primitives/{hand}.yaml")),
+            db: None,
+            period: Duration::from_millis(10),
+            seed: 0,
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The node
+
+/// The hand, its plans and whether it holds the object.
+struct Hand {
+    name: String,
+    model: HandModel,
+    planar: Option<(PlanarHand, Disc, GraspStart)>,
+    backend_kind: HandBackendKind,
+    backend: Option<Box<dyn ObservedBackend>>,
+    executor: PrimitiveExecutor,
+    grasped: bool,
+}
+
+/// A motor backend that may also observe the object.
+trait ObservedBackend: MotorBackend + Send {
+    fn object(&self) -> Option<Pose2>;
+    fn release(&mut self) -> Result<(), BackendError>;
+}
+
+impl ObservedBackend for SimBackend {
+    fn object(&self) -> Option<Pose2> {
+        self.holding.then(|| SimBackend::object(self))
+    }
+    fn release(&mut self) -> Result<(), BackendError> {
+        self.holding = false;
+        Ok(())
+    }
+}
+
+impl ObservedBackend for super::dynamixel::DynamixelBackend {
+    fn object(&self) -> Option<Pose2> {
+        None
+    }
+    fn release(&mut self) -> Result<(), BackendError> {
+        let n = self.n_motors();
+        self.command(&vec![0.0; n])
+    }
+}
+
+fn failure(e: impl std::fmt::Display) -> SkillFailure {
+    SkillFailure::aborted(e.to_string())
+}
+
+impl Hand {
+    fn load(cfg: &AdaptiveNodeConfig) -> anyhow::Result<Hand> {
+        use anyhow::Context;
+        let model = HandModel::load_named(&cfg.config_dir, &cfg.hand)?;
+        let lib = SynergyLibrary::load(&cfg.primitives).map_err(anyhow::Error::msg)?;
+        let file = lib
+            .nearest_size(cfg.diameter_mm * 1e-3)
+            .with_context(|| format!("{}: no synergy sets", cfg.primitives.display()))?
+            .clone();
+        let planar = match PlanarHand::new(&model) {
+            Ok(hand) => {
+                let disc = Disc { radius_m: cfg.diameter_mm * 1e-3 / 2.0 };
+                let start = grasp_start(&hand, &disc, model.grasp_preload_n)
+                    .with_context(|| format!("grasp start for a {} mm cylinder", cfg.diameter_mm))?;
+                Some((hand, disc, start))
+            }
+            Err(e) if cfg.backend == HandBackendKind::Sim => {
+                anyhow::bail!("hand '{}' has no simulation: {e}", cfg.hand)
+            }
+            Err(_) => None,
+        };
+        let task_models = match &cfg.db {
+            None => None,
+            Some(db) => {
+                let store = TrialStore::open(db)?;
+                let hid = store.hand_id(&model.hand)?;
+                let oid = store.object_id("cylinder", cfg.diameter_mm * 1e-3)?;
+                let trials =
+                    store.load_trials(hid, oid, Some(TrialSource::Experiment), model.motors.len())?;
+                if trials.is_empty() {
+                    anyhow::bail!(
+                        "{}: no experiment trials of {} / {} mm (run `ambidex adaptive explore` and `collect`)",
+                        db.display(),
+                        model.hand,
+                        cfg.diameter_mm
+                    );
+                }
+                let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+                let params = ForestParams::default();
+                Some(TaskModels::train(&model, &trials, &params, &mut rng)?)
+            }
+        };
+        Ok(Hand {
+            name: cfg.hand.clone(),
+            model,
+            planar,
+            backend_kind: cfg.backend.clone(),
+            backend: None,
+            executor: PrimitiveExecutor::new(file, task_models),
+            grasped: false,
+        })
+    }
+
+    fn check_hand(&self, hand: &Option<String>) -> Result<(), SkillFailure> {
+        match hand {
+            Some(h) if *h != self.name => Err(SkillFailure::bad_goal(format!(
+                "this node drives hand '{}', the goal is for '{h}'",
+                self.name
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// A fresh backend at the open hand (sim: the object held at the grasp start).
+    fn connect(&mut self) -> Result<(), SkillFailure> {
+        if self.backend.is_some() && !matches!(self.backend_kind, HandBackendKind::Sim) {
+            return Ok(());
+        }
+        let backend: Box<dyn ObservedBackend> = match &self.backend_kind {
+            HandBackendKind::Sim => {
+                let (hand, disc, start) = self.planar.as_ref().ok_or_else(|| failure("no simulation"))?;
+                Box::new(SimBackend::new(self.model.clone(), hand.clone(), *disc, start))
+            }
+            HandBackendKind::Dynamixel { port, baud } => {
+                Box::new(super::dynamixel::DynamixelBackend::open(port, *baud, &self.model).map_err(failure)?)
+            }
+        };
+        self.backend = Some(backend);
+        Ok(())
+    }
+}
+
+/// A backend that waits one control period after each command, so that motion takes time.
+struct Paced<'a> {
+    inner: &'a mut dyn ObservedBackend,
+    period: Duration,
+}
+
+impl MotorBackend for Paced<'_> {
+    fn n_motors(&self) -> usize {
+        self.inner.n_motors()
+    }
+    fn command(&mut self, positions: &[f64]) -> Result<(), BackendError> {
+        self.inner.command(positions)?;
+        std::thread::sleep(self.period);
+        Ok(())
+    }
+    fn read(&mut self) -> Result<Vec<f64>, BackendError> {
+        self.inner.read()
+    }
+}
+
+/// What a motion goal asks for.
+enum Motion {
+    Grasp,
+    Release,
+    Primitive(PrimitiveGoal),
+    MoveObject(MoveObjectGoal),
+}
+
+/// Plays `motion` on the hand in a blocking thread, forwarding feedback and cancel.
+async fn run_motion<S>(
+    hand: Arc<Mutex<Hand>>,
+    period: Duration,
+    motion: Motion,
+    ctx: GoalContext<S>,
+) -> Result<MotionResult, SkillFailure>
+where
+    S: Skill<Feedback = MotionFeedback, Result = MotionResult>,
+{
+    let cancel = Arc::new(AtomicBool::new(false));
+    let (fb_tx, mut fb_rx) = tokio::sync::mpsc::unbounded_channel::<MotionFeedback>();
+    let worker_cancel = cancel.clone();
+    let mut work = tokio::task::spawn_blocking(move || -> Result<MotionResult, SkillFailure> {
+        let mut hand = hand.lock().map_err(|_| failure("hand state poisoned by an earlier panic"))?;
+        let hand = &mut *hand;
+        let trajectory: Vec<Vec<f64>> = match &motion {
+            Motion::Grasp => {
+                hand.connect()?;
+                hand.grasped = true;
+                // The grasp start itself (sim: the backend starts there).
+                vec![hand.executor.grasp_positions().to_vec()]
+            }
+            Motion::Release => Vec::new(),
+            Motion::Primitive(goal) => {
+                if !hand.grasped {
+                    return Err(failure("not grasping: call adaptive.grasp first"));
+                }
+                hand.executor.plan_primitive(goal).map_err(|e| SkillFailure::bad_goal(e.to_string()))?
+            }
+            Motion::MoveObject(goal) => {
+                if !hand.grasped {
+                    return Err(failure("not grasping: call adaptive.grasp first"));
+                }
+                let dist_m = ((goal.end.x_m - goal.start.x_m).powi(2)
+                    + (goal.end.y_m - goal.start.y_m).powi(2))
+                .sqrt()
+                    + 0.02 * (goal.end.theta_rad - goal.start.theta_rad).abs();
+                // About one sample per 0.1 mm of object motion.
+                let samples = ((dist_m / 1e-4).ceil() as usize).clamp(10, 2000);
+                hand.executor.plan_move_object(goal, samples).map_err(|e| failure(e.to_string()))?
+            }
+        };
+        let backend =
+            hand.backend.as_deref_mut().ok_or_else(|| failure("not grasping: call adaptive.grasp first"))?;
+        if let Motion::Release = motion {
+            backend.release().map_err(failure)?;
+            let final_positions = backend.read().map_err(failure)?;
+            hand.grasped = false;
+            return Ok(MotionResult {
+                hand: hand.name.clone(),
+                steps_sent: 0,
+                final_positions,
+                object: None,
+            });
+        }
+        let steps = trajectory.len();
+        let mut paced = Paced { inner: backend, period };
+        let played = hand.executor.play(&mut paced, &trajectory, &worker_cancel, |step, p| {
+            if step % 5 == 0 || step == steps {
+                let _ = fb_tx.send(MotionFeedback { step, steps, positions: p.to_vec() });
+            }
+        });
+        let object = backend.object();
+        let PlayResult { steps_sent, cancelled, final_positions } = match played {
+            Ok(r) => r,
+            Err(e) => {
+                // The simulated hand knows when it dropped the object.
+                if hand.backend_kind == HandBackendKind::Sim {
+                    hand.grasped = object.is_some();
+                }
+                return Err(failure(e));
+            }
+        };
+        if cancelled {
+            return Err(SkillFailure::cancelled());
+        }
+        Ok(MotionResult { hand: hand.name.clone(), steps_sent, final_positions, object })
+    });
+    loop {
+        tokio::select! {
+            r = &mut work => {
+                while let Ok(f) = fb_rx.try_recv() {
+                    ctx.feedback(&f).await;
+                }
+                return r.map_err(|e| failure(format!("motion task: {e}")))?;
+            }
+            Some(f) = fb_rx.recv() => ctx.feedback(&f).await,
+            _ = ctx.cancelled(), if !cancel.load(Ordering::SeqCst) => cancel.store(true, Ordering::SeqCst),
+        }
+    }
+}
+
+/// A hand loaded for the node: model, synergy sets, grasp start and task models.
+pub struct LoadedHand {
+    hand: Hand,
+    period: Duration,
+}
+
+impl LoadedHand {
+    /// Loads everything `cfg` names; errors name the file and the reason. Nothing touches the
+    /// motors yet (that happens at the first `adaptive.grasp`).
+    pub fn load(cfg: &AdaptiveNodeConfig) -> anyhow::Result<LoadedHand> {
+        Ok(LoadedHand { hand: Hand::load(cfg)?, period: cfg.period })
+    }
+
+    /// Whether `adaptive.move_object` can run (task models were trained).
+    pub fn has_task_models(&self) -> bool {
+        self.hand.executor.has_task_models()
+    }
+}
+
+/// Serves the hand's four skills on `node`.
+pub async fn serve(node: &Node, loaded: LoadedHand) -> Result<(), BusError> {
+    let LoadedHand { hand, period } = loaded;
+    let hand = Arc::new(Mutex::new(hand));
+    let check = |hand: &Arc<Mutex<Hand>>, h: &Option<String>| -> Result<(), SkillFailure> {
+        hand.lock().map_err(|_| failure("hand state poisoned"))?.check_hand(h)
+    };
+    let h = hand.clone();
+    node.serve::<Grasp, _, _>(move |goal: HandGoal, ctx| {
+        let h = h.clone();
+        async move {
+            check(&h, &goal.hand)?;
+            run_motion(h, period, Motion::Grasp, ctx).await
+        }
+    })
+    .await?;
+    let h = hand.clone();
+    node.serve::<Release, _, _>(move |goal: HandGoal, ctx| {
+        let h = h.clone();
+        async move {
+            check(&h, &goal.hand)?;
+            run_motion(h, period, Motion::Release, ctx).await
+        }
+    })
+    .await?;
+    let h = hand.clone();
+    node.serve::<Primitive, _, _>(move |goal: PrimitiveSkillGoal, ctx| {
+        let h = h.clone();
+        async move {
+            check(&h, &goal.hand)?;
+            let g = PrimitiveGoal {
+                synergy_set: goal.synergy_set,
+                component: goal.component,
+                amplitude: goal.amplitude,
+            };
+            run_motion(h, period, Motion::Primitive(g), ctx).await
+        }
+    })
+    .await?;
+    let h = hand.clone();
+    node.serve::<MoveObject, _, _>(move |goal: MoveObjectSkillGoal, ctx| {
+        let h = h.clone();
+        async move {
+            check(&h, &goal.hand)?;
+            run_motion(
+                h,
+                period,
+                Motion::MoveObject(MoveObjectGoal { start: goal.start, end: goal.end }),
+                ctx,
+            )
+            .await
+        }
+    })
+    .await?;
+    Ok(())
+}
