@@ -10,6 +10,7 @@ pub mod bus;
 pub mod cell;
 pub mod cli;
 pub mod config;
+pub mod hand;
 pub mod hsm;
 pub mod kinematics;
 pub mod launch;

@@ -83,6 +83,8 @@ pub enum Command {
     Chart(crate::hsm::cli::Command),
     #[command(flatten)]
     Kinematics(crate::kinematics::cli::Command),
+    #[command(flatten)]
+    Hand(crate::hand::cli::Command),
     /// The simulated world: run scenarios with scripts, render the camera, benchmark.
     #[command(subcommand)]
     Sim(crate::sim::cli::Command),
@@ -508,6 +510,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::Chart(cmd) => crate::hsm::cli::run(cmd),
         Command::Kinematics(cmd) => crate::kinematics::cli::run(cmd),
+        Command::Hand(cmd) => crate::hand::cli::run(cmd),
         Command::Adaptive(cmd) => crate::adaptive::cli::run(cmd),
         Command::Sim(cmd) => crate::sim::cli::run(cmd),
         #[cfg(feature = "vision")]

@@ -94,7 +94,8 @@ impl ShadowHand {
             .link_colliders
             .iter()
             .filter(|(n, c)| n.ends_with("distal") && !c.is_empty())
-            .map(|(n, c)| (n.clone(), c.clone()))
+            // `<group>/<link>`: both hands of the cell have the same link names.
+            .map(|(n, c)| (format!("{group}/{n}"), c.clone()))
             .collect();
         fingertips.sort_by(|a, b| a.0.cmp(&b.0));
         if fingertips.len() != 5 {

@@ -11,7 +11,7 @@ use serde::Serialize;
 /// The contact force on one fingertip.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FingertipForce {
-    /// Fingertip name, e.g. `rh_ffdistal` or a probe's name.
+    /// `<group>/<distal link>`, e.g. `right_hand/FFdistal`, or a probe's name.
     pub name: String,
     /// Net normal contact force on the fingertip, world frame (N).
     pub force_world_n: [f64; 3],

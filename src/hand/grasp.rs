@@ -1,0 +1,440 @@
+//! Grasp prototypes (seed, Sec. III) and the routines that execute them on a
+//! [`HandBackend`]: [`grasp`] (pre-shape, then close each finger towards the target until its
+//! fingertip force reaches the threshold), [`open`] and the shared [`move_to`].
+//!
+//! Prototypes live in `skills/grasps.yaml`:
+//!
+//! ```yaml
+//! prototypes:
+//!   power:
+//!     fingers: [thumb, index, middle, ring, little]   # the fingers that close on the object
+//!     pre_shape_deg: {THJ4: 40, FFJ3: 10}              # joint name -> degrees; others 0
+//!     target_deg: {THJ4: 70, FFJ3: 90, FFJ2: 90, FFJ1: 60}
+//!     palm_from_object: {xyz_m: [0.0, -0.06, 0.07], rpy_rad: [0.0, 1.5708, 0.0]}
+//!     force_threshold_n: 1.0
+//!     min_touching_fingers: 3
+//!     object: {cylinder: {radius_m: 0.035, half_length_m: 0.06}}  # optional nominal object
+//! ```
+//! Errors name the file, line and column, and what was expected (unknown joint names and
+//! fingers included).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+
+use super::backend::{ContactShape, HandBackend};
+use super::error::HandError;
+use super::model::Finger;
+use super::posture::{joint_index, HandPosture, JOINT_NAMES, N_JOINTS};
+use super::trajectory::Trajectory;
+
+/// A joint name checked while parsing (so that an unknown one is a located error).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct JointName(usize);
+
+impl<'de> Deserialize<'de> for JointName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        joint_index(&s).map(JointName).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown joint `{s}`; expected one of {}",
+                JOINT_NAMES.join(", ")
+            ))
+        })
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransformSpec {
+    xyz_m: [f64; 3],
+    #[serde(default)]
+    rpy_rad: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereSpec {
+    radius_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CylinderSpec {
+    radius_m: f64,
+    half_length_m: f64,
+}
+
+/// `{sphere: {...}}` or `{cylinder: {...}}` (serde_yaml wants tags for enums, people do not).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectSpec {
+    sphere: Option<SphereSpec>,
+    cylinder: Option<CylinderSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PrototypeSpec {
+    #[serde(default)]
+    description: String,
+    fingers: Vec<Finger>,
+    pre_shape_deg: BTreeMap<JointName, f64>,
+    target_deg: BTreeMap<JointName, f64>,
+    palm_from_object: TransformSpec,
+    force_threshold_n: f64,
+    min_touching_fingers: usize,
+    #[serde(default)]
+    object: Option<ObjectSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GraspFile {
+    prototypes: BTreeMap<String, PrototypeSpec>,
+}
+
+/// One grasp prototype: pre-shape and target postures, where the object sits in the palm
+/// frame, and when the grasp counts as holding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspPrototype {
+    pub name: String,
+    pub description: String,
+    /// The fingers that close on the object (the others go straight to the target).
+    pub fingers: Vec<Finger>,
+    pub pre_shape: HandPosture,
+    pub target: HandPosture,
+    /// The hand-object transform: the object's frame in the palm frame (m).
+    pub palm_from_object: Isometry3<f64>,
+    /// Fingertip force (N) at which a finger stops closing and counts as touching.
+    pub force_threshold_n: f64,
+    pub min_touching_fingers: usize,
+    /// The object the prototype is made for, if the file names one (for tests and demos).
+    pub object: Option<ContactShape>,
+}
+
+/// The prototypes of a grasp file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspSet {
+    pub prototypes: Vec<GraspPrototype>,
+}
+
+/// Default repository path of the grasp prototypes.
+pub const GRASPS_FILE: &str = "skills/grasps.yaml";
+
+fn posture_from_deg(map: &BTreeMap<JointName, f64>) -> HandPosture {
+    let mut p = HandPosture::ZERO;
+    for (j, v) in map {
+        p.q_rad[j.0] = v.to_radians();
+    }
+    p
+}
+
+impl GraspSet {
+    /// Reads a grasp file.
+    pub fn load(path: &Path) -> Result<Self, HandError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| HandError::Io { path: path.to_path_buf(), source })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses grasp YAML (`path` names it in errors).
+    pub fn parse(text: &str, path: &Path) -> Result<Self, HandError> {
+        let file: GraspFile = serde_yaml::from_str(text).map_err(|e| {
+            let (line, column) = e.location().map(|l| (l.line(), l.column())).unwrap_or((0, 0));
+            let msg = e.to_string();
+            let reason = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+            HandError::Parse { path: path.to_path_buf(), line, column, reason }
+        })?;
+        let locate = |name: &str| -> (usize, usize) {
+            text.lines()
+                .position(|l| l.trim_start().starts_with(&format!("{name}:")))
+                .map(|i| (i + 1, text.lines().nth(i).map_or(1, |l| l.len() - l.trim_start().len() + 1)))
+                .unwrap_or((0, 0))
+        };
+        let mut prototypes = Vec::new();
+        for (name, s) in file.prototypes {
+            let bad = |reason: String| {
+                let (line, column) = locate(&name);
+                HandError::Parse {
+                    path: path.to_path_buf(),
+                    line,
+                    column,
+                    reason: format!("prototype `{name}`: {reason}"),
+                }
+            };
+            if !(s.force_threshold_n > 0.0 && s.force_threshold_n.is_finite()) {
+                return Err(bad(format!(
+                    "force_threshold_n must be a positive number of newtons, got {}",
+                    s.force_threshold_n
+                )));
+            }
+            if s.fingers.is_empty() {
+                return Err(bad("fingers must name at least one finger".into()));
+            }
+            if s.min_touching_fingers == 0 || s.min_touching_fingers > s.fingers.len() {
+                return Err(bad(format!(
+                    "min_touching_fingers must be between 1 and the {} listed fingers, got {}",
+                    s.fingers.len(),
+                    s.min_touching_fingers
+                )));
+            }
+            let all = s.pre_shape_deg.values().chain(s.target_deg.values());
+            if let Some(v) = all.clone().find(|v| !v.is_finite()) {
+                return Err(bad(format!("joint angles must be finite, got {v}")));
+            }
+            let t = &s.palm_from_object;
+            if t.xyz_m.iter().chain(&t.rpy_rad).any(|v| !v.is_finite()) {
+                return Err(bad("palm_from_object must be finite".into()));
+            }
+            let object = match &s.object {
+                None => None,
+                Some(ObjectSpec { sphere: Some(sp), cylinder: None }) if sp.radius_m > 0.0 => {
+                    Some(ContactShape::Sphere { radius_m: sp.radius_m })
+                }
+                Some(ObjectSpec { sphere: None, cylinder: Some(c) }) if c.radius_m > 0.0 && c.half_length_m > 0.0 => {
+                    Some(ContactShape::Cylinder { radius_m: c.radius_m, half_length_m: c.half_length_m })
+                }
+                Some(_) => {
+                    return Err(bad(
+                        "object must be exactly one of `sphere: {radius_m}` or `cylinder: {radius_m, half_length_m}` with positive sizes".into(),
+                    ))
+                }
+            };
+            prototypes.push(GraspPrototype {
+                name,
+                description: s.description,
+                fingers: s.fingers,
+                pre_shape: posture_from_deg(&s.pre_shape_deg),
+                target: posture_from_deg(&s.target_deg),
+                palm_from_object: Isometry3::from_parts(
+                    Translation3::new(t.xyz_m[0], t.xyz_m[1], t.xyz_m[2]),
+                    UnitQuaternion::from_euler_angles(t.rpy_rad[0], t.rpy_rad[1], t.rpy_rad[2]),
+                ),
+                force_threshold_n: s.force_threshold_n,
+                min_touching_fingers: s.min_touching_fingers,
+                object,
+            });
+        }
+        Ok(Self { prototypes })
+    }
+
+    /// The prototype called `name`.
+    pub fn get(&self, name: &str) -> Result<&GraspPrototype, HandError> {
+        self.prototypes.iter().find(|p| p.name == name).ok_or_else(|| {
+            let names: Vec<&str> = self.prototypes.iter().map(|p| p.name.as_str()).collect();
+            HandError::Invalid(format!("unknown grasp prototype `{name}` (have: {})", names.join(", ")))
+        })
+    }
+}
+
+/// How the routines run: control period and joint speed limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoutineConfig {
+    pub control_period_s: f64,
+    pub max_speed_rad_s: [f64; N_JOINTS],
+    /// Longest time the hand may take to reach a commanded posture after the last command.
+    pub settle_timeout_s: f64,
+}
+
+impl RoutineConfig {
+    /// A 100 Hz loop at the model's speed limits.
+    pub fn new(max_speed_rad_s: [f64; N_JOINTS]) -> Self {
+        Self { control_period_s: 0.01, max_speed_rad_s, settle_timeout_s: 0.5 }
+    }
+}
+
+/// Contact of one finger.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FingerContact {
+    pub finger: Finger,
+    pub force_n: f64,
+}
+
+/// Progress of a grasp, sent every control period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspFeedback {
+    /// `pre_shape` or `closing`.
+    pub phase: String,
+    pub elapsed_s: f64,
+    pub forces_n: [f64; 5],
+    pub touching: usize,
+}
+
+/// How a grasp ended (also when it failed to hold: `success` false and a `reason`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspOutcome {
+    pub prototype: String,
+    pub success: bool,
+    /// Fingers at or above the force threshold, with their force.
+    pub touching: Vec<FingerContact>,
+    pub forces_n: [f64; 5],
+    pub reason: Option<String>,
+    pub elapsed_s: f64,
+}
+
+fn check_cancel(cancel: &AtomicBool, elapsed_s: f64) -> Result<(), HandError> {
+    if cancel.load(Ordering::SeqCst) {
+        Err(HandError::Cancelled { elapsed_s })
+    } else {
+        Ok(())
+    }
+}
+
+/// Moves the hand from its measured posture to `goal` within the speed limits, one command per
+/// control period, then waits (up to the settle timeout) until it is there. Checks `cancel`
+/// before every command. Returns the time taken (s).
+pub fn move_to(
+    hand: &mut dyn HandBackend,
+    goal: &HandPosture,
+    cfg: &RoutineConfig,
+    cancel: &AtomicBool,
+    on_period: &mut dyn FnMut(f64, &dyn HandBackend),
+) -> Result<f64, HandError> {
+    let dt = cfg.control_period_s;
+    let traj = Trajectory::new(hand.measured(), *goal, &cfg.max_speed_rad_s);
+    let mut elapsed_s = 0.0;
+    for p in traj.samples(dt) {
+        check_cancel(cancel, elapsed_s)?;
+        hand.command(p);
+        hand.step(dt);
+        elapsed_s += dt;
+        on_period(elapsed_s, &*hand);
+    }
+    let mut settle = 0.0;
+    while settle < cfg.settle_timeout_s && hand.measured().max_abs_diff(goal) > 1e-3 {
+        check_cancel(cancel, elapsed_s)?;
+        hand.command(*goal);
+        hand.step(dt);
+        elapsed_s += dt;
+        settle += dt;
+        on_period(elapsed_s, &*hand);
+    }
+    Ok(elapsed_s)
+}
+
+/// Executes a grasp prototype: move to the pre-shape, then close every listed finger from the
+/// pre-shape towards the target at the speed limits, stopping each finger as soon as its
+/// fingertip force reaches the threshold; the other joints go to the target. Succeeds when at
+/// least `min_touching_fingers` fingers are at the threshold.
+pub fn grasp(
+    hand: &mut dyn HandBackend,
+    proto: &GraspPrototype,
+    cfg: &RoutineConfig,
+    cancel: &AtomicBool,
+    feedback: &mut dyn FnMut(&GraspFeedback),
+) -> Result<GraspOutcome, HandError> {
+    let dt = cfg.control_period_s;
+    if dt.is_nan() || dt <= 0.0 {
+        return Err(HandError::Invalid(format!("control period must be positive, got {dt}")));
+    }
+    let threshold = proto.force_threshold_n;
+    let count = |f: &[f64; 5]| proto.fingers.iter().filter(|x| f[x.index()] >= threshold).count();
+    let mut elapsed_s = move_to(hand, &proto.pre_shape, cfg, cancel, &mut |t, h| {
+        let forces_n = h.fingertip_forces_n();
+        feedback(&GraspFeedback {
+            phase: "pre_shape".into(),
+            elapsed_s: t,
+            forces_n,
+            touching: count(&forces_n),
+        })
+    })?;
+    // Groups of joints that close together: each listed finger, and the rest.
+    let mut groups: Vec<(Option<Finger>, Vec<usize>)> =
+        proto.fingers.iter().map(|f| (Some(*f), f.joints().collect())).collect();
+    let rest: Vec<usize> = (0..N_JOINTS).filter(|j| !groups.iter().any(|g| g.1.contains(j))).collect();
+    groups.push((None, rest));
+    let rate: Vec<f64> = groups
+        .iter()
+        .map(|(_, js)| {
+            js.iter()
+                .map(|&j| {
+                    let d = (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]).abs();
+                    if d > 0.0 {
+                        cfg.max_speed_rad_s[j] * dt / d
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .fold(f64::INFINITY, f64::min)
+                .min(1.0)
+        })
+        .collect();
+    let mut s = vec![0.0f64; groups.len()];
+    let mut stopped = vec![false; groups.len()];
+    let mut settle_s = 0.0;
+    loop {
+        check_cancel(cancel, elapsed_s)?;
+        let forces = hand.fingertip_forces_n();
+        for (g, (finger, _)) in groups.iter().enumerate() {
+            if let Some(f) = finger {
+                if forces[f.index()] >= threshold {
+                    stopped[g] = true;
+                }
+            }
+            if !stopped[g] {
+                s[g] = (s[g] + rate[g]).min(1.0);
+            }
+        }
+        let mut cmd = proto.pre_shape;
+        for (g, (_, js)) in groups.iter().enumerate() {
+            for &j in js {
+                cmd.q_rad[j] =
+                    proto.pre_shape.q_rad[j] + s[g] * (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]);
+            }
+        }
+        hand.command(cmd);
+        hand.step(dt);
+        elapsed_s += dt;
+        let forces = hand.fingertip_forces_n();
+        feedback(&GraspFeedback {
+            phase: "closing".into(),
+            elapsed_s,
+            forces_n: forces,
+            touching: count(&forces),
+        });
+        let closing_done = groups.iter().enumerate().all(|(g, _)| stopped[g] || s[g] >= 1.0);
+        if closing_done {
+            // Let the hand arrive (it lags the command by up to a period) before judging.
+            let arrived = hand.measured().max_abs_diff(&cmd) < 1e-3
+                || groups.iter().enumerate().all(|(g, (f, _))| f.is_none() || stopped[g]);
+            if arrived || settle_s >= cfg.settle_timeout_s {
+                break;
+            }
+            settle_s += dt;
+        }
+    }
+    let forces_n = hand.fingertip_forces_n();
+    let touching: Vec<FingerContact> = proto
+        .fingers
+        .iter()
+        .filter(|f| forces_n[f.index()] >= threshold)
+        .map(|f| FingerContact { finger: *f, force_n: forces_n[f.index()] })
+        .collect();
+    let success = touching.len() >= proto.min_touching_fingers;
+    let reason = (!success).then(|| {
+        let names: Vec<String> =
+            touching.iter().map(|c| format!("{} {:.2} N", c.finger.name(), c.force_n)).collect();
+        format!(
+            "closed fully, only {} of {} required fingers touched{} (threshold {:.2} N)",
+            touching.len(),
+            proto.min_touching_fingers,
+            if names.is_empty() { String::new() } else { format!(": {}", names.join(", ")) },
+            threshold
+        )
+    });
+    Ok(GraspOutcome { prototype: proto.name.clone(), success, touching, forces_n, reason, elapsed_s })
+}
+
+/// Opens the hand: moves to `posture` (e.g. a prototype's pre-shape, or the flat hand).
+pub fn open(
+    hand: &mut dyn HandBackend,
+    posture: &HandPosture,
+    cfg: &RoutineConfig,
+    cancel: &AtomicBool,
+) -> Result<f64, HandError> {
+    move_to(hand, posture, cfg, cancel, &mut |_, _| {})
+}

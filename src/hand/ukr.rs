@@ -1,0 +1,960 @@
+//! Structured Unsupervised Kernel Regression (UKR) manifolds of hand postures (Meinicke et
+//! al. 2005; Klanke & Ritter 2007; Steffen et al., structured UKR for periodic motions).
+//!
+//! The manifold is a Nadaraya-Watson regression `f(x) = sum_i y_i K(x, x_i) / sum_j K(x, x_j)`
+//! over free latents `x_i = (t_i, r_i)`: `t` a periodic latent time (rad, one cycle = 2 pi)
+//! and `r` a latent cap radius (m, initialised at the sequence's real radius). The kernel is
+//! a Gaussian on `(cos t, sin t)` times a Gaussian on `r`:
+//! `K = exp(-(1 - cos(t - t_i)) / h_t^2 - (r - r_i)^2 / (2 h_r^2))`.
+//!
+//! Training minimises the leave-one-out (LOO) reconstruction error `R(X) = 1/N sum_i ||y_i -
+//! f_{-i}(x_i)||^2` plus structure terms: each sequence's radius coordinates are pulled to
+//! their mean; each sequence's latent times stay ordered (every step, the wrap-around one
+//! included, at least half a nominal step `2 pi / n`) and near the nominal step (a weak
+//! quadratic term, so that one sequence spans one period); neighbouring radius groups keep
+//! their order at least half their real spacing apart. Latents start per sequence (times
+//! equally spaced over one period, radius = the sequence's real radius, in metres).
+//!
+//! Bandwidths come from a grid at the initial latents: plain LOO always prefers the narrowest
+//! radius kernel (the other sequences of the same radius explain each posture), so `h_r` is the
+//! one that best reconstructs the interior radii from the other radii alone, and `h_t` the best
+//! LOO for it; `h_t` is chosen again halfway, when the aligned latents may support a narrower
+//! one. The first half runs with a wider radius kernel (coarse to fine) so that the radius
+//! groups align their latent times with each other. The radius coordinate's mean and spread
+//! are held at their initial values after every step (LOO alone would spread the groups apart
+//! without bound). The optimiser is iRprop- with the analytic gradient (checked against finite
+//! differences in the tests): Rprop rather than L-BFGS (argmin) because the gradient scales of
+//! the latents differ by orders of magnitude and change abruptly with the hinge terms, Rprop
+//! only uses signs, needs no line search, is what the UKR literature uses, and adds no
+//! dependency.
+//!
+//! With [`UkrConfig::fix_radius`] the radius coordinates stay at the real radii and only the
+//! latent times are learnt (it generalises better to unseen radii on the synthetic data, see
+//! `docs/hand.md`); the default keeps them free, as in the seed.
+//!
+//! After training, latent time 0 is put at the sequences' mean start, and a phase table maps
+//! the demonstrations' own timing (phase = sample index over one cycle) to latent time, so
+//! that walking the phase uniformly reproduces the demonstrated timing.
+//!
+//! The inverse mapping `g(y) = argmin_x ||y - f(x)||^2` starts at the latent of the nearest
+//! training posture and runs Levenberg-Marquardt on the two latent coordinates.
+//!
+//! Files (`.ukr`): the magic line `AMBIDEX-UKR\n`, a little-endian u32 format version, a u64
+//! payload length, a u64 FNV-1a checksum of the payload, then the payload (postcard).
+
+// Index loops over rows and columns mirror the formulas in the docs.
+#![allow(clippy::needless_range_loop)]
+
+use std::f64::consts::TAU;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::demos::DemoSet;
+use super::error::HandError;
+use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
+
+/// Training settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UkrConfig {
+    /// Candidate time bandwidths (rad); the best LOO error at the initial latents is kept.
+    pub time_bandwidths_rad: Vec<f64>,
+    /// Candidate radius bandwidths (m).
+    pub radius_bandwidths_m: Vec<f64>,
+    /// Rprop iterations.
+    pub iterations: usize,
+    /// Weight of the "sequence keeps its radius" term (in units of the LOO error per h_r^2).
+    pub lambda_radius: f64,
+    /// Weight of the "latent times stay ordered" term.
+    pub lambda_order: f64,
+    /// Keep every latent radius at its sequence's real radius (optimise latent time only).
+    #[serde(default)]
+    pub fix_radius: bool,
+    /// Radius bandwidth of the first half of training, as a multiple of the chosen one.
+    pub coarse_radius_factor: f64,
+    /// Weight of the soft "latent time steps stay near one period / length" term.
+    pub lambda_spacing: f64,
+}
+
+impl Default for UkrConfig {
+    fn default() -> Self {
+        Self {
+            time_bandwidths_rad: vec![0.06, 0.08, 0.1, 0.12, 0.15, 0.18, 0.25, 0.35],
+            radius_bandwidths_m: vec![0.002, 0.003, 0.004, 0.006],
+            iterations: 300,
+            lambda_radius: 0.01,
+            lambda_order: 0.01,
+            lambda_spacing: 0.02,
+            coarse_radius_factor: 4.0,
+            fix_radius: false,
+        }
+    }
+}
+
+/// A trained manifold. `y` holds the training postures row by row (rad).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UkrManifold {
+    pub joint_names: Vec<String>,
+    pub dim: usize,
+    pub h_t_rad: f64,
+    pub h_r_m: f64,
+    /// (latent time rad, latent radius m) per training posture.
+    pub latents: Vec<[f64; 2]>,
+    pub y: Vec<f64>,
+    /// Sequence id and real radius (m) of each training posture.
+    pub point_seq: Vec<u32>,
+    pub point_radius_m: Vec<f64>,
+    /// (real radius m, mean latent radius m) of each distinct training radius, sorted: the
+    /// latent radius of a real radius interpolates this table piecewise linearly
+    /// (extrapolating the end segments).
+    pub radius_table: Vec<[f64; 2]>,
+    /// Latent time at phases `2 pi k / len` of the demonstrations' own timing (their sample
+    /// index), averaged over the sequences: walking the phase uniformly reproduces the
+    /// demonstrated timing, walking latent time uniformly would not (latents bunch up).
+    pub phase_table: Vec<f64>,
+    pub config: UkrConfig,
+    /// LOO error (mean squared, rad^2) at the start and the end of training.
+    pub loo_initial: f64,
+    pub loo_final: f64,
+    #[serde(skip)]
+    cache: Vec<[f64; 4]>,
+}
+
+/// A progress report during training: iteration, total, current cost.
+pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, f64);
+
+struct Sequences {
+    /// Point indices of each sequence, in time order.
+    members: Vec<Vec<usize>>,
+    /// Point indices of each distinct real radius, by increasing radius, with that radius.
+    radius_groups: Vec<(f64, Vec<usize>)>,
+}
+
+impl Sequences {
+    fn new(members: Vec<Vec<usize>>, radius_m: &[f64]) -> Self {
+        let mut radius_groups: Vec<(f64, Vec<usize>)> = Vec::new();
+        for (i, &r) in radius_m.iter().enumerate() {
+            match radius_groups.iter_mut().find(|g| (g.0 - r).abs() < 1e-9) {
+                Some(g) => g.1.push(i),
+                None => radius_groups.push((r, vec![i])),
+            }
+        }
+        radius_groups.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Self { members, radius_groups }
+    }
+}
+
+/// Cost pieces and gradient for the current latents.
+struct Objective<'a> {
+    y: &'a [f64],
+    dim: usize,
+    n: usize,
+    h_t: f64,
+    h_r: f64,
+    seqs: &'a Sequences,
+    lambda_radius: f64,
+    lambda_order: f64,
+    lambda_spacing: f64,
+    k: Vec<f64>,
+    f: Vec<f64>,
+    e: Vec<f64>,
+}
+
+impl<'a> Objective<'a> {
+    fn new(y: &'a [f64], dim: usize, h_t: f64, h_r: f64, seqs: &'a Sequences, cfg: &UkrConfig) -> Self {
+        let n = y.len() / dim;
+        Self {
+            y,
+            dim,
+            n,
+            h_t,
+            h_r,
+            seqs,
+            lambda_radius: cfg.lambda_radius,
+            lambda_order: cfg.lambda_order,
+            lambda_spacing: cfg.lambda_spacing,
+            k: vec![0.0; n * n],
+            f: vec![0.0; n * dim],
+            e: vec![0.0; n * dim],
+        }
+    }
+
+    /// LOO error only (no gradient, no structure terms).
+    fn loo(&mut self, x: &[[f64; 2]]) -> f64 {
+        self.kernel(x);
+        self.reconstruct()
+    }
+
+    fn kernel(&mut self, x: &[[f64; 2]]) {
+        let n = self.n;
+        let (it2, ir2) = (1.0 / (self.h_t * self.h_t), 0.5 / (self.h_r * self.h_r));
+        let cs: Vec<(f64, f64)> = x.iter().map(|p| (p[0].cos(), p[0].sin())).collect();
+        for i in 0..n {
+            self.k[i * n + i] = 0.0;
+            for j in (i + 1)..n {
+                let dr = x[i][1] - x[j][1];
+                let a = (1.0 - (cs[i].0 * cs[j].0 + cs[i].1 * cs[j].1)) * it2 + dr * dr * ir2;
+                let k = (-a).exp();
+                self.k[i * n + j] = k;
+                self.k[j * n + i] = k;
+            }
+        }
+    }
+
+    /// From `self.k`: `f`, `e` and the LOO error. Returns the mean squared error.
+    fn reconstruct(&mut self) -> f64 {
+        let (n, d) = (self.n, self.dim);
+        let mut total = 0.0;
+        for i in 0..n {
+            let row = &self.k[i * n..(i + 1) * n];
+            let s: f64 = row.iter().sum::<f64>().max(1e-300);
+            let fi = &mut self.f[i * d..(i + 1) * d];
+            fi.iter_mut().for_each(|v| *v = 0.0);
+            for (j, &kij) in row.iter().enumerate() {
+                if kij < 1e-14 {
+                    continue;
+                }
+                let yj = &self.y[j * d..(j + 1) * d];
+                for (a, b) in fi.iter_mut().zip(yj) {
+                    *a += kij * b;
+                }
+            }
+            for v in fi.iter_mut() {
+                *v /= s;
+            }
+            for c in 0..d {
+                let e = self.f[i * d + c] - self.y[i * d + c];
+                self.e[i * d + c] = e;
+                total += e * e;
+            }
+        }
+        total / n as f64
+    }
+
+    /// Mean squared error of reconstructing the postures of the `interior` radii from the
+    /// postures of the other radii only (uses `self.k` from the last [`Self::loo`]).
+    fn cross_radius_error(&self, radius_m: &[f64], interior: &[f64]) -> f64 {
+        let (n, d) = (self.n, self.dim);
+        let mut total = 0.0;
+        let mut count = 0usize;
+        let mut f = vec![0.0; d];
+        for i in 0..n {
+            if !interior.iter().any(|r| (r - radius_m[i]).abs() < 1e-9) {
+                continue;
+            }
+            f.iter_mut().for_each(|v| *v = 0.0);
+            let mut s = 0.0;
+            for j in 0..n {
+                if (radius_m[j] - radius_m[i]).abs() < 1e-9 {
+                    continue;
+                }
+                let k = self.k[i * n + j];
+                s += k;
+                for c in 0..d {
+                    f[c] += k * self.y[j * d + c];
+                }
+            }
+            let s = s.max(1e-300);
+            total += (0..d).map(|c| (f[c] / s - self.y[i * d + c]).powi(2)).sum::<f64>();
+            count += 1;
+        }
+        total / count.max(1) as f64
+    }
+
+    /// Total cost and its gradient with respect to the latents.
+    fn cost_grad(&mut self, x: &[[f64; 2]], grad: &mut [[f64; 2]]) -> f64 {
+        let (n, d) = (self.n, self.dim);
+        self.kernel(x);
+        let loo = self.reconstruct();
+        // g_i = (2/N) / S_i; dR/dK_ij (row i) = g_i (e_i . y_j - e_i . f_i).
+        let mut g = vec![0.0; n];
+        let mut q = vec![0.0; n];
+        for i in 0..n {
+            let s: f64 = self.k[i * n..(i + 1) * n].iter().sum::<f64>().max(1e-300);
+            g[i] = 2.0 / (n as f64 * s);
+            q[i] = (0..d).map(|c| self.e[i * d + c] * self.f[i * d + c]).sum();
+        }
+        let (it2, ir2) = (1.0 / (self.h_t * self.h_t), 1.0 / (self.h_r * self.h_r));
+        let cs: Vec<(f64, f64)> = x.iter().map(|p| (p[0].cos(), p[0].sin())).collect();
+        grad.iter_mut().for_each(|v| *v = [0.0; 2]);
+        for i in 0..n {
+            let ei = &self.e[i * d..(i + 1) * d];
+            for j in (i + 1)..n {
+                let kij = self.k[i * n + j];
+                if kij < 1e-14 {
+                    continue;
+                }
+                let yj = &self.y[j * d..(j + 1) * d];
+                let yi = &self.y[i * d..(i + 1) * d];
+                let ej = &self.e[j * d..(j + 1) * d];
+                let mut pij = 0.0;
+                let mut pji = 0.0;
+                for c in 0..d {
+                    pij += ei[c] * yj[c];
+                    pji += ej[c] * yi[c];
+                }
+                let w = kij * (g[i] * (pij - q[i]) + g[j] * (pji - q[j]));
+                let sin_ij = cs[i].1 * cs[j].0 - cs[i].0 * cs[j].1;
+                let dt = w * sin_ij * it2;
+                let dr = w * (x[i][1] - x[j][1]) * ir2;
+                grad[i][0] -= dt;
+                grad[j][0] += dt;
+                grad[i][1] -= dr;
+                grad[j][1] += dr;
+            }
+        }
+        let nf = n as f64;
+        let mut structure = 0.0;
+        for m in &self.seqs.members {
+            let mean_r = m.iter().map(|&i| x[i][1]).sum::<f64>() / m.len() as f64;
+            for &i in m {
+                let dr = (x[i][1] - mean_r) * ir2.sqrt();
+                structure += self.lambda_radius / nf * dr * dr;
+                grad[i][1] += 2.0 * self.lambda_radius / nf * (x[i][1] - mean_r) * ir2;
+            }
+            let len = m.len();
+            let delta = 0.5 * TAU / len as f64;
+            for k in 0..len {
+                let (a, b) = (m[k], m[(k + 1) % len]);
+                let step = x[b][0] - x[a][0] + if k + 1 == len { TAU } else { 0.0 };
+                let nominal = 2.0 * delta;
+                let dev = (step - nominal) / nominal;
+                structure += self.lambda_spacing / nf * dev * dev;
+                let dspace = 2.0 * self.lambda_spacing / nf * dev / nominal;
+                grad[b][0] += dspace;
+                grad[a][0] -= dspace;
+                let short = delta - step;
+                if short > 0.0 {
+                    structure += self.lambda_order / nf * (short / delta).powi(2);
+                    let dstep = -2.0 * self.lambda_order / nf * short / (delta * delta);
+                    grad[b][0] += dstep;
+                    grad[a][0] -= dstep;
+                }
+            }
+        }
+        // Neighbouring radius groups keep their order, at least half their real spacing apart.
+        let means: Vec<f64> = self
+            .seqs
+            .radius_groups
+            .iter()
+            .map(|g| g.1.iter().map(|&i| x[i][1]).sum::<f64>() / g.1.len() as f64)
+            .collect();
+        for k in 1..means.len() {
+            let (lo, hi) = (&self.seqs.radius_groups[k - 1], &self.seqs.radius_groups[k]);
+            let margin = 0.5 * (hi.0 - lo.0);
+            let short = margin - (means[k] - means[k - 1]);
+            if short > 0.0 && margin > 0.0 {
+                structure += self.lambda_order * (short / margin).powi(2);
+                let d = -2.0 * self.lambda_order * short / (margin * margin);
+                for &i in &hi.1 {
+                    grad[i][1] += d / hi.1.len() as f64;
+                }
+                for &i in &lo.1 {
+                    grad[i][1] -= d / lo.1.len() as f64;
+                }
+            }
+        }
+        loo + structure
+    }
+}
+
+/// Training postures, initial latents, sequence ids, radii and sequence structure.
+type Flat = (Vec<f64>, Vec<[f64; 2]>, Vec<u32>, Vec<f64>, Sequences);
+
+fn flatten(set: &DemoSet) -> Flat {
+    let mut y = Vec::with_capacity(set.len() * N_JOINTS);
+    let mut x = Vec::new();
+    let mut seq = Vec::new();
+    let mut rad = Vec::new();
+    let mut members = Vec::new();
+    for s in &set.sequences {
+        let n = s.postures.len();
+        let mut m = Vec::with_capacity(n);
+        for (k, p) in s.postures.iter().enumerate() {
+            m.push(x.len());
+            y.extend_from_slice(&p.q_rad);
+            x.push([TAU * k as f64 / n as f64, s.radius_m]);
+            seq.push(s.seq);
+            rad.push(s.radius_m);
+        }
+        members.push(m);
+    }
+    let seqs = Sequences::new(members, &rad);
+    (y, x, seq, rad, seqs)
+}
+
+impl UkrManifold {
+    /// Trains a manifold on a demonstration set. `progress` sees every iteration.
+    pub fn train(set: &DemoSet, cfg: &UkrConfig, progress: Progress<'_>) -> Result<Self, HandError> {
+        if set.sequences.iter().any(|s| s.postures.len() < 3) || set.sequences.is_empty() {
+            return Err(HandError::Invalid("UKR training needs sequences of at least 3 postures".into()));
+        }
+        if cfg.time_bandwidths_rad.is_empty()
+            || cfg.radius_bandwidths_m.is_empty()
+            || cfg.time_bandwidths_rad.iter().chain(&cfg.radius_bandwidths_m).any(|h| h.is_nan() || *h <= 0.0)
+        {
+            return Err(HandError::Invalid("UKR bandwidths must be positive and non-empty".into()));
+        }
+        let (y, mut x, point_seq, point_radius_m, seqs) = flatten(set);
+        let dummy = UkrConfig { lambda_radius: 0.0, lambda_order: 0.0, lambda_spacing: 0.0, ..cfg.clone() };
+        let mut radii: Vec<f64> = point_radius_m.clone();
+        radii.sort_by(f64::total_cmp);
+        radii.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        let interior: Vec<f64> =
+            if radii.len() >= 3 { radii[1..radii.len() - 1].to_vec() } else { Vec::new() };
+        // (h_t, h_r, LOO, cross-radius error)
+        let mut grid = Vec::new();
+        for &h_t in &cfg.time_bandwidths_rad {
+            for &h_r in &cfg.radius_bandwidths_m {
+                let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &dummy);
+                let l = obj.loo(&x);
+                let c = obj.cross_radius_error(&point_radius_m, &interior);
+                grid.push((h_t, h_r, l, c));
+            }
+        }
+        // Plain LOO always prefers the narrowest radius bandwidth (other sequences of the same
+        // radius explain each posture), so h_r is chosen by how well the interior radii are
+        // reconstructed from the other radii alone; h_t then by LOO.
+        let h_r = if interior.is_empty() {
+            grid.iter().min_by(|a, b| a.2.total_cmp(&b.2)).map(|g| g.1).unwrap_or(cfg.radius_bandwidths_m[0])
+        } else {
+            grid.iter().min_by(|a, b| a.3.total_cmp(&b.3)).map(|g| g.1).unwrap_or(cfg.radius_bandwidths_m[0])
+        };
+        let best = grid
+            .iter()
+            .filter(|g| g.1 == h_r)
+            .min_by(|a, b| a.2.total_cmp(&b.2))
+            .map(|g| (g.2, g.0, g.1))
+            .expect("non-empty grid");
+        let (loo_initial, h_t, h_r) = best;
+        let mut h_t = h_t;
+        // Coarse to fine: the first half runs with a wide radius kernel so that the radius
+        // groups align their latent times with each other (with the narrow one they barely
+        // interact, and a time offset between neighbouring radii blurs every radius between).
+        let h_r_coarse = cfg.coarse_radius_factor.max(1.0) * h_r;
+        let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r_coarse, &seqs, cfg);
+        let n = x.len();
+        let mut grad = vec![[0.0; 2]; n];
+        let mut prev = vec![[0.0; 2]; n];
+        let step0 = [0.02, 0.1 * h_r];
+        let max_step = [0.3, h_r];
+        let min_step = [1e-6, 1e-9];
+        let mut step = vec![step0; n];
+        let radius_moments = |x: &[[f64; 2]]| {
+            let m = x.iter().map(|p| p[1]).sum::<f64>() / x.len() as f64;
+            let v = x.iter().map(|p| (p[1] - m).powi(2)).sum::<f64>() / x.len() as f64;
+            (m, v.sqrt())
+        };
+        let (r_mean0, r_std0) = radius_moments(&x);
+        let reselect_at = cfg.iterations / 2;
+        for it in 0..cfg.iterations {
+            if it == reselect_at && it > 0 {
+                // Aligned latents support a narrower time kernel: choose h_t again by LOO.
+                let mut best_t = (f64::INFINITY, h_t);
+                for &cand in cfg.time_bandwidths_rad.iter().filter(|&&c| c <= h_t) {
+                    let mut o = Objective::new(&y, N_JOINTS, cand, h_r, &seqs, &dummy);
+                    let l = o.loo(&x);
+                    if l < best_t.0 {
+                        best_t = (l, cand);
+                    }
+                }
+                h_t = best_t.1;
+                obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, cfg);
+                prev.iter_mut().for_each(|p| *p = [0.0; 2]);
+                step.iter_mut().for_each(|s| *s = step0);
+            }
+            let cost = obj.cost_grad(&x, &mut grad);
+            progress(it + 1, cfg.iterations, cost);
+            for i in 0..n {
+                for c in 0..if cfg.fix_radius { 1 } else { 2 } {
+                    let prod = grad[i][c] * prev[i][c];
+                    if prod > 0.0 {
+                        step[i][c] = (step[i][c] * 1.2).min(max_step[c]);
+                    } else if prod < 0.0 {
+                        step[i][c] = (step[i][c] * 0.5).max(min_step[c]);
+                        grad[i][c] = 0.0;
+                    }
+                    x[i][c] -= grad[i][c].signum() * step[i][c] * (grad[i][c] != 0.0) as u8 as f64;
+                    prev[i][c] = grad[i][c];
+                }
+            }
+            // The LOO error alone would spread the radius groups apart without bound (each
+            // is best explained by itself); keep the radius coordinate's mean and spread.
+            let (m, sd) = radius_moments(&x);
+            if sd > 1e-12 && r_std0 > 1e-12 {
+                for p in x.iter_mut() {
+                    p[1] = r_mean0 + (p[1] - m) * r_std0 / sd;
+                }
+            }
+        }
+        let loo_final = obj.loo(&x);
+        // Latent time 0 at the (circular) mean of the sequences' first postures.
+        let (sc, ss) =
+            seqs.members.iter().fold((0.0, 0.0), |(a, b), m| (a + x[m[0]][0].cos(), b + x[m[0]][0].sin()));
+        let shift = ss.atan2(sc);
+        for p in x.iter_mut() {
+            p[0] -= shift;
+        }
+        let mut m = Self {
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            dim: N_JOINTS,
+            h_t_rad: h_t,
+            h_r_m: h_r,
+            latents: x,
+            y,
+            point_seq,
+            point_radius_m,
+            radius_table: Vec::new(),
+            phase_table: Vec::new(),
+            config: cfg.clone(),
+            loo_initial,
+            loo_final,
+            cache: Vec::new(),
+        };
+        m.radius_table = m.fit_radius();
+        m.phase_table = phase_table(&m.latents, &seqs, PHASE_BINS);
+        m.build_cache();
+        Ok(m)
+    }
+
+    fn build_cache(&mut self) {
+        self.cache = self.latents.iter().map(|x| [x[0].cos(), x[0].sin(), x[1], 0.0]).collect();
+    }
+
+    /// Per training sequence: (real radius m, mean latent radius m), in sequence order.
+    pub fn sequence_radii(&self) -> Vec<(u32, f64, f64)> {
+        let mut out: Vec<(u32, f64, f64, usize)> = Vec::new();
+        for i in 0..self.latents.len() {
+            match out.iter_mut().find(|o| o.0 == self.point_seq[i]) {
+                Some(o) => {
+                    o.2 += self.latents[i][1];
+                    o.3 += 1;
+                }
+                None => out.push((self.point_seq[i], self.point_radius_m[i], self.latents[i][1], 1)),
+            }
+        }
+        out.into_iter().map(|(s, r, sum, n)| (s, r, sum / n as f64)).collect()
+    }
+
+    fn fit_radius(&self) -> Vec<[f64; 2]> {
+        let mut table: Vec<[f64; 3]> = Vec::new();
+        for (_, r, lat) in self.sequence_radii() {
+            match table.iter_mut().find(|t| (t[0] - r).abs() < 1e-9) {
+                Some(t) => {
+                    t[1] += lat;
+                    t[2] += 1.0;
+                }
+                None => table.push([r, lat, 1.0]),
+            }
+        }
+        table.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        table.into_iter().map(|t| [t[0], t[1] / t[2]]).collect()
+    }
+
+    /// The latent radius for a real cap radius (piecewise linear through the training radii's
+    /// mean latent radii; the identity offset by the one radius if there is only one).
+    pub fn latent_radius_for(&self, radius_m: f64) -> f64 {
+        let t = &self.radius_table;
+        match t.len() {
+            0 => radius_m,
+            1 => radius_m + t[0][1] - t[0][0],
+            n => {
+                let k = t.iter().position(|p| p[0] > radius_m).unwrap_or(n).clamp(1, n - 1);
+                let (a, b) = (t[k - 1], t[k]);
+                a[1] + (radius_m - a[0]) * (b[1] - a[1]) / (b[0] - a[0])
+            }
+        }
+    }
+
+    /// The latent time of demonstration phase `phase_rad` (one cycle = 2 pi), through
+    /// [`Self::phase_table`] (periodic linear interpolation; identity without a table).
+    pub fn time_at_phase(&self, phase_rad: f64) -> f64 {
+        let n = self.phase_table.len();
+        if n == 0 {
+            return phase_rad;
+        }
+        let turns = (phase_rad / TAU).floor();
+        let u = (phase_rad - turns * TAU) / TAU * n as f64;
+        let k = (u.floor() as usize).min(n - 1);
+        let w = u - k as f64;
+        let a = self.phase_table[k];
+        let mut b = self.phase_table[(k + 1) % n];
+        if k + 1 == n {
+            b += TAU;
+        }
+        turns * TAU + a + w * (b - a)
+    }
+
+    /// Number of training postures.
+    pub fn len(&self) -> usize {
+        self.latents.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.latents.is_empty()
+    }
+
+    /// `f(x)` into `out` (length `dim`); does not allocate.
+    pub fn eval_into(&self, t_rad: f64, r_m: f64, out: &mut [f64]) {
+        let (c, s) = (t_rad.cos(), t_rad.sin());
+        let it2 = 1.0 / (self.h_t_rad * self.h_t_rad);
+        let ir2 = 0.5 / (self.h_r_m * self.h_r_m);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let mut sum = 0.0;
+        let mut nearest = (f64::INFINITY, 0);
+        for (i, p) in self.cache.iter().enumerate() {
+            let dr = r_m - p[2];
+            let a = (1.0 - (c * p[0] + s * p[1])) * it2 + dr * dr * ir2;
+            if a < nearest.0 {
+                nearest = (a, i);
+            }
+            if a > 30.0 {
+                continue;
+            }
+            let k = (-a).exp();
+            sum += k;
+            let yi = &self.y[i * self.dim..(i + 1) * self.dim];
+            for (o, v) in out.iter_mut().zip(yi) {
+                *o += k * v;
+            }
+        }
+        if sum < 1e-200 {
+            // Far from every latent: the Nadaraya-Watson limit is the nearest one's posture.
+            out.copy_from_slice(&self.y[nearest.1 * self.dim..(nearest.1 + 1) * self.dim]);
+            return;
+        }
+        for o in out.iter_mut() {
+            *o /= sum;
+        }
+    }
+
+    /// `f(x)` as a posture (rad).
+    pub fn eval(&self, t_rad: f64, r_m: f64) -> HandPosture {
+        let mut q = [0.0; N_JOINTS];
+        self.eval_into(t_rad, r_m, &mut q);
+        HandPosture::new(q)
+    }
+
+    /// `f(x)` and its derivatives with respect to t and r.
+    fn eval_with_jacobian(&self, t_rad: f64, r_m: f64) -> (Vec<f64>, Vec<[f64; 2]>) {
+        let (c, s) = (t_rad.cos(), t_rad.sin());
+        let it2 = 1.0 / (self.h_t_rad * self.h_t_rad);
+        let ir2 = 1.0 / (self.h_r_m * self.h_r_m);
+        let d = self.dim;
+        let mut f = vec![0.0; d];
+        let mut sum = 0.0;
+        let mut ks = Vec::with_capacity(self.cache.len());
+        for p in &self.cache {
+            let dr = r_m - p[2];
+            let a = (1.0 - (c * p[0] + s * p[1])) * it2 + 0.5 * dr * dr * ir2;
+            let k = (-a).exp();
+            ks.push(k);
+            sum += k;
+        }
+        let sum = sum.max(1e-300);
+        for (i, k) in ks.iter().enumerate() {
+            for q in 0..d {
+                f[q] += k * self.y[i * d + q] / sum;
+            }
+        }
+        let mut jac = vec![[0.0; 2]; d];
+        for (i, (k, p)) in ks.iter().zip(&self.cache).enumerate() {
+            let dlog_t = -(s * p[0] - c * p[1]) * it2;
+            let dlog_r = -(r_m - p[2]) * ir2;
+            for q in 0..d {
+                let w = k * (self.y[i * d + q] - f[q]) / sum;
+                jac[q][0] += w * dlog_t;
+                jac[q][1] += w * dlog_r;
+            }
+        }
+        (f, jac)
+    }
+
+    /// The inverse mapping `g(y)`: the latent (t in [0, 2 pi), r) whose posture is closest to
+    /// `y`, from the nearest training posture's latent.
+    pub fn inverse(&self, y: &HandPosture) -> [f64; 2] {
+        let d = self.dim;
+        let nearest = (0..self.len())
+            .min_by(|&a, &b| {
+                let da: f64 = (0..d).map(|q| (self.y[a * d + q] - y.q_rad[q]).powi(2)).sum();
+                let db: f64 = (0..d).map(|q| (self.y[b * d + q] - y.q_rad[q]).powi(2)).sum();
+                da.total_cmp(&db)
+            })
+            .unwrap_or(0);
+        let mut x = self.latents.get(nearest).copied().unwrap_or([0.0, 0.0]);
+        let cost = |f: &[f64]| -> f64 { (0..d).map(|q| (f[q] - y.q_rad[q]).powi(2)).sum() };
+        let (mut f, mut jac) = self.eval_with_jacobian(x[0], x[1]);
+        let mut c0 = cost(&f);
+        let mut mu = 1e-3;
+        // Scale r so that both coordinates are comparable to their bandwidths.
+        let scale = [1.0 / self.h_t_rad, 1.0 / self.h_r_m];
+        for _ in 0..100 {
+            let mut a = [[0.0; 2]; 2];
+            let mut b = [0.0; 2];
+            for q in 0..d {
+                let jq = [jac[q][0] / scale[0], jac[q][1] / scale[1]];
+                let e = f[q] - y.q_rad[q];
+                for u in 0..2 {
+                    b[u] -= jq[u] * e;
+                    for v in 0..2 {
+                        a[u][v] += jq[u] * jq[v];
+                    }
+                }
+            }
+            let tr = (a[0][0] + a[1][1]).max(1e-300);
+            let (a00, a11) = (a[0][0] + mu * tr, a[1][1] + mu * tr);
+            let det = a00 * a11 - a[0][1] * a[1][0];
+            if det.abs() < 1e-300 {
+                break;
+            }
+            let dz = [(a11 * b[0] - a[0][1] * b[1]) / det, (a00 * b[1] - a[1][0] * b[0]) / det];
+            let cand = [x[0] + dz[0] / scale[0], x[1] + dz[1] / scale[1]];
+            let (fc, jc) = self.eval_with_jacobian(cand[0], cand[1]);
+            let cc = cost(&fc);
+            if cc < c0 {
+                let done = c0 - cc < 1e-14 * (1.0 + c0);
+                x = cand;
+                f = fc;
+                jac = jc;
+                c0 = cc;
+                mu = (mu / 3.0).max(1e-9);
+                if done {
+                    break;
+                }
+            } else {
+                mu *= 4.0;
+                if mu > 1e6 {
+                    break;
+                }
+            }
+        }
+        [x[0].rem_euclid(TAU), x[1]]
+    }
+
+    /// Root mean squared reconstruction error of the training postures (rad): with each
+    /// posture's own term (`leave_one_out = false`) or without it.
+    pub fn reconstruction_rmse_rad(&self, leave_one_out: bool) -> f64 {
+        let d = self.dim;
+        let n = self.len();
+        let it2 = 1.0 / (self.h_t_rad * self.h_t_rad);
+        let ir2 = 0.5 / (self.h_r_m * self.h_r_m);
+        let mut total = 0.0;
+        let mut f = vec![0.0; d];
+        for i in 0..n {
+            if leave_one_out {
+                f.iter_mut().for_each(|v| *v = 0.0);
+                let mut sum = 0.0;
+                for (j, p) in self.cache.iter().enumerate() {
+                    if j == i {
+                        continue;
+                    }
+                    let dr = self.cache[i][2] - p[2];
+                    let a = (1.0 - (self.cache[i][0] * p[0] + self.cache[i][1] * p[1])) * it2 + dr * dr * ir2;
+                    let k = (-a).exp();
+                    sum += k;
+                    for q in 0..d {
+                        f[q] += k * self.y[j * d + q];
+                    }
+                }
+                f.iter_mut().for_each(|v| *v /= sum.max(1e-300));
+            } else {
+                self.eval_into(self.latents[i][0], self.latents[i][1], &mut f);
+            }
+            total += (0..d).map(|q| (f[q] - self.y[i * d + q]).powi(2)).sum::<f64>();
+        }
+        (total / (n * d) as f64).sqrt()
+    }
+
+    /// Writes the manifold file (see the module docs).
+    pub fn save(&self, path: &Path) -> Result<(), HandError> {
+        let payload = postcard::to_stdvec(self).map_err(|e| HandError::Manifold {
+            path: path.to_path_buf(),
+            reason: format!("cannot encode: {e}"),
+        })?;
+        let mut bytes = Vec::with_capacity(payload.len() + 32);
+        bytes.extend_from_slice(MAGIC);
+        bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+        bytes.extend_from_slice(&payload);
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|source| HandError::Io { path: dir.to_path_buf(), source })?;
+        }
+        std::fs::write(path, bytes).map_err(|source| HandError::Io { path: path.to_path_buf(), source })
+    }
+
+    /// Reads a manifold file, checking magic, version, length, checksum and consistency.
+    pub fn load(path: &Path) -> Result<Self, HandError> {
+        let bytes =
+            std::fs::read(path).map_err(|source| HandError::Io { path: path.to_path_buf(), source })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Decodes the bytes of a manifold file (`path` names it in errors).
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, HandError> {
+        let bad = |reason: String| HandError::Manifold { path: path.to_path_buf(), reason };
+        let h = MAGIC.len();
+        if bytes.len() < h || &bytes[..h] != MAGIC {
+            return Err(bad("it does not start with `AMBIDEX-UKR` (not a manifold file)".into()));
+        }
+        if bytes.len() < h + 20 {
+            return Err(bad("the header is truncated".into()));
+        }
+        let version = u32::from_le_bytes(bytes[h..h + 4].try_into().expect("4 bytes"));
+        if version != FORMAT_VERSION {
+            return Err(bad(format!("format version {version}; this build reads version {FORMAT_VERSION}")));
+        }
+        let len = u64::from_le_bytes(bytes[h + 4..h + 12].try_into().expect("8 bytes")) as usize;
+        let sum = u64::from_le_bytes(bytes[h + 12..h + 20].try_into().expect("8 bytes"));
+        let payload = &bytes[h + 20..];
+        if payload.len() != len {
+            return Err(bad(format!(
+                "payload of {} bytes where the header says {len} (truncated or padded)",
+                payload.len()
+            )));
+        }
+        if fnv1a(payload) != sum {
+            return Err(bad("checksum mismatch: the file is damaged".into()));
+        }
+        let mut m: Self = postcard::from_bytes(payload).map_err(|e| bad(format!("cannot decode: {e}")))?;
+        let n = m.latents.len();
+        if m.dim == 0 || m.joint_names.len() != m.dim || m.y.len() != n * m.dim {
+            return Err(bad(format!(
+                "inconsistent sizes: {n} latents, dimension {}, {} values",
+                m.dim,
+                m.y.len()
+            )));
+        }
+        if m.point_seq.len() != n || m.point_radius_m.len() != n || n == 0 {
+            return Err(bad("inconsistent per-posture tables".into()));
+        }
+        if !(m.h_t_rad > 0.0 && m.h_r_m > 0.0)
+            || m.latents
+                .iter()
+                .flatten()
+                .chain(&m.y)
+                .chain(m.radius_table.iter().flatten())
+                .any(|v| !v.is_finite())
+        {
+            return Err(bad("non-finite values or non-positive bandwidths".into()));
+        }
+        m.build_cache();
+        Ok(m)
+    }
+}
+
+/// Bins of [`UkrManifold::phase_table`].
+const PHASE_BINS: usize = 48;
+
+fn wrap_pi(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI
+}
+
+/// Average latent time per phase bin (see [`UkrManifold::phase_table`]).
+fn phase_table(x: &[[f64; 2]], seqs: &Sequences, bins: usize) -> Vec<f64> {
+    let mut sum = vec![0.0; bins];
+    let mut count = vec![0.0; bins];
+    for m in &seqs.members {
+        let n = m.len() as f64;
+        // The sequence's offset between latent time and phase (circular mean).
+        let (c, s) = m.iter().enumerate().fold((0.0, 0.0), |(c, s), (k, &i)| {
+            let d = x[i][0] - TAU * k as f64 / n;
+            (c + d.cos(), s + d.sin())
+        });
+        let offset = s.atan2(c);
+        for (k, &i) in m.iter().enumerate() {
+            let phase = TAU * k as f64 / n;
+            let resid = wrap_pi(x[i][0] - phase - offset);
+            // Spread each sample over its two nearest bins (linear weights).
+            let u = phase / TAU * bins as f64;
+            let b0 = u.floor() as usize % bins;
+            let w1 = u - u.floor();
+            for (b, w) in [(b0, 1.0 - w1), ((b0 + 1) % bins, w1)] {
+                sum[b] += w * resid;
+                count[b] += w;
+            }
+        }
+    }
+    let mean: Vec<f64> =
+        (0..bins).map(|b| if count[b] > 0.0 { sum[b] / count[b] } else { f64::NAN }).collect();
+    // Empty bins take their neighbours' mean; then a light periodic smoothing.
+    let filled: Vec<f64> = (0..bins)
+        .map(|b| {
+            if mean[b].is_finite() {
+                return mean[b];
+            }
+            (1..bins)
+                .find_map(|d| {
+                    [mean[(b + d) % bins], mean[(b + bins - d) % bins]].into_iter().find(|v| v.is_finite())
+                })
+                .unwrap_or(0.0)
+        })
+        .collect();
+    (0..bins)
+        .map(|b| {
+            let r = 0.25 * filled[(b + bins - 1) % bins] + 0.5 * filled[b] + 0.25 * filled[(b + 1) % bins];
+            TAU * b as f64 / bins as f64 + r
+        })
+        .collect()
+}
+
+const MAGIC: &[u8] = b"AMBIDEX-UKR\n";
+/// Version of the `.ukr` format this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn analytic_gradient_matches_finite_differences() {
+        let d = 3;
+        let mut y = Vec::new();
+        let mut x = Vec::new();
+        let mut members = vec![Vec::new(), Vec::new()];
+        let mut true_r = Vec::new();
+        for s in 0..2 {
+            for k in 0..8 {
+                let t = TAU * k as f64 / 8.0 + 0.1 * s as f64;
+                let r = 0.02 + 0.005 * s as f64;
+                members[s].push(x.len());
+                // Slightly disordered latents so that the order term is active too.
+                // Latent radii closer than half the real spacing: the radius order term acts.
+                x.push([
+                    t + if k == 3 { 0.5 } else { 0.0 },
+                    0.02 + 0.001 * s as f64 + 0.001 * (k as f64).sin(),
+                ]);
+                true_r.push(r);
+                y.extend_from_slice(&[t.cos(), t.sin() * r * 30.0, (2.0 * t).sin() * 0.3]);
+            }
+        }
+        let seqs = Sequences::new(members, &true_r);
+        let cfg =
+            UkrConfig { lambda_radius: 0.5, lambda_order: 0.5, lambda_spacing: 0.3, ..UkrConfig::default() };
+        let mut obj = Objective::new(&y, d, 0.4, 0.004, &seqs, &cfg);
+        let mut g = vec![[0.0; 2]; x.len()];
+        obj.cost_grad(&x, &mut g);
+        let mut dummy = vec![[0.0; 2]; x.len()];
+        for i in 0..x.len() {
+            for c in 0..2 {
+                let h = if c == 0 { 1e-6 } else { 1e-8 };
+                let mut xp = x.clone();
+                xp[i][c] += h;
+                let cp = obj.cost_grad(&xp, &mut dummy);
+                let mut xm = x.clone();
+                xm[i][c] -= h;
+                let cm = obj.cost_grad(&xm, &mut dummy);
+                let fd = (cp - cm) / (2.0 * h);
+                assert!(
+                    (fd - g[i][c]).abs() <= 1e-5 * (1.0 + fd.abs()),
+                    "x[{i}][{c}]: fd {fd} vs analytic {}",
+                    g[i][c]
+                );
+            }
+        }
+    }
+}
