@@ -19,11 +19,14 @@ pub async fn start_node(bus: &Bus, spec: &NodeSpec, cell: &CellConfig) -> Result
         NodeKind::Diag => serve_diag(&node).await?,
         // These run in the foreground (`hsm::node::run`, `vision::run`, `sim::node::run_node`,
         // `adaptive::node::serve` after loading the hand); they declare their own skills.
-        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive => {}
+        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive | NodeKind::Hand => {}
     }
     // Nodes that run in the foreground announce themselves once their subscriptions are
     // declared, so that whoever sees them appear can talk to them at once.
-    if !matches!(spec.kind, NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive) {
+    if !matches!(
+        spec.kind,
+        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive | NodeKind::Hand
+    ) {
         node.announce().await?;
     }
     tracing::info!(node = %node.name(), kind = spec.kind.as_str(), "node up");

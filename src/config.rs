@@ -55,16 +55,19 @@ pub enum NodeKind {
     Sim,
     /// An adaptive (underactuated) hand: primitives and task models.
     Adaptive,
+    /// A Shadow hand: grasp prototypes and the cap-turning manifold.
+    Hand,
 }
 
 impl NodeKind {
-    pub const ALL: [NodeKind; 6] = [
+    pub const ALL: [NodeKind; 7] = [
         NodeKind::Speech,
         NodeKind::Diag,
         NodeKind::Hsm,
         NodeKind::Vision,
         NodeKind::Sim,
         NodeKind::Adaptive,
+        NodeKind::Hand,
     ];
     pub fn as_str(self) -> &'static str {
         match self {
@@ -74,6 +77,7 @@ impl NodeKind {
             NodeKind::Vision => "vision",
             NodeKind::Sim => "sim",
             NodeKind::Adaptive => "adaptive",
+            NodeKind::Hand => "hand",
         }
     }
 }

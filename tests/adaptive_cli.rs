@@ -47,12 +47,45 @@ fn explore_collect_primitives_eval_plot() {
 }
 
 #[test]
-fn spatial_hand_and_unknown_hand_are_errors() {
+fn unknown_hand_and_planar_only_commands_are_errors() {
     let db = std::env::temp_dir().join(format!("ambidex_adaptive_cli_err_{}.sqlite", std::process::id()));
     let db = db.to_str().unwrap();
-    let e = go(&["explore", "--hand", "model_o", "--db", db, "--trials", "1"]).unwrap_err();
-    assert!(format!("{e:#}").contains("planar"), "{e:#}");
     let e = go(&["explore", "--hand", "t43", "--db", db, "--trials", "1"]).unwrap_err();
     assert!(format!("{e:#}").contains("t42_pp"), "{e:#}");
+    // The sim backend of `run` plays planar hands only.
+    let e = go(&["run", "--hand", "model_o", "--db", db, "--diameter-mm", "40"]).unwrap_err();
+    assert!(format!("{e:#}").contains("planar") || format!("{e:#}").contains("primitives"), "{e:#}");
+    let e =
+        go(&["explore", "--hand", "model_o", "--db", db, "--trials", "1", "--lock-motors", "9"]).unwrap_err();
+    assert!(format!("{e:#}").contains("4 motors"), "{e:#}");
     std::fs::remove_file(db).ok();
+}
+
+/// Model O through the CLI: explore (abduction locked, as the seed's test), collect, eval, and
+/// primitives with 4-D synergy vectors.
+#[test]
+fn model_o_explore_collect_eval_primitives() {
+    let dir = std::env::temp_dir().join(format!("ambidex_adaptive_cli_o_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let db = dir.join("o.sqlite");
+    let db = db.to_str().unwrap();
+    let c = ["--hand", "model_o", "--db", db, "--diameter-mm", "40"];
+    let args = |cmd: &str, extra: &[&str]| -> Vec<String> {
+        std::iter::once(cmd).chain(c.iter().copied()).chain(extra.iter().copied()).map(String::from).collect()
+    };
+    let call = |cmd: &str, extra: &[&str]| {
+        let a = args(cmd, extra);
+        go(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    assert_eq!(call("explore", &["--trials", "12"]).unwrap(), 0);
+    assert_eq!(call("collect", &[]).unwrap(), 0);
+    assert_eq!(call("eval", &["--folds", "3", "--trees", "4", "--score-motors", "0,1,2"]).unwrap(), 0);
+    let out = dir.join("model_o.yaml");
+    assert_eq!(call("primitives", &["--out", out.to_str().unwrap(), "--skip-ranges"]).unwrap(), 0);
+    let lib = ambidex::adaptive::primitives::SynergyLibrary::load(&out).unwrap();
+    let f = &lib.sizes[0];
+    assert!(f.synergy_sets[0].ranges.is_empty());
+    assert_eq!(f.object_shape, "sphere");
+    assert_eq!(f.synergy_sets[0].components[0].len(), 4);
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -44,7 +44,7 @@ fn pipeline_small() {
     assert_eq!(SynergyFile::from_yaml(&yaml).unwrap(), syn);
 
     let fp = ForestParams { n_trees: 10, ..Default::default() };
-    let cv = cross_validate(&model, &back, 5, &fp, &mut rng).unwrap();
+    let cv = cross_validate(&model, &back, 5, &fp, false, &mut rng).unwrap();
     assert!(cv.similarity_pct > 80.0 && cv.similarity_pct <= 100.0, "{cv:?}");
 }
 

@@ -320,3 +320,27 @@ fn cli_call_prints_feedback_and_result_and_names_unknown_skills() {
     assert_eq!(code, 1, "{out}{err}");
     assert!(out.contains("\"kind\":\"cancelled\""), "{out}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_subscriber_nobody_reads_does_not_stall_the_process() {
+    use ambidex::bus::messages::{Stream, StreamGoal};
+    let port = port();
+    let _server = spawn("t9", port, &["node", "diag"]);
+    let bus = bus("t9", port).await;
+    wait_skill(&bus, "bus.stream").await;
+    let me = Node::join(&bus, "reader").await.unwrap();
+    // Subscribed, never read: its queue fills up.
+    let _unread = me.subscribe::<JointState>("ambidex/t9/diag/stream").await.unwrap();
+    let client = SkillClient::new(&bus, "test");
+    let flood = StreamGoal { hz: 0.0, count: 20_000, joints: 7, every: true };
+    let r = client.call::<Stream>(&flood, CallOptions::timeout(Duration::from_secs(60))).await.unwrap();
+    assert_eq!(r.sent, 20_000);
+    // Skill replies still get through.
+    let t0 = Instant::now();
+    let echo = client
+        .call::<Echo>(&EchoGoal { seq: 7 }, CallOptions::timeout(Duration::from_secs(5)))
+        .await
+        .unwrap();
+    assert_eq!(echo.seq, 7);
+    assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
+}

@@ -46,6 +46,7 @@ sources:
   friction: "0.6: task-specific-models.txt Sec. III-A.4 (Vytaflex 40 pads on ABS)"
   rest: "chosen: proximal springs rest 0.3 rad spread outwards, distal straight, so that the open hand takes 90 mm objects and 30 mm ones are held with nearly upright pads"
   geometry: "chosen: link lengths and finger spacing approximate the size of the OpenHand T42 (about 10 cm fingers); not taken from the CAD files"
+  flexure: "lumped into a pin at the distal phalanx base; add flexure_length_m (e.g. 0.01) to a flexure phalanx for the constant-curvature model (docs/adaptive.md has both measured)"
   stiffness: "chosen: pin springs and flexure equivalents picked so that the proximal joint closes first (r1/k1 > r2/k2), as in OpenHand fingers"
   tendon_radius: "chosen"
   motors: "stall torque from the Robotis datasheets (MX-28 2.5 N m at 12 V, RX-28 3.7 N m at 18.5 V); ticks per revolution from the datasheets (MX 4096 per 360 deg; RX 1024 per 300 deg, i.e. 1229 per revolution); spool radius, range, backlash and noise chosen"

@@ -3,13 +3,16 @@
 //! `Command` is a `clap::Subcommand`; the lead wires it as `ambidex adaptive <COMMAND>` and calls
 //! [`run`], which returns the process exit code.
 
-use super::experiment::{replay, ExperimentParams};
-use super::explore::{explore, ExploreParams, Trial};
+use super::experiment::{replay, replay_spatial, ExperimentParams, TrackerDistortion};
+use super::explore::{explore, explore_spatial, ExploreParams, Trial};
 use super::grasp::{grasp_start, GraspStart};
+use super::grasp::{grasp_start_spatial, SpatialGraspStart};
+use super::hand_model::HandKind;
 use super::hand_model::HandModel;
 use super::pca::angle_up_to_sign_deg;
 use super::planar::{Disc, PlanarHand};
-use super::primitives::{extract_synergies, primitive_range, SynergyLibrary};
+use super::primitives::{extract_synergies, primitive_range, primitive_range_spatial, SynergyLibrary};
+use super::spatial::{SpatialHand, Sphere};
 use super::store::{TrialSource, TrialStore};
 use super::task_model::{cross_validate, unseen_slip, ForestParams};
 use anyhow::Context;
@@ -73,10 +76,14 @@ Example: ambidex adaptive explore --hand t42_pp --diameter-mm 50 --trials 1000 -
         stability_threshold: f64,
         #[arg(long, default_value_t = 4.0)]
         length_threshold_mm: f64,
+        /// Motors held at their grasp position (indices), e.g. 3 for Model O's abduction.
+        #[arg(long, value_delimiter = ',')]
+        lock_motors: Vec<usize>,
     },
     /// Replay stored feasible paths through the rougher "experiment" model and store them.
     #[command(long_about = "Replay the explored paths through the experiment model (friction spread, \
-slip outside the friction cone, backlash, motor noise, encoder ticks, tracker noise 1.4 mm / 0.5 deg).\n\n\
+slip outside the friction cone, backlash, motor noise, encoder ticks, tracker error: a repeatable \
+distortion field of 1.4 mm / 0.5 deg RMS (trakSTAR static accuracy) plus 0.5 mm / 0.1 deg white jitter).\n\n\
 Example: ambidex adaptive collect --hand t42_pp --diameter-mm 50 --db trials.sqlite")]
     Collect {
         #[command(flatten)]
@@ -86,15 +93,25 @@ Example: ambidex adaptive collect --hand t42_pp --diameter-mm 50 --db trials.sql
         /// Replay at most this many explored trials per diameter.
         #[arg(long)]
         limit: Option<usize>,
+        /// Executions of every explored path (the seed's setup runs each feasible task "a
+        /// predefined number of times"); repeats share the path id.
+        #[arg(long, default_value_t = 1)]
+        repeats: usize,
         /// Relative standard deviation of the per-trial friction coefficient.
         #[arg(long, default_value_t = 0.25)]
         friction_spread: f64,
-        /// Tracker position noise, standard deviation (mm); trakSTAR: 1.4.
+        /// Tracker static accuracy, RMS of the repeatable position error field (mm); trakSTAR: 1.4.
         #[arg(long, default_value_t = 1.4)]
         tracker_position_mm: f64,
-        /// Tracker rotation noise, standard deviation (deg); trakSTAR: 0.5.
+        /// Tracker static accuracy, RMS of the repeatable rotation error field (deg); trakSTAR: 0.5.
         #[arg(long, default_value_t = 0.5)]
         tracker_rotation_deg: f64,
+        /// White per-sample tracker jitter, position SD (mm; chosen).
+        #[arg(long, default_value_t = 0.5)]
+        tracker_jitter_mm: f64,
+        /// White per-sample tracker jitter, rotation SD (deg; chosen).
+        #[arg(long, default_value_t = 0.1)]
+        tracker_jitter_deg: f64,
     },
     /// Import recordings of a real setup from CSV (trial,slipped,m0_rad..,x_m,y_m,theta_rad).
     #[command(
@@ -123,6 +140,10 @@ Example: ambidex adaptive primitives --hand t42_pp --diameter-mm 30,50,70,90 --d
         /// Output file (default skills/primitives/HAND.yaml).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Do not measure the ranges of object motion (Table II), which drives every component
+        /// through the model.
+        #[arg(long)]
+        skip_ranges: bool,
     },
     /// Draw the motor samples, clusters and principal components as a PNG.
     #[command(
@@ -167,7 +188,9 @@ Example: ambidex adaptive run --hand t42_pp --diameter-mm 30 --set S1 --componen
     },
     /// 10-fold cross-validated similarity of the random-forest task models, and unseen slip.
     #[command(long_about = "Evaluate the task-specific models: S = 100 (1 - RMS(pa-pe)/RMS(pa)) %, \
-10-fold cross-validated over experiment trials, and trained without slipping trials, tested on them.\n\n\
+10-fold cross-validated over experiment trials (when `collect --repeats` executed paths more than \
+once, also with all executions of a path in one fold: paths never seen), and trained without \
+slipping trials, tested on them.\n\n\
 Example: ambidex adaptive eval --hand t42_pp --diameter-mm 50 --db trials.sqlite --json")]
     Eval {
         #[command(flatten)]
@@ -185,6 +208,10 @@ Example: ambidex adaptive eval --hand t42_pp --diameter-mm 50 --db trials.sqlite
         /// Minimum samples per leaf of the regression trees.
         #[arg(long, default_value_t = 2)]
         min_leaf: usize,
+        /// Motors scored by S (indices; default all), e.g. 0,1,2 for Model O with its abduction
+        /// locked.
+        #[arg(long, value_delimiter = ',')]
+        score_motors: Vec<usize>,
         #[arg(long)]
         json: bool,
     },
@@ -196,28 +223,90 @@ pub enum Backend {
     Dynamixel,
 }
 
-/// Everything a planar run needs for one object size.
+/// The simulated hand: planar (T42, P3, holding a cylinder seen end-on) or spatial (Model O,
+/// holding a sphere).
+enum Sim {
+    Planar(PlanarHand),
+    Spatial(SpatialHand),
+}
+
+/// Everything a run needs.
 struct Setup {
     model: HandModel,
     yaml: String,
-    hand: PlanarHand,
+    sim: Sim,
+}
+
+impl Setup {
+    /// The object shape of this hand's trials in the store.
+    fn shape(&self) -> &'static str {
+        match self.sim {
+            Sim::Planar(_) => "cylinder",
+            Sim::Spatial(_) => "sphere",
+        }
+    }
+
+    fn planar(&self) -> anyhow::Result<&PlanarHand> {
+        match &self.sim {
+            Sim::Planar(h) => Ok(h),
+            Sim::Spatial(_) => {
+                anyhow::bail!(
+                    "hand '{}': this command simulates planar hands (T42, P3) only",
+                    self.model.hand
+                )
+            }
+        }
+    }
+}
+
+/// The grasp start for one object size.
+enum Start {
+    Planar(Disc, GraspStart),
+    Spatial(Sphere, SpatialGraspStart),
+}
+
+impl Start {
+    fn motors_rad(&self) -> &[f64] {
+        match self {
+            Start::Planar(_, g) => &g.motors_rad,
+            Start::Spatial(_, g) => &g.motors_rad,
+        }
+    }
 }
 
 fn setup(common: &Common) -> anyhow::Result<Setup> {
     let dir = common.config_dir.clone().unwrap_or_else(HandModel::default_dir);
     let model = HandModel::load_named(&dir, &common.hand)?;
     let yaml = std::fs::read_to_string(dir.join(format!("{}.yaml", common.hand)))?;
-    let hand = PlanarHand::new(&model).with_context(|| {
-        format!("hand '{}': only planar hands (T42, P3) are simulated so far", model.hand)
-    })?;
-    Ok(Setup { model, yaml, hand })
+    let sim = match model.kind {
+        HandKind::Planar => Sim::Planar(PlanarHand::new(&model)?),
+        HandKind::Spatial => Sim::Spatial(
+            SpatialHand::new(&model).with_context(|| format!("hand '{}': spatial model", model.hand))?,
+        ),
+    };
+    Ok(Setup { model, yaml, sim })
 }
 
 fn grasp_for(s: &Setup, diameter_mm: f64) -> anyhow::Result<(Disc, GraspStart)> {
     let disc = Disc { radius_m: diameter_mm * 1e-3 / 2.0 };
-    let g = grasp_start(&s.hand, &disc, s.model.grasp_preload_n)
+    let g = grasp_start(s.planar()?, &disc, s.model.grasp_preload_n)
         .with_context(|| format!("grasp start for a {diameter_mm} mm cylinder"))?;
     Ok((disc, g))
+}
+
+fn start_for(s: &Setup, diameter_mm: f64) -> anyhow::Result<Start> {
+    match &s.sim {
+        Sim::Planar(_) => {
+            let (d, g) = grasp_for(s, diameter_mm)?;
+            Ok(Start::Planar(d, g))
+        }
+        Sim::Spatial(h) => {
+            let sphere = Sphere { radius_m: diameter_mm * 1e-3 / 2.0 };
+            let g = grasp_start_spatial(h, &sphere, s.model.grasp_preload_n)
+                .with_context(|| format!("grasp start for a {diameter_mm} mm sphere"))?;
+            Ok(Start::Spatial(sphere, g))
+        }
+    }
 }
 
 fn bar(len: u64, what: &str) -> ProgressBar {
@@ -238,36 +327,74 @@ fn seed_for(seed: u64, diameter_mm: f64) -> u64 {
 /// Runs a subcommand; returns the exit code.
 pub fn run(cmd: Command) -> anyhow::Result<i32> {
     match cmd {
-        Command::Explore { common, diameter_mm, trials, stability_threshold, length_threshold_mm } => {
+        Command::Explore {
+            common,
+            diameter_mm,
+            trials,
+            stability_threshold,
+            length_threshold_mm,
+            lock_motors,
+        } => {
             let s = setup(&common)?;
+            if let Some(m) = lock_motors.iter().find(|m| **m >= s.model.motors.len()) {
+                anyhow::bail!(
+                    "--lock-motors {m}: hand '{}' has {} motors",
+                    s.model.hand,
+                    s.model.motors.len()
+                );
+            }
             let mut store = TrialStore::open(&common.db)?;
             let hid = store.upsert_hand(&s.model.hand, s.model.motors.len(), &s.yaml)?;
             let params = ExploreParams {
                 stability_threshold,
                 length_threshold_m: length_threshold_mm * 1e-3,
+                locked_mask: lock_motors.iter().fold(0, |a, m| a | (1 << m)),
                 ..Default::default()
             };
             for d in diameter_mm {
-                let (disc, g) = grasp_for(&s, d)?;
+                let start = start_for(&s, d)?;
+                let (offset, load, qdc, stab) = match &start {
+                    Start::Planar(_, g) => {
+                        (g.wrist_offset_m, g.contact_load_n, g.q_dc_m, g.equilibrium.stability)
+                    }
+                    Start::Spatial(_, g) => {
+                        (g.wrist_offset_m, g.contact_load_n, g.q_dc_m, g.equilibrium.stability)
+                    }
+                };
                 println!(
-                    "{} / {d} mm: wrist offset {:.1} mm, contact load {:.3} N, Q_DC {:.2} mm, motors {:?} rad, stability {:.3}",
+                    "{} / {d} mm {}: wrist offset {:.1} mm, contact load {:.3} N, Q_DC {:.2} mm, motors {:?} rad, stability {:.3}",
                     s.model.hand,
-                    g.wrist_offset_m * 1e3,
-                    g.contact_load_n,
-                    g.q_dc_m * 1e3,
-                    g.motors_rad.iter().map(|m| (m * 1e3).round() / 1e3).collect::<Vec<_>>(),
-                    g.equilibrium.stability
+                    s.shape(),
+                    offset * 1e3,
+                    load,
+                    qdc * 1e3,
+                    start.motors_rad().iter().map(|m| (m * 1e3).round() / 1e3).collect::<Vec<_>>(),
+                    stab
                 );
                 let pb = bar(trials as u64, &format!("explore {d} mm"));
                 let mut rng = ChaCha8Rng::seed_from_u64(seed_for(common.seed, d));
                 let t0 = std::time::Instant::now();
-                let (kept, attempts) =
-                    explore(&s.model, &s.hand, &disc, &g, &params, trials, trials * 20, &mut rng, |k, _| {
-                        pb.set_position(k as u64)
-                    });
+                let progress = |k: usize, _| pb.set_position(k as u64);
+                let (kept, attempts) = match (&s.sim, &start) {
+                    (Sim::Planar(h), Start::Planar(disc, g)) => {
+                        explore(&s.model, h, disc, g, &params, trials, trials * 20, &mut rng, progress)
+                    }
+                    (Sim::Spatial(h), Start::Spatial(sphere, g)) => explore_spatial(
+                        &s.model,
+                        h,
+                        sphere,
+                        g,
+                        &params,
+                        trials,
+                        trials * 20,
+                        &mut rng,
+                        progress,
+                    ),
+                    _ => unreachable!("the start is built for the hand's kind"),
+                };
                 let secs = t0.elapsed().as_secs_f64();
                 pb.finish_and_clear();
-                let oid = store.object_id("cylinder", d * 1e-3)?;
+                let oid = store.object_id(s.shape(), d * 1e-3)?;
                 store.clear(hid, oid, TrialSource::Explore)?;
                 store.insert_trials(hid, oid, TrialSource::Explore, Some(common.seed), &kept)?;
                 let samples: usize = kept.iter().map(|t| t.samples.len()).sum();
@@ -283,16 +410,19 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             common,
             diameter_mm,
             limit,
+            repeats,
             friction_spread,
             tracker_position_mm,
             tracker_rotation_deg,
+            tracker_jitter_mm,
+            tracker_jitter_deg,
         } => {
             let s = setup(&common)?;
             let mut store = TrialStore::open(&common.db)?;
             let hid = store.hand_id(&s.model.hand)?;
             for d in diameter_mm {
-                let (disc, g) = grasp_for(&s, d)?;
-                let oid = store.object_id("cylinder", d * 1e-3)?;
+                let start = start_for(&s, d)?;
+                let oid = store.object_id(s.shape(), d * 1e-3)?;
                 let mut explored =
                     store.load_trials(hid, oid, Some(TrialSource::Explore), s.model.motors.len())?;
                 if explored.is_empty() {
@@ -309,13 +439,30 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed_for(common.seed, d) ^ 0xC011EC7);
                 let params = ExperimentParams {
                     friction_rel_sd: friction_spread,
-                    tracker_position_sd_m: tracker_position_mm * 1e-3,
-                    tracker_rotation_sd_rad: tracker_rotation_deg.to_radians(),
+                    tracker_position_sd_m: tracker_jitter_mm * 1e-3,
+                    tracker_rotation_sd_rad: tracker_jitter_deg.to_radians(),
+                    distortion: TrackerDistortion::new(
+                        tracker_position_mm * 1e-3,
+                        tracker_rotation_deg.to_radians(),
+                        common.seed,
+                    ),
                     ..Default::default()
                 };
-                let mut out = Vec::with_capacity(explored.len());
-                for t in &explored {
-                    out.push(replay(&s.model, &s.hand, &disc, &g, t, &params, &mut rng));
+                let mut out = Vec::with_capacity(explored.len() * repeats.max(1));
+                for (i, t) in explored.iter().enumerate() {
+                    for _ in 0..repeats.max(1) {
+                        let mut r = match (&s.sim, &start) {
+                            (Sim::Planar(h), Start::Planar(disc, g)) => {
+                                replay(&s.model, h, disc, g, t, &params, &mut rng)
+                            }
+                            (Sim::Spatial(h), Start::Spatial(sphere, g)) => {
+                                replay_spatial(&s.model, h, sphere, g, t, &params, &mut rng)
+                            }
+                            _ => unreachable!("the start is built for the hand's kind"),
+                        };
+                        r.path = Some(i as u32);
+                        out.push(r);
+                    }
                     pb.inc(1);
                 }
                 pb.finish_and_clear();
@@ -337,13 +484,14 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             let yaml = std::fs::read_to_string(dir.join(format!("{}.yaml", common.hand)))?;
             let mut store = TrialStore::open(&common.db)?;
             let hid = store.upsert_hand(&model.hand, model.motors.len(), &yaml)?;
-            let oid = store.object_id("cylinder", diameter_mm * 1e-3)?;
+            let shape = if model.kind == HandKind::Spatial { "sphere" } else { "cylinder" };
+            let oid = store.object_id(shape, diameter_mm * 1e-3)?;
             let n = store.import_csv(&csv, hid, oid, model.motors.len())?;
             println!("imported {n} trials from {}", csv.display());
             Ok(0)
         }
-        Command::Primitives { common, diameter_mm, source, out } => {
-            primitives(&common, &diameter_mm, source.into(), out)
+        Command::Primitives { common, diameter_mm, source, out, skip_ranges } => {
+            primitives(&common, &diameter_mm, source.into(), out, skip_ranges)
         }
         Command::Plot { common, diameter_mm, source, out } => {
             let s = setup(&common)?;
@@ -355,7 +503,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 &trials,
                 diameter_mm * 1e-3,
                 source_name(source.into()),
-                &g.motors_rad,
+                g.motors_rad(),
                 &mut rng,
             )?;
             let (_, clustering, _) = super::primitives::cluster_trials(
@@ -385,7 +533,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             match backend {
                 Backend::Sim => {
                     let (disc, g) = grasp_for(&s, diameter_mm)?;
-                    let mut sim = SimBackend::new(s.model.clone(), s.hand.clone(), disc, &g);
+                    let mut sim = SimBackend::new(s.model.clone(), s.planar()?.clone(), disc, &g);
                     let before = sim.object();
                     let r = exec.play(&mut sim, &traj, &cancel, |_, _| {})?;
                     let after = sim.object();
@@ -408,7 +556,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             }
             Ok(0)
         }
-        Command::Eval { common, diameter_mm, limit, folds, trees, min_leaf, json } => {
+        Command::Eval { common, diameter_mm, limit, folds, trees, min_leaf, score_motors, json } => {
             let s = setup(&common)?;
             let store = TrialStore::open(&common.db)?;
             let (mut trials, _) = load(&s, &store, &common, diameter_mm, TrialSource::Experiment)?;
@@ -416,17 +564,45 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 trials.truncate(l);
             }
             let mut rng = ChaCha8Rng::seed_from_u64(common.seed);
-            let params = ForestParams { n_trees: trees, min_samples_leaf: min_leaf, ..Default::default() };
+            if let Some(m) = score_motors.iter().find(|m| **m >= s.model.motors.len()) {
+                anyhow::bail!(
+                    "--score-motors {m}: hand '{}' has {} motors",
+                    s.model.hand,
+                    s.model.motors.len()
+                );
+            }
+            let params = ForestParams {
+                n_trees: trees,
+                min_samples_leaf: min_leaf,
+                scored_motors_mask: score_motors.iter().fold(0, |a, m| a | (1 << m)),
+                ..Default::default()
+            };
             let t0 = std::time::Instant::now();
-            let cv = cross_validate(&s.model, &trials, folds, &params, &mut rng)?;
+            let cv = cross_validate(&s.model, &trials, folds, &params, false, &mut rng)?;
+            let repeated = {
+                let mut paths: Vec<u32> = trials.iter().filter_map(|t| t.path).collect();
+                let n = paths.len();
+                paths.sort_unstable();
+                paths.dedup();
+                paths.len() < n
+            };
+            let cv_new = if repeated {
+                Some(cross_validate(&s.model, &trials, folds, &params, true, &mut rng)?)
+            } else {
+                None
+            };
             let slip = unseen_slip(&s.model, &trials, &params, &mut rng).ok();
             let out = serde_json::json!({
                 "hand": s.model.hand,
                 "object_diameter_mm": diameter_mm,
                 "trials": cv.trials,
                 "folds": cv.folds,
+                "scored_motors": if score_motors.is_empty() { (0..s.model.motors.len()).collect() } else { score_motors.clone() },
                 "similarity_pct": cv.similarity_pct,
                 "similarity_sd_pct": cv.similarity_sd_pct,
+                "similarity_sd_over_trials_pct": cv.similarity_sd_over_trials_pct,
+                "similarity_new_paths_pct": cv_new.map(|c| c.similarity_pct),
+                "similarity_new_paths_sd_pct": cv_new.map(|c| c.similarity_sd_pct),
                 "similarity_unseen_slip_pct": slip.map(|s| s.0),
                 "similarity_unseen_slip_sd_pct": slip.map(|s| s.1),
                 "slipping_trials": slip.map(|s| s.2),
@@ -436,12 +612,16 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
                 println!(
-                    "{}: S = {:.2} % (SD {:.2} %, {}-fold CV over {} trials); unseen slip S = {}",
+                    "{}: S = {:.2} % (SD {:.2} %, {}-fold CV over {} trials){}; unseen slip S = {}",
                     s.model.hand,
                     cv.similarity_pct,
                     cv.similarity_sd_pct,
                     cv.folds,
                     cv.trials,
+                    cv_new.map_or(String::new(), |c| format!(
+                        "; paths never seen: S = {:.2} % (SD {:.2} %)",
+                        c.similarity_pct, c.similarity_sd_pct
+                    )),
                     slip.map_or("n/a (no slipping trials)".into(), |s| format!(
                         "{:.2} % (SD {:.2} %, {} trials)",
                         s.0, s.1, s.2
@@ -463,28 +643,30 @@ fn load(
     common: &Common,
     diameter_mm: f64,
     source: TrialSource,
-) -> anyhow::Result<(Vec<Trial>, GraspStart)> {
+) -> anyhow::Result<(Vec<Trial>, Start)> {
     let hid = store.hand_id(&s.model.hand)?;
-    let oid = store.object_id("cylinder", diameter_mm * 1e-3)?;
+    let oid = store.object_id(s.shape(), diameter_mm * 1e-3)?;
     let trials = store.load_trials(hid, oid, Some(source), s.model.motors.len())?;
     if trials.is_empty() {
         anyhow::bail!(
-            "no {} trials for {} / {diameter_mm} mm in {}",
+            "no {} trials for {} / {diameter_mm} mm {} in {}",
             source.as_str(),
             s.model.hand,
+            s.shape(),
             common.db.display()
         );
     }
-    let (_, g) = grasp_for(s, diameter_mm)?;
-    Ok((trials, g))
+    Ok((trials, start_for(s, diameter_mm)?))
 }
 
-/// Table I of the seed, for the angle report.
-fn table_one(hand: &str) -> Option<[[f64; 2]; 2]> {
+/// Table I of the seed (S1-PC1, S2-PC1), for the angle report. Model O's S2-PC1 in the seed
+/// has two entries (two of the fingers), so only its S1-PC1 is compared.
+fn table_one(hand: &str) -> Option<Vec<Vec<f64>>> {
     match hand {
-        "t42_pp" => Some([[0.7085, -0.7056], [-0.4694, 0.8829]]),
-        "t42_pf" => Some([[0.7072, -0.7070], [-0.4756, 0.8797]]),
-        "p3" => Some([[0.6842, -0.7292], [f64::NAN, f64::NAN]]),
+        "t42_pp" => Some(vec![vec![0.7085, -0.7056], vec![-0.4694, 0.8829]]),
+        "t42_pf" => Some(vec![vec![0.7072, -0.7070], vec![-0.4756, 0.8797]]),
+        "p3" => Some(vec![vec![0.6842, -0.7292]]),
+        "model_o" => Some(vec![vec![0.2708, 0.4282, 0.8370, 0.2067]]),
         _ => None,
     }
 }
@@ -494,29 +676,30 @@ fn primitives(
     diameters: &[f64],
     source: TrialSource,
     out: Option<PathBuf>,
+    skip_ranges: bool,
 ) -> anyhow::Result<i32> {
     let s = setup(common)?;
     let store = TrialStore::open(&common.db)?;
     let mut files = Vec::new();
     for &d in diameters {
-        let (trials, g) = load(&s, &store, common, d, source)?;
-        let (disc, _) = grasp_for(&s, d)?;
+        let (trials, start) = load(&s, &store, common, d, source)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed_for(common.seed, d));
         let mut file =
-            extract_synergies(&s.model, &trials, d * 1e-3, source.as_str(), &g.motors_rad, &mut rng)?;
-        for set in file.synergy_sets.iter_mut() {
+            extract_synergies(&s.model, &trials, d * 1e-3, source.as_str(), start.motors_rad(), &mut rng)?;
+        file.object_shape = s.shape().into();
+        let threshold = ExploreParams::default().stability_threshold;
+        for set in file.synergy_sets.iter_mut().filter(|_| !skip_ranges) {
             set.ranges = set
                 .components
                 .iter()
-                .map(|c| {
-                    primitive_range(
-                        &s.model,
-                        &s.hand,
-                        &disc,
-                        &g,
-                        c,
-                        ExploreParams::default().stability_threshold,
-                    )
+                .map(|c| match (&s.sim, &start) {
+                    (Sim::Planar(h), Start::Planar(disc, g)) => {
+                        primitive_range(&s.model, h, disc, g, c, threshold)
+                    }
+                    (Sim::Spatial(h), Start::Spatial(sphere, g)) => {
+                        primitive_range_spatial(&s.model, h, sphere, g, c, threshold)
+                    }
+                    _ => unreachable!("the start is built for the hand's kind"),
                 })
                 .collect();
         }
@@ -539,7 +722,8 @@ fn primitives(
             for (pi, c) in set.components.iter().enumerate() {
                 let vs = table_one(&s.model.hand)
                     .and_then(|t| {
-                        (si < 2 && pi == 0 && t[si][0].is_finite()).then(|| angle_up_to_sign_deg(c, &t[si]))
+                        (pi == 0 && si < t.len() && t[si].len() == c.len())
+                            .then(|| angle_up_to_sign_deg(c, &t[si]))
                     })
                     .map_or(String::new(), |a| format!("{a:.1} deg"));
                 println!(

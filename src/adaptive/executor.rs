@@ -224,7 +224,7 @@ impl PrimitiveExecutor {
     }
 
     /// The user's start and end poses → classifier → task model → motor trajectory along the
-    /// straight pose path (`samples` instants).
+    /// straight pose path (`samples` instants), starting from the grasp start's motors.
     pub fn plan_move_object(
         &self,
         goal: &MoveObjectGoal,
@@ -243,7 +243,7 @@ impl PrimitiveExecutor {
             })
             .collect();
         Ok(models
-            .motor_trajectory(&poses)?
+            .motor_trajectory(&poses, &self.synergies.grasp_motors)?
             .into_iter()
             .map(|r| r.into_iter().map(|v| v.clamp(0.0, 1.0)).collect())
             .collect())

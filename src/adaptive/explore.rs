@@ -7,17 +7,32 @@
 //! solver fails, or a motor leaves its range); it is kept only when the object path is at least
 //! the length threshold long. Kept trials are the "feasible manipulation paths".
 
-use super::grasp::GraspStart;
+use super::grasp::{GraspStart, SpatialGraspStart};
 use super::hand_model::HandModel;
 use super::planar::{Disc, PlanarHand, Pose2};
+use super::spatial::{Pose3, SpatialHand, Sphere};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+
+/// The out-of-plane part of a spatial object pose (hand frame): the height above the palm and
+/// the x, y components of the object's rotation vector. The in-plane part (x, y and the z
+/// component of the rotation vector) is the sample's [`Pose2`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct OutOfPlane {
+    pub z_m: f64,
+    pub rx_rad: f64,
+    pub ry_rad: f64,
+}
 
 /// One recorded instant of a trial.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     pub motors_rad: Vec<f64>,
+    /// Planar pose (x, y, rotation about z); for spatial hands the in-plane part of the pose.
     pub object: Pose2,
+    /// For spatial hands: z and the rotation about x and y.
+    #[serde(default)]
+    pub out_of_plane: Option<OutOfPlane>,
     /// Stability measure at this instant (NaN when not known, e.g. for experiment replays).
     pub stability: f64,
 }
@@ -30,6 +45,23 @@ pub struct Trial {
     pub slipped: bool,
     /// Whether the grasp was lost before the commanded path ended.
     pub dropped: bool,
+    /// Which explored path an experiment trial executes (repeated executions of one path share
+    /// it); `None` for explored and imported trials.
+    #[serde(default)]
+    pub path: Option<u32>,
+}
+
+impl Sample {
+    /// The object pose as features: x, y (mm), rotation about z (deg), and for spatial hands
+    /// z (mm) and the rotations about x, y (deg).
+    pub fn pose_features(&self) -> Vec<f64> {
+        let p = &self.object;
+        let mut f = vec![p.x_m * 1e3, p.y_m * 1e3, p.theta_rad.to_degrees()];
+        if let Some(o) = &self.out_of_plane {
+            f.extend([o.z_m * 1e3, o.rx_rad.to_degrees(), o.ry_rad.to_degrees()]);
+        }
+        f
+    }
 }
 
 impl Trial {
@@ -39,7 +71,11 @@ impl Trial {
             .windows(2)
             .map(|w| {
                 let (a, b) = (&w[0].object, &w[1].object);
-                ((a.x_m - b.x_m).powi(2) + (a.y_m - b.y_m).powi(2)).sqrt()
+                let dz = match (&w[0].out_of_plane, &w[1].out_of_plane) {
+                    (Some(p), Some(q)) => p.z_m - q.z_m,
+                    _ => 0.0,
+                };
+                ((a.x_m - b.x_m).powi(2) + (a.y_m - b.y_m).powi(2) + dz * dz).sqrt()
             })
             .sum()
     }
@@ -57,6 +93,9 @@ pub struct ExploreParams {
     /// Standard deviation of the per-step jitter, relative to the step.
     pub jitter: f64,
     pub max_steps: usize,
+    /// Motors held at their grasp position (bit m = motor m), e.g. Model O's abduction motor,
+    /// which the seed locked for its similarity test.
+    pub locked_mask: u32,
 }
 
 impl Default for ExploreParams {
@@ -67,7 +106,26 @@ impl Default for ExploreParams {
             step_rad: 0.04,
             jitter: 0.3,
             max_steps: 60,
+            locked_mask: 0,
         }
+    }
+}
+
+impl ExploreParams {
+    /// Whether motor `m` is held at its grasp position.
+    pub fn is_locked(&self, m: usize) -> bool {
+        m < 32 && self.locked_mask & (1 << m) != 0
+    }
+
+    /// Zeroes the locked motors' entries of a direction and renormalises it.
+    fn lock(&self, dir: &mut [f64]) {
+        for (m, d) in dir.iter_mut().enumerate() {
+            if self.is_locked(m) {
+                *d = 0.0;
+            }
+        }
+        let norm = dir.iter().map(|d| d * d).sum::<f64>().sqrt().max(1e-12);
+        dir.iter_mut().for_each(|d| *d /= norm);
     }
 }
 
@@ -89,6 +147,7 @@ pub fn explore_trial(
 ) -> Option<Trial> {
     let nm = hand.n_motors();
     let mut dir: Vec<f64> = (0..nm).map(|_| gauss(rng)).collect();
+    params.lock(&mut dir);
     let norm = dir.iter().map(|d| d * d).sum::<f64>().sqrt().max(1e-12);
     dir.iter_mut().for_each(|d| *d /= norm);
     let mut motors = start.motors_rad.clone();
@@ -97,12 +156,16 @@ pub fn explore_trial(
     let mut samples = vec![Sample {
         motors_rad: motors.clone(),
         object: state.object,
+        out_of_plane: None,
         stability: start.equilibrium.stability,
     }];
     for _ in 0..params.max_steps {
         let mut next = motors.clone();
         for (m, v) in next.iter_mut().enumerate() {
-            *v += params.step_rad * (dir[m] + params.jitter * gauss(rng));
+            let jitter = params.jitter * gauss(rng);
+            if !params.is_locked(m) {
+                *v += params.step_rad * (dir[m] + jitter);
+            }
         }
         if next
             .iter()
@@ -119,10 +182,102 @@ pub fn explore_trial(
         }
         motors = next;
         state = eq.state;
-        samples.push(Sample { motors_rad: motors.clone(), object: state.object, stability: eq.stability });
+        samples.push(Sample {
+            motors_rad: motors.clone(),
+            object: state.object,
+            out_of_plane: None,
+            stability: eq.stability,
+        });
     }
-    let trial = Trial { samples, slipped: false, dropped: false };
+    let trial = Trial { samples, slipped: false, dropped: false, path: None };
     (trial.path_length_m() >= params.length_threshold_m).then_some(trial)
+}
+
+/// A sample of a spatial hand: the sphere pose split into its in-plane part and the rest.
+pub fn spatial_sample(motors_rad: &[f64], object: &Pose3, stability: f64) -> Sample {
+    let p = object.position_m;
+    let r = object.rotation_rad;
+    Sample {
+        motors_rad: motors_rad.to_vec(),
+        object: Pose2 { x_m: p[0], y_m: p[1], theta_rad: r[2] },
+        out_of_plane: Some(OutOfPlane { z_m: p[2], rx_rad: r[0], ry_rad: r[1] }),
+        stability,
+    }
+}
+
+/// [`explore_trial`] for a spatial hand and a sphere. The rolling references are re-anchored
+/// after every step (the spatial rolling constraint is first order in the rotation since the
+/// reference).
+pub fn explore_trial_spatial(
+    model: &HandModel,
+    hand: &SpatialHand,
+    sphere: &Sphere,
+    start: &SpatialGraspStart,
+    params: &ExploreParams,
+    rng: &mut ChaCha8Rng,
+) -> Option<Trial> {
+    let nm = hand.n_motors();
+    let mut dir: Vec<f64> = (0..nm).map(|_| gauss(rng)).collect();
+    params.lock(&mut dir);
+    let norm = dir.iter().map(|d| d * d).sum::<f64>().sqrt().max(1e-12);
+    dir.iter_mut().for_each(|d| *d /= norm);
+    let mut motors = start.motors_rad.clone();
+    let mut state = start.equilibrium.state.clone();
+    let mut refs = start.refs.clone();
+    let mut samples = vec![spatial_sample(&motors, &state.object, start.equilibrium.stability)];
+    for _ in 0..params.max_steps {
+        let mut next = motors.clone();
+        for (m, v) in next.iter_mut().enumerate() {
+            let jitter = params.jitter * gauss(rng);
+            if !params.is_locked(m) {
+                *v += params.step_rad * (dir[m] + jitter);
+            }
+        }
+        if next
+            .iter()
+            .enumerate()
+            .any(|(m, v)| *v < model.motors[m].range_rad[0] || *v > model.motors[m].range_rad[1])
+        {
+            break;
+        }
+        let Ok(eq) = hand.equilibrium(sphere, &next, &state, &refs) else {
+            break;
+        };
+        if eq.stability < params.stability_threshold {
+            break;
+        }
+        motors = next;
+        state = eq.state;
+        refs = hand.rolling_refs(&state, &motors, sphere);
+        samples.push(spatial_sample(&motors, &state.object, eq.stability));
+    }
+    let trial = Trial { samples, slipped: false, dropped: false, path: None };
+    (trial.path_length_m() >= params.length_threshold_m).then_some(trial)
+}
+
+/// [`explore`] for a spatial hand and a sphere.
+#[allow(clippy::too_many_arguments)] // the seed's inputs, each needed; a struct would only rename them
+pub fn explore_spatial(
+    model: &HandModel,
+    hand: &SpatialHand,
+    sphere: &Sphere,
+    start: &SpatialGraspStart,
+    params: &ExploreParams,
+    n_kept: usize,
+    max_attempts: usize,
+    rng: &mut ChaCha8Rng,
+    mut progress: impl FnMut(usize, usize),
+) -> (Vec<Trial>, usize) {
+    let mut kept = Vec::with_capacity(n_kept);
+    let mut attempts = 0;
+    while kept.len() < n_kept && attempts < max_attempts {
+        attempts += 1;
+        if let Some(t) = explore_trial_spatial(model, hand, sphere, start, params, rng) {
+            kept.push(t);
+        }
+        progress(kept.len(), attempts);
+    }
+    (kept, attempts)
 }
 
 #[allow(clippy::too_many_arguments)] // the seed's inputs, each needed; a struct would only rename them

@@ -11,6 +11,7 @@
 //!    manipulation. Q_DC = ‖o_cc − o_gc‖, contact centroid to object centre (0 is optimal).
 
 use super::planar::{Disc, Equilibrium, PlanarHand, PlanarState, Pose2, RollingRef, SimError};
+use super::spatial::{Pose3, RollingRef3, SpatialEquilibrium, SpatialHand, SpatialState, Sphere};
 
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum GraspError {
@@ -101,6 +102,119 @@ pub fn grasp_start(hand: &PlanarHand, disc: &Disc, preload_n: f64) -> Result<Gra
         wrist_offset_m: centre.y_m,
         motors_rad: motors,
         q_dc_m: q_dc(&eq),
+        equilibrium: eq,
+        refs,
+    })
+}
+
+/// A secured grasp of a sphere by a spatial hand, the start of every manipulation trial.
+#[derive(Debug, Clone)]
+pub struct SpatialGraspStart {
+    /// Equal tendon load at which the free pads are one radius from the palm axis (N).
+    pub contact_load_n: f64,
+    /// Sphere centre height above the palm (m).
+    pub wrist_offset_m: f64,
+    /// Tendon motors from the closure; abduction motors at 0 (the azimuths of the hand file).
+    pub motors_rad: Vec<f64>,
+    pub equilibrium: SpatialEquilibrium,
+    pub refs: Vec<RollingRef3>,
+    /// ‖contact centroid − sphere centre‖ (m).
+    pub q_dc_m: f64,
+}
+
+/// Signed distance, averaged over the fingers, between the sphere surface and the pad planes
+/// for a sphere on the palm axis at the pads' height (m; > 0 while the pads are still apart).
+fn pad_clearance(hand: &SpatialHand, tension: f64, axis: [f64; 2], radius_m: f64) -> (f64, [f64; 3]) {
+    let n = hand.n_fingers();
+    let q = hand.free_joints(&vec![tension; n]);
+    let motors = vec![0.0; hand.n_motors()];
+    let pads: Vec<[f64; 3]> = (0..n).map(|i| hand.pad_point(i, &q, &motors)).collect();
+    let z = pads.iter().map(|p| p[2]).sum::<f64>() / n as f64;
+    let centre = [axis[0], axis[1], z];
+    let d =
+        pads.iter().map(|p| ((p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2)).sqrt()).sum::<f64>()
+            / n as f64;
+    (d - radius_m, centre)
+}
+
+/// The grasp start of a spatial hand (the planar procedure in 3-D): equal tendon loads close
+/// the free fingers until their pads are, on average, one radius from the palm axis (through
+/// the centroid of the finger bases); the sphere is held there while load + preload close the
+/// fingers onto it; then it is released under motor position control.
+pub fn grasp_start_spatial(
+    hand: &SpatialHand,
+    sphere: &Sphere,
+    preload_n: f64,
+) -> Result<SpatialGraspStart, GraspError> {
+    let n = hand.n_fingers();
+    let zero_motors = vec![0.0; hand.n_motors()];
+    let q0 = hand.free_joints(&vec![0.0; n]);
+    let q1 = hand.free_joints(&vec![1.0; n]);
+    // The palm axis: the point closest (least squares) to every finger's flexion line, seen
+    // from above.
+    let mut a = nalgebra::Matrix2::<f64>::zeros();
+    let mut b = nalgebra::Vector2::<f64>::zeros();
+    for i in 0..n {
+        let base = hand.finger_points(i, &q0, &zero_motors)[0];
+        let tip = hand.finger_points(i, &q1, &zero_motors)[2];
+        let u = nalgebra::Vector2::new(tip[0] - base[0], tip[1] - base[1]).normalize();
+        let proj = nalgebra::Matrix2::identity() - u * u.transpose();
+        a += proj;
+        b += proj * nalgebra::Vector2::new(base[0], base[1]);
+    }
+    let c = a.try_inverse().map(|inv| inv * b).unwrap_or_else(nalgebra::Vector2::zeros);
+    let axis = [c.x, c.y];
+    let r = sphere.radius_m;
+    let (open, _) = pad_clearance(hand, 0.0, axis, r);
+    if open < 0.0 {
+        return Err(GraspError::TooLarge { diameter_m: 2.0 * r, open_m: 2.0 * (open + r) });
+    }
+    let (mut lo, mut hi) = (0.0, 0.5);
+    while pad_clearance(hand, hi, axis, r).0 > 0.0 {
+        hi *= 2.0;
+        if hi > 1e4 {
+            return Err(GraspError::TooSmall { diameter_m: 2.0 * r });
+        }
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if pad_clearance(hand, mid, axis, r).0 > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let load = 0.5 * (lo + hi);
+    let (_, centre) = pad_clearance(hand, load, axis, r);
+    let q_touch = hand.free_joints(&vec![load; n]);
+    let held_pose = Pose3 { position_m: centre, rotation_rad: [0.0; 3] };
+    let t = vec![load + preload_n; n];
+    let q = hand.close_on_fixed_object(sphere, held_pose, &zero_motors, &t, &q_touch)?;
+    let motors = hand.motors_for_joints(&q, &zero_motors);
+    let held = SpatialState { q_rad: q, object: held_pose };
+    let refs = hand.rolling_refs(&held, &motors, sphere);
+    let eq = hand.equilibrium(sphere, &motors, &held, &refs)?;
+    if eq.stability <= 0.0 {
+        return Err(GraspError::Unstable(eq.stability));
+    }
+    let refs = hand.rolling_refs(&eq.state, &motors, sphere);
+    let p = eq.state.object.position_m;
+    // Contact points: the sphere surface towards each pad.
+    let mut cc = [0.0; 3];
+    for i in 0..n {
+        let pad = hand.pad_point(i, &eq.state.q_rad, &motors);
+        let d = [pad[0] - p[0], pad[1] - p[1], pad[2] - p[2]];
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-12);
+        for k in 0..3 {
+            cc[k] += (p[k] + r * d[k] / l) / n as f64;
+        }
+    }
+    let q_dc = ((cc[0] - p[0]).powi(2) + (cc[1] - p[1]).powi(2) + (cc[2] - p[2]).powi(2)).sqrt();
+    Ok(SpatialGraspStart {
+        contact_load_n: load,
+        wrist_offset_m: p[2],
+        motors_rad: motors,
+        q_dc_m: q_dc,
         equilibrium: eq,
         refs,
     })

@@ -24,9 +24,9 @@ pub enum HandModelError {
     Unknown { name: String, dir: PathBuf, known: String },
 }
 
-/// How a finger joint is built. Flexures are modelled as pin joints with the flexure's
-/// equivalent bending stiffness placed at the flexure's middle (a pseudo-rigid-body
-/// approximation; the seed's smooth-curvature model is not implemented).
+/// How a finger joint is built. A flexure with `flexure_length_m` bends with constant
+/// curvature over that length (the smooth-curvature model at its lowest order, planar hands);
+/// without it, it is lumped into a pin at the phalanx base with the flexure's bending stiffness.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JointKind {
@@ -56,6 +56,16 @@ pub struct Phalanx {
     pub rest_rad: f64,
     /// Flexion limits [min, max].
     pub limits_rad: [f64; 2],
+    /// Planar hands: length of a flexure joint's bending strip, modelled with constant curvature
+    /// (the first part of the phalanx); without it the flexure is a pin at the phalanx base.
+    #[serde(default)]
+    pub flexure_length_m: Option<f64>,
+    /// Spatial hands: the out-of-plane (lateral) bending stiffness of a flexure joint.
+    #[serde(default)]
+    pub lateral_stiffness_nm_per_rad: Option<f64>,
+    /// Spatial hands: the largest lateral bend of a flexure (default 0.3 rad).
+    #[serde(default)]
+    pub lateral_limit_rad: Option<f64>,
 }
 
 /// One finger: base position in the hand frame, side, phalanges from the palm outwards.
@@ -82,6 +92,16 @@ pub struct Finger {
     pub phalanges: Vec<Phalanx>,
     /// Where on the distal phalanx (fraction of its length) the grasp should touch.
     pub pad_fraction: f64,
+    /// Spatial hands: half the width of the distal pad (default 0.01 m).
+    #[serde(default)]
+    pub pad_half_width_m: Option<f64>,
+    /// Spatial hands: normal stiffness of the soft distal pad (default 1500 N/m).
+    #[serde(default)]
+    pub pad_stiffness_n_per_m: Option<f64>,
+    /// Spatial hands: shear stiffness of the soft distal pad, per tangential direction
+    /// (default 500 N/m).
+    #[serde(default)]
+    pub pad_shear_stiffness_n_per_m: Option<f64>,
 }
 
 fn one() -> f64 {
@@ -254,8 +274,62 @@ impl HandModel {
                     format!("must be in (0, 1), got {}", f.pad_fraction),
                 ));
             }
+            if self.kind == HandKind::Spatial {
+                if f.phalanges.len() != 2 {
+                    return Err(bad(
+                        format!("{el}.phalanges"),
+                        format!("spatial fingers need exactly 2 phalanges, got {}", f.phalanges.len()),
+                    ));
+                }
+                if !f
+                    .phalanges
+                    .iter()
+                    .any(|p| p.joint == JointKind::Flexure && p.lateral_stiffness_nm_per_rad.is_some())
+                {
+                    return Err(bad(
+                        format!("{el}.phalanges"),
+                        "spatial fingers need a flexure with lateral_stiffness_nm_per_rad (its out-of-plane bend)"
+                            .into(),
+                    ));
+                }
+                for (name, v) in [
+                    ("pad_half_width_m", f.pad_half_width_m),
+                    ("pad_stiffness_n_per_m", f.pad_stiffness_n_per_m),
+                    ("pad_shear_stiffness_n_per_m", f.pad_shear_stiffness_n_per_m),
+                ] {
+                    if let Some(v) = v {
+                        if !(v > 0.0 && v.is_finite()) {
+                            return Err(bad(format!("{el}.{name}"), format!("must be > 0, got {v}")));
+                        }
+                    }
+                }
+            }
             for (j, p) in f.phalanges.iter().enumerate() {
                 let pel = format!("{el}.phalanges[{j}]");
+                if let Some(lf) = p.flexure_length_m {
+                    if !(lf > 0.0 && lf < p.length_m) {
+                        return Err(bad(
+                            format!("{pel}.flexure_length_m"),
+                            format!("must be in (0, length_m = {}), got {lf}", p.length_m),
+                        ));
+                    }
+                    if p.joint != JointKind::Flexure {
+                        return Err(bad(
+                            format!("{pel}.flexure_length_m"),
+                            "only flexure joints have one".into(),
+                        ));
+                    }
+                }
+                for (name, v) in [
+                    ("lateral_stiffness_nm_per_rad", p.lateral_stiffness_nm_per_rad),
+                    ("lateral_limit_rad", p.lateral_limit_rad),
+                ] {
+                    if let Some(v) = v {
+                        if !(v > 0.0 && v.is_finite()) {
+                            return Err(bad(format!("{pel}.{name}"), format!("must be > 0, got {v}")));
+                        }
+                    }
+                }
                 for (name, v) in [
                     ("length_m", p.length_m),
                     ("stiffness_nm_per_rad", p.stiffness_nm_per_rad),

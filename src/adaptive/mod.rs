@@ -4,7 +4,8 @@
 //! 1. [`hand_model`]: hand descriptions from `config/adaptive/*.yaml`.
 //! 2. [`planar`]: the quasistatic equilibrium of a planar hand and a disc (constrained
 //!    minimisation of the joint spring energy, solved by [`kkt`]), with contact forces,
-//!    friction cones, rolling and a stability measure; [`grasp`]: the grasp start and Q_DC.
+//!    friction cones, rolling and a stability measure; [`spatial`]: the same for Model O and a
+//!    sphere in 3-D; [`grasp`]: the grasp starts and Q_DC.
 //! 3. [`explore`]: the workspace exploration; [`experiment`]: the rougher replay standing in for
 //!    the real setup; [`store`]: the SQLite trials store and CSV import.
 //! 4. [`primitives`]: features, k-means ([`kmeans`]) and PCA ([`pca`]) into synergy sets;
@@ -30,5 +31,6 @@ pub mod pca;
 pub mod planar;
 pub mod plot;
 pub mod primitives;
+pub mod spatial;
 pub mod store;
 pub mod task_model;

@@ -1,5 +1,10 @@
 //! Quasistatic model of a planar adaptive hand (T42 variants, P3) holding a disc.
 //!
+//! Joints are pins, or flexures: with `flexure_length_m` a flexure bends with constant
+//! curvature over its length (the smooth-curvature model of Odhner and Dollar at its lowest
+//! order: one coordinate, the bend angle, energy ½ k φ² with k = EI / L), so the phalanx after it
+//! both turns and shifts; without it the flexure is lumped into a pin at the phalanx base.
+//!
 //! Unknowns: the finger joint angles q (flexion, rad) and the object pose (x_m, y_m, theta_rad)
 //! in the hand frame (origin at the palm centre, +y towards the fingertips). The equilibrium
 //! minimises the joint spring energy V(q) = ½ Σ k (q − q_rest)² subject to, per finger:
@@ -12,7 +17,7 @@
 //! force pushes, every tendon pulls, every tangential force lies inside the friction cone and the
 //! contacts stay on the phalanges; [`Equilibrium::stability`] is the smallest normalised margin.
 
-use super::hand_model::{HandKind, HandModel, Side};
+use super::hand_model::{HandKind, HandModel, JointKind, Side};
 use super::kkt::{self, EqualityProblem, KktOptions};
 use nalgebra::DMatrix;
 use std::f64::consts::FRAC_PI_2;
@@ -79,6 +84,10 @@ pub struct Equilibrium {
 pub enum SimError {
     #[error("hand '{0}' is not planar")]
     NotPlanar(String),
+    #[error("hand '{0}' is not spatial")]
+    NotSpatial(String),
+    #[error("hand model: {0}")]
+    Model(String),
     #[error("expected {expected} motor positions, got {got}")]
     MotorCount { expected: usize, got: usize },
     #[error("equilibrium solver failed: {0}")]
@@ -96,6 +105,8 @@ struct FingerGeom {
     tendon_r: Vec<f64>,
     rest: Vec<f64>,
     limits: Vec<[f64; 2]>,
+    /// Length of each joint's constant-curvature flexure (0 for pins and lumped flexures).
+    flexure_length: Vec<f64>,
     spool_r: f64,
     motor: usize,
     q_offset: usize,
@@ -111,19 +122,39 @@ pub struct PlanarHand {
     pad_fraction: Vec<f64>,
 }
 
-/// Position and absolute angle of the distal phalanx's joint, and its angle.
-fn distal_frame(f: &FingerGeom, q: &[f64]) -> ([f64; 2], f64) {
+/// Chord of a constant-curvature arc of length `l` that starts at angle `psi0` and turns by
+/// `phi` (the smooth-curvature flexure model at order zero).
+fn arc_chord(psi0: f64, phi: f64, l: f64) -> [f64; 2] {
+    if phi.abs() < 1e-6 {
+        let m = psi0 + 0.5 * phi;
+        return [l * m.cos(), l * m.sin()];
+    }
+    [l / phi * ((psi0 + phi).sin() - psi0.sin()), l / phi * (psi0.cos() - (psi0 + phi).cos())]
+}
+
+/// Walks finger `f` at joints `q`: for every phalanx the point where its rigid part would
+/// start if it reached back to the joint (the joint itself for a pin; for a flexure of length
+/// L, the end of the bent flexure moved back by L along the phalanx, so that positions along
+/// the phalanx keep their meaning), and its absolute angle.
+fn phalanx_frames(f: &FingerGeom, q: &[f64]) -> Vec<([f64; 2], f64)> {
     let mut p = f.base;
     let mut psi = FRAC_PI_2;
-    let n = f.lengths.len();
-    for (j, (qj, l)) in q.iter().zip(&f.lengths).enumerate() {
-        psi += f.sign * qj;
-        if j + 1 < n {
-            p[0] += l * psi.cos();
-            p[1] += l * psi.sin();
-        }
+    let mut out = Vec::with_capacity(f.lengths.len());
+    for (j, qj) in q.iter().enumerate() {
+        let phi = f.sign * qj;
+        let lf = f.flexure_length[j];
+        let c = arc_chord(psi, phi, lf);
+        psi += phi;
+        let origin = [p[0] + c[0] - lf * psi.cos(), p[1] + c[1] - lf * psi.sin()];
+        out.push((origin, psi));
+        p = [origin[0] + f.lengths[j] * psi.cos(), origin[1] + f.lengths[j] * psi.sin()];
     }
-    (p, psi)
+    out
+}
+
+/// Origin (see [`phalanx_frames`]) and absolute angle of the distal phalanx.
+fn distal_frame(f: &FingerGeom, q: &[f64]) -> ([f64; 2], f64) {
+    *phalanx_frames(f, q).last().expect("fingers have phalanges")
 }
 
 impl PlanarHand {
@@ -147,6 +178,17 @@ impl PlanarHand {
                     tendon_r: f.phalanges.iter().map(|p| p.tendon_radius_m).collect(),
                     rest: f.phalanges.iter().map(|p| p.rest_rad).collect(),
                     limits: f.phalanges.iter().map(|p| p.limits_rad).collect(),
+                    flexure_length: f
+                        .phalanges
+                        .iter()
+                        .map(|p| {
+                            if p.joint == JointKind::Flexure {
+                                p.flexure_length_m.unwrap_or(0.0)
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect(),
                     spool_r: model.motors[f.motor].spool_radius_m,
                     motor: f.motor,
                     q_offset: off,
@@ -215,14 +257,10 @@ impl PlanarHand {
     /// Joint positions of finger `i` from base to tip (for drawing).
     pub fn finger_points(&self, i: usize, q: &[f64]) -> Vec<[f64; 2]> {
         let f = &self.fingers[i];
-        let mut p = f.base;
-        let mut psi = FRAC_PI_2;
-        let mut pts = vec![p];
-        for j in 0..f.lengths.len() {
-            psi += f.sign * q[f.q_offset + j];
-            p[0] += f.lengths[j] * psi.cos();
-            p[1] += f.lengths[j] * psi.sin();
-            pts.push(p);
+        let qf = &q[f.q_offset..f.q_offset + f.lengths.len()];
+        let mut pts = vec![f.base];
+        for (j, (o, psi)) in phalanx_frames(f, qf).into_iter().enumerate() {
+            pts.push([o[0] + f.lengths[j] * psi.cos(), o[1] + f.lengths[j] * psi.sin()]);
         }
         pts
     }
@@ -494,6 +532,35 @@ mod tests {
         }
         let err = h.equilibrium(&disc, &[0.1], &g.equilibrium.state, &g.refs, &[true, true]).unwrap_err();
         assert!(matches!(err, SimError::MotorCount { expected: 2, got: 1 }));
+    }
+
+    #[test]
+    fn constant_curvature_flexure_turns_and_shifts_the_phalanx() {
+        let c = arc_chord(0.3, 1e-9, 0.01);
+        assert!((c[0] - 0.01 * 0.3f64.cos()).abs() < 1e-10 && (c[1] - 0.01 * 0.3f64.sin()).abs() < 1e-10);
+        // A quarter circle of arc length 0.01 has radius 0.01 / (π/2); its chord is (r, r).
+        let c = arc_chord(0.0, FRAC_PI_2, 0.01);
+        let r = 0.01 / FRAC_PI_2;
+        assert!((c[0] - r).abs() < 1e-12 && (c[1] - r).abs() < 1e-12, "{c:?}");
+        let mut m = HandModel::load_named(&HandModel::default_dir(), "t42_ff").unwrap();
+        assert!(m.fingers[0].phalanges.iter().all(|p| p.flexure_length_m.is_some()));
+        let curved = PlanarHand::new(&m).unwrap();
+        for f in m.fingers.iter_mut() {
+            for p in f.phalanges.iter_mut() {
+                p.flexure_length_m = None;
+            }
+        }
+        let lumped = PlanarHand::new(&m).unwrap();
+        let straight = vec![0.0; curved.n_joints()];
+        let tip = |h: &PlanarHand, q: &[f64]| *h.finger_points(0, q).last().unwrap();
+        let (a, b) = (tip(&curved, &straight), tip(&lumped, &straight));
+        assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
+        // Bent, the flexure's arc puts the joint's turn partway along the strip, not at its base:
+        // the tip ends up further from the base than with a pin at the base (chord > 0).
+        let bent = vec![0.6, 0.6, 0.6, 0.6];
+        let (a, b) = (tip(&curved, &bent), tip(&lumped, &bent));
+        let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        assert!(d > 1e-3 && d < 0.01, "tips {a:?} vs {b:?}");
     }
 
     #[test]

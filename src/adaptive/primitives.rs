@@ -6,18 +6,21 @@
 //! expert; the silhouette stands in for that judgement and its scores are written out). Each
 //! cluster's motor samples (normalised to [0, 1] as the OpenHand driver commands them) are
 //! projected by PCA: the components are the cluster's synergy set S1, S2, ... (ordered by the
-//! number of trials), with their explained variance.
+//! number of trials), with their explained variance. Two clusters that are the same primitive
+//! driven in opposite directions from the grasp are pooled into one set first
+//! ([`opposite_pairs`]).
 //!
 //! The range of object motion of a primitive (Table II) is measured by driving the primitive
 //! from the grasp start in the quasistatic model, in both directions, until the grasp is less
 //! stable than the stability threshold.
 
 use super::explore::Trial;
-use super::grasp::GraspStart;
+use super::grasp::{GraspStart, SpatialGraspStart};
 use super::hand_model::HandModel;
 use super::kmeans::{choose_k, Clustering};
 use super::pca::pca;
 use super::planar::{Disc, PlanarHand};
+use super::spatial::{SpatialHand, Sphere};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +47,70 @@ pub struct SynergySet {
     /// Range of object motion per component, when measured.
     #[serde(default)]
     pub ranges: Vec<ObjectRange>,
+    /// The k-means clusters (labels) this set was built from: one, or two that are the same
+    /// primitive driven in opposite directions (see [`opposite_pairs`]).
+    #[serde(default)]
+    pub clusters: Vec<usize>,
+}
+
+/// Cosine of the largest angle between two PC1 lines that still count as one primitive.
+const SAME_LINE_COS: f64 = 0.866; // 30 deg
+/// Cosine below which two clusters' mean motions from the grasp point in opposite directions.
+const OPPOSITE_COS: f64 = -0.5;
+
+fn cosine(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let na = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let nb = b.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if na < 1e-12 || nb < 1e-12 {
+        return 0.0;
+    }
+    d / (na * nb)
+}
+
+/// Groups clusters into synergy sets. A primitive is driven with positive and negative
+/// amplitudes from the grasp start (Table II of the seed gives symmetric ranges), but k-means
+/// on the seed's features (final pose, start and end motors) separates the trials that moved
+/// the object one way from those that moved it the other way whenever the two halves are far
+/// apart, which happens for large objects. Two clusters whose PC1 lines are within 30 deg and
+/// whose mean motions from the grasp start point in opposite directions (cosine below -0.5)
+/// are therefore one primitive seen from both ends and are pooled; each cluster is pooled at
+/// most once, the most opposite pairs first. This rule stands in for the seed's expert review
+/// of the clusters' structure. Returns the groups of cluster labels.
+pub fn opposite_pairs(cluster_rows: &[Vec<Vec<f64>>], grasp: &[f64]) -> Vec<Vec<usize>> {
+    let k = cluster_rows.len();
+    let info: Vec<Option<(Vec<f64>, Vec<f64>)>> = cluster_rows
+        .iter()
+        .map(|rows| {
+            let p = pca(rows)?;
+            let disp: Vec<f64> = p.mean.iter().zip(grasp).map(|(m, g)| m - g).collect();
+            Some((p.components[0].clone(), disp))
+        })
+        .collect();
+    let mut pairs = Vec::new();
+    for i in 0..k {
+        for j in (i + 1)..k {
+            let (Some((pi, di)), Some((pj, dj))) = (&info[i], &info[j]) else {
+                continue;
+            };
+            let opposite = cosine(di, dj);
+            if cosine(pi, pj).abs() >= SAME_LINE_COS && opposite <= OPPOSITE_COS {
+                pairs.push((opposite, i, j));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut used = vec![false; k];
+    let mut groups = Vec::new();
+    for (_, i, j) in pairs {
+        if !used[i] && !used[j] {
+            used[i] = true;
+            used[j] = true;
+            groups.push(vec![i, j]);
+        }
+    }
+    groups.extend((0..k).filter(|c| !used[*c]).map(|c| vec![c]));
+    groups
 }
 
 /// `skills/primitives/HAND.yaml`: the synergy sets of a hand for every object size.
@@ -98,6 +165,35 @@ pub fn standardise(rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
     out
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two half-lines from the grasp along one direction pool; a third, crossing one does not.
+    #[test]
+    fn opposite_halves_pool_and_others_stay() {
+        let g = vec![0.5, 0.5];
+        let ray = |dx: f64, dy: f64, wobble: f64| -> Vec<Vec<f64>> {
+            (0..40)
+                .map(|i| {
+                    let t = i as f64 * 0.005;
+                    let w = if i % 2 == 0 { wobble } else { -wobble };
+                    vec![0.5 + t * dx - w * dy, 0.5 + t * dy + w * dx]
+                })
+                .collect()
+        };
+        let a = ray(0.8, -0.6, 0.002);
+        let b = ray(-0.7, 0.7, 0.002);
+        let c = ray(0.6, 0.8, 0.002);
+        let groups = opposite_pairs(&[a, b, c], &g);
+        assert_eq!(groups, vec![vec![0, 1], vec![2]]);
+        // Two rays the same way are different clusters of one direction, not pooled.
+        let d = ray(0.8, -0.6, 0.002);
+        let e = ray(0.75, -0.66, 0.004);
+        assert_eq!(opposite_pairs(&[d, e], &g), vec![vec![0], vec![1]]);
+    }
+}
+
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum PrimitiveError {
     #[error("need at least {need} trials to cluster, have {have}")]
@@ -133,23 +229,35 @@ pub fn extract_synergies(
     let trials: Vec<&Trial> = trials.iter().filter(|t| !t.samples.is_empty()).collect();
     let owned: Vec<Trial> = trials.iter().map(|t| (*t).clone()).collect();
     let (k, clustering, scores) = cluster_trials(model, &owned, rng)?;
-    let mut sets = Vec::new();
-    for c in 0..k {
-        let members: Vec<&Trial> =
-            owned.iter().zip(&clustering.labels).filter(|(_, &l)| l == c).map(|(t, _)| t).collect();
-        let rows: Vec<Vec<f64>> = members
+    let norm_rows = |members: &[&Trial]| -> Vec<Vec<f64>> {
+        members
             .iter()
             .flat_map(|t| t.samples.iter())
             .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
-            .collect();
+            .collect()
+    };
+    let grasp: Vec<f64> = grasp_motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect();
+    let cluster_rows: Vec<Vec<Vec<f64>>> = (0..k)
+        .map(|c| {
+            let members: Vec<&Trial> =
+                owned.iter().zip(&clustering.labels).filter(|(_, &l)| l == c).map(|(t, _)| t).collect();
+            norm_rows(&members)
+        })
+        .collect();
+    let groups = opposite_pairs(&cluster_rows, &grasp);
+    let mut sets = Vec::new();
+    for g in &groups {
+        let rows: Vec<Vec<f64>> = g.iter().flat_map(|&c| cluster_rows[c].iter().cloned()).collect();
+        let trials = g.iter().map(|&c| clustering.labels.iter().filter(|&&l| l == c).count()).sum();
         if let Some(p) = pca(&rows) {
             sets.push(SynergySet {
                 name: String::new(),
-                trials: members.len(),
+                trials,
                 mean: p.mean,
                 components: p.components,
                 explained_variance: p.explained_variance_ratio,
                 ranges: Vec::new(),
+                clusters: g.clone(),
             });
         }
     }
@@ -164,7 +272,7 @@ pub fn extract_synergies(
         source: source.into(),
         trials: owned.len(),
         k,
-        k_selection: "k-means++ (8 restarts) on standardised seed features; k in 2..=6 with the largest mean silhouette".into(),
+        k_selection: "k-means++ (8 restarts) on standardised seed features; k in 2..=6 with the largest mean silhouette; clusters that are one primitive driven both ways pooled (PC1 lines within 30 deg, opposite mean motions)".into(),
         k_scores: scores,
         grasp_motors: grasp_motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect(),
         synergy_sets: sets,
@@ -213,6 +321,58 @@ pub fn primitive_range(
             let dx = (p.x_m - o.x_m) * 1e3;
             let dy = (p.y_m - o.y_m) * 1e3;
             let dt = (p.theta_rad - o.theta_rad).to_degrees();
+            r.x_mm = [r.x_mm[0].min(dx), r.x_mm[1].max(dx)];
+            r.y_mm = [r.y_mm[0].min(dy), r.y_mm[1].max(dy)];
+            r.theta_deg = [r.theta_deg[0].min(dt), r.theta_deg[1].max(dt)];
+            r.amplitude = [r.amplitude[0].min(a), r.amplitude[1].max(a)];
+        }
+    }
+    r
+}
+
+/// [`primitive_range`] for a spatial hand and a sphere (x, y, z would be the same; the table
+/// reports x, y and the rotation about z, the in-plane part of the pose).
+pub fn primitive_range_spatial(
+    model: &HandModel,
+    hand: &SpatialHand,
+    sphere: &Sphere,
+    start: &SpatialGraspStart,
+    component: &[f64],
+    stability_threshold: f64,
+) -> ObjectRange {
+    let o = start.equilibrium.state.object;
+    let mut r = ObjectRange::default();
+    let step = 0.004;
+    for dir in [1.0, -1.0] {
+        let mut state = start.equilibrium.state.clone();
+        let mut refs = start.refs.clone();
+        for i in 1..=250 {
+            let a = dir * step * i as f64;
+            let motors: Vec<f64> = start
+                .motors_rad
+                .iter()
+                .enumerate()
+                .map(|(m, v)| model.denormalise(m, model.normalise(m, *v) + a * component[m]))
+                .collect();
+            if motors
+                .iter()
+                .enumerate()
+                .any(|(m, v)| *v < model.motors[m].range_rad[0] || *v > model.motors[m].range_rad[1])
+            {
+                break;
+            }
+            let Ok(eq) = hand.equilibrium(sphere, &motors, &state, &refs) else {
+                break;
+            };
+            if eq.stability < stability_threshold {
+                break;
+            }
+            state = eq.state;
+            refs = hand.rolling_refs(&state, &motors, sphere);
+            let p = state.object;
+            let dx = (p.position_m[0] - o.position_m[0]) * 1e3;
+            let dy = (p.position_m[1] - o.position_m[1]) * 1e3;
+            let dt = (p.rotation_rad[2] - o.rotation_rad[2]).to_degrees();
             r.x_mm = [r.x_mm[0].min(dx), r.x_mm[1].max(dx)];
             r.y_mm = [r.y_mm[0].min(dy), r.y_mm[1].max(dy)];
             r.theta_deg = [r.theta_deg[0].min(dt), r.theta_deg[1].max(dt)];

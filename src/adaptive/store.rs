@@ -3,10 +3,11 @@
 //! Schema: `hands` (name, motor count, the YAML it was run with), `objects` (shape, diameter),
 //! `trials` (hand, object, source = explore | experiment | import, seed, slipped, dropped) and
 //! `samples` (trial, index, up to four motor positions in rad, object pose: x, y, z in m and
-//! rotation rx, ry, rz in rad; planar poses use x, y and rz). Recordings of a real setup import
+//! rotation vector rx, ry, rz in rad; planar poses, of cylinders seen end-on, use x, y and rz,
+//! spatial ones, of spheres, all six). Recordings of a real setup import
 //! from CSV ([`TrialStore::import_csv`]).
 
-use super::explore::{Sample, Trial};
+use super::explore::{OutOfPlane, Sample, Trial};
 use super::planar::Pose2;
 use rusqlite::{params, Connection, OptionalExtension};
 use std::path::Path;
@@ -61,7 +62,8 @@ CREATE TABLE IF NOT EXISTS trials (
     source TEXT NOT NULL CHECK (source IN ('explore', 'experiment', 'import')),
     seed INTEGER,
     slipped INTEGER NOT NULL,
-    dropped INTEGER NOT NULL
+    dropped INTEGER NOT NULL,
+    path INTEGER
 );
 CREATE INDEX IF NOT EXISTS trials_by_hand ON trials (hand_id, object_id, source);
 CREATE TABLE IF NOT EXISTS samples (
@@ -92,6 +94,12 @@ impl TrialStore {
     fn init(conn: Connection) -> Result<Self, StoreError> {
         conn.execute_batch("PRAGMA foreign_keys = ON; PRAGMA journal_mode = WAL;")?;
         conn.execute_batch(SCHEMA)?;
+        // Stores written before trials had a path column get it added.
+        let has_path: bool =
+            conn.prepare("SELECT 1 FROM pragma_table_info('trials') WHERE name = 'path'")?.exists([])?;
+        if !has_path {
+            conn.execute_batch("ALTER TABLE trials ADD COLUMN path INTEGER")?;
+        }
         Ok(Self { conn })
     }
 
@@ -144,11 +152,12 @@ impl TrialStore {
         let tx = self.conn.transaction()?;
         {
             let mut ins_t = tx.prepare(
-                "INSERT INTO trials (hand_id, object_id, source, seed, slipped, dropped) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+                "INSERT INTO trials (hand_id, object_id, source, seed, slipped, dropped, path)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
             )?;
             let mut ins_s = tx.prepare(
-                "INSERT INTO samples (trial_id, idx, m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability)
-                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+                "INSERT INTO samples (trial_id, idx, m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability,
+                 z_m, rx_rad, ry_rad) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
             )?;
             for t in trials {
                 ins_t.execute(params![
@@ -157,7 +166,8 @@ impl TrialStore {
                     source.as_str(),
                     seed.map(|s| s as i64),
                     t.slipped,
-                    t.dropped
+                    t.dropped,
+                    t.path
                 ])?;
                 let id = tx.last_insert_rowid();
                 for (i, s) in t.samples.iter().enumerate() {
@@ -173,7 +183,10 @@ impl TrialStore {
                         s.object.x_m,
                         s.object.y_m,
                         s.object.theta_rad,
-                        stab
+                        stab,
+                        s.out_of_plane.map_or(0.0, |o| o.z_m),
+                        s.out_of_plane.map_or(0.0, |o| o.rx_rad),
+                        s.out_of_plane.map_or(0.0, |o| o.ry_rad)
                     ])?;
                 }
             }
@@ -182,7 +195,8 @@ impl TrialStore {
         Ok(())
     }
 
-    /// Loads trials of a hand and object, optionally of one source, in insertion order.
+    /// Loads trials of a hand and object, optionally of one source, in insertion order. Samples
+    /// of a sphere carry the out-of-plane pose part, those of a cylinder do not.
     pub fn load_trials(
         &self,
         hand_id: i64,
@@ -191,20 +205,25 @@ impl TrialStore {
         n_motors: usize,
     ) -> Result<Vec<Trial>, StoreError> {
         let mut st = self.conn.prepare(
-            "SELECT id, slipped, dropped FROM trials WHERE hand_id = ?1 AND object_id = ?2
+            "SELECT id, slipped, dropped, path FROM trials WHERE hand_id = ?1 AND object_id = ?2
              AND (?3 IS NULL OR source = ?3) ORDER BY id",
         )?;
-        let heads: Vec<(i64, bool, bool)> = st
+        let heads: Vec<(i64, bool, bool, Option<u32>)> = st
             .query_map(params![hand_id, object_id, source.map(|s| s.as_str())], |r| {
-                Ok((r.get(0)?, r.get(1)?, r.get(2)?))
+                Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?))
             })?
             .collect::<Result<_, _>>()?;
+        let shape: Option<String> = self
+            .conn
+            .query_row("SELECT shape FROM objects WHERE id = ?1", [object_id], |r| r.get(0))
+            .optional()?;
+        let spatial = shape.as_deref() == Some("sphere");
         let mut ss = self.conn.prepare(
-            "SELECT m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability FROM samples
+            "SELECT m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability, z_m, rx_rad, ry_rad FROM samples
              WHERE trial_id = ?1 ORDER BY idx",
         )?;
         let mut out = Vec::with_capacity(heads.len());
-        for (id, slipped, dropped) in heads {
+        for (id, slipped, dropped, path) in heads {
             let samples = ss
                 .query_map([id], |r| {
                     let mut m = Vec::with_capacity(n_motors);
@@ -214,11 +233,16 @@ impl TrialStore {
                     Ok(Sample {
                         motors_rad: m,
                         object: Pose2 { x_m: r.get(4)?, y_m: r.get(5)?, theta_rad: r.get(6)? },
+                        out_of_plane: if spatial {
+                            Some(OutOfPlane { z_m: r.get(8)?, rx_rad: r.get(9)?, ry_rad: r.get(10)? })
+                        } else {
+                            None
+                        },
                         stability: r.get::<_, Option<f64>>(7)?.unwrap_or(f64::NAN),
                     })
                 })?
                 .collect::<Result<_, _>>()?;
-            out.push(Trial { samples, slipped, dropped });
+            out.push(Trial { samples, slipped, dropped, path });
         }
         Ok(out)
     }
@@ -282,11 +306,12 @@ pub fn parse_csv(text: &str, path: &str, n_motors: usize) -> Result<Vec<Trial>, 
         let sample = Sample {
             motors_rad: motors,
             object: Pose2 { x_m: num(o)?, y_m: num(o + 1)?, theta_rad: num(o + 2)? },
+            out_of_plane: None,
             stability: f64::NAN,
         };
         if current.as_deref() != Some(f[0]) {
             current = Some(f[0].to_string());
-            trials.push(Trial { samples: Vec::new(), slipped, dropped: false });
+            trials.push(Trial { samples: Vec::new(), slipped, dropped: false, path: None });
         }
         if let Some(t) = trials.last_mut() {
             t.slipped |= slipped;
@@ -306,11 +331,13 @@ mod tests {
                 .map(|i| Sample {
                     motors_rad: vec![i as f64, -(i as f64)],
                     object: Pose2 { x_m: 0.001 * i as f64, y_m: 0.08, theta_rad: 0.01 },
+                    out_of_plane: (n == 3).then_some(OutOfPlane { z_m: 0.05, rx_rad: 0.1, ry_rad: -0.2 }),
                     stability: 0.2,
                 })
                 .collect(),
             slipped: n.is_multiple_of(2),
             dropped: false,
+            path: (n == 4).then_some(3),
         }
     }
 
@@ -319,10 +346,15 @@ mod tests {
         let mut s = TrialStore::in_memory().unwrap();
         let h = s.upsert_hand("t42_pp", 2, "hand: t42_pp").unwrap();
         let o = s.object_id("cylinder", 0.05).unwrap();
-        let trials = vec![trial(3), trial(4)];
+        let trials = vec![trial(2), trial(4)];
         s.insert_trials(h, o, TrialSource::Explore, Some(7), &trials).unwrap();
         let back = s.load_trials(h, o, Some(TrialSource::Explore), 2).unwrap();
         assert_eq!(back, trials);
+        // Spheres (spatial hands) keep the out-of-plane part of the pose.
+        let sphere = s.object_id("sphere", 0.04).unwrap();
+        s.insert_trials(h, sphere, TrialSource::Explore, Some(7), &[trial(3)]).unwrap();
+        let back = s.load_trials(h, sphere, Some(TrialSource::Explore), 2).unwrap();
+        assert_eq!(back, vec![trial(3)]);
         assert!(s.load_trials(h, o, Some(TrialSource::Experiment), 2).unwrap().is_empty());
         assert_eq!(s.clear(h, o, TrialSource::Explore).unwrap(), 2);
     }

@@ -10,6 +10,8 @@
 //! Evaluation: the similarity S = 100 (1 − RMS(pa − pe) / RMS(pa)) % between actual and
 //! estimated normalised motor trajectories of a trial, 10-fold cross-validated over trials.
 
+#[allow(unused_imports)] // named in the docs
+use super::explore::Sample;
 use super::explore::Trial;
 use super::hand_model::HandModel;
 use super::kmeans::choose_k;
@@ -49,6 +51,17 @@ pub enum Inputs {
     PoseTimeGoal,
 }
 
+/// What the regressors predict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// The normalised motor position itself, from the forest alone.
+    Absolute,
+    /// The motor displacement from the task's start motor positions (which the hand knows when
+    /// the task starts), as a quadratic least-squares map of the object displacement (the
+    /// inverse hand-object Jacobian to second order) plus a forest on its residual.
+    Displacement,
+}
+
 /// Forest sizes, inputs and seeds.
 #[derive(Debug, Clone, Copy)]
 pub struct ForestParams {
@@ -56,10 +69,15 @@ pub struct ForestParams {
     pub min_samples_leaf: usize,
     pub seed: u64,
     pub inputs: Inputs,
-    /// Half width of the centred moving average applied to the measured poses (samples).
+    pub target: Target,
+    /// Half width of the local-linear (Savitzky-Golay, order 1) smoothing of the measured poses
+    /// (samples).
     pub smoothing_half_window: usize,
     /// Time between samples (s).
     pub sample_period_s: f64,
+    /// Motors that the similarity S scores (bit m = motor m); 0 scores all. A motor locked
+    /// during the trials (Model O's abduction in the seed's test) would only inflate S.
+    pub scored_motors_mask: u32,
 }
 
 impl Default for ForestParams {
@@ -69,18 +87,47 @@ impl Default for ForestParams {
             min_samples_leaf: 2,
             seed: 7,
             inputs: Inputs::PoseTimeGoal,
+            target: Target::Displacement,
             smoothing_half_window: 8,
             sample_period_s: 0.0125,
+            scored_motors_mask: 0,
         }
     }
 }
 
-/// A pose as features (mm, mm, deg).
+/// A planar pose as features (mm, mm, deg).
 pub fn pose_features(p: &Pose2) -> Vec<f64> {
     vec![p.x_m * 1e3, p.y_m * 1e3, p.theta_rad.to_degrees()]
 }
 
-/// Centred moving average of a pose sequence (the tracker's noise is white).
+/// Local-linear smoothing of a sequence of feature rows: at every instant a straight line is
+/// fitted by least squares to the samples within `half` on either side (the window is cut at
+/// the ends) and evaluated there. Unlike a moving average it does not pull the ends of a
+/// trajectory towards its middle, and it follows a constant-speed motion without lag.
+pub fn smooth_rows(rows: &[Vec<f64>], half: usize) -> Vec<Vec<f64>> {
+    let n = rows.len();
+    (0..n)
+        .map(|i| {
+            let lo = i.saturating_sub(half);
+            let hi = (i + half).min(n - 1);
+            let m = (hi - lo + 1) as f64;
+            let tm = (lo..=hi).map(|k| k as f64).sum::<f64>() / m;
+            let stt: f64 = (lo..=hi).map(|k| (k as f64 - tm).powi(2)).sum();
+            (0..rows[i].len())
+                .map(|d| {
+                    let ym = (lo..=hi).map(|k| rows[k][d]).sum::<f64>() / m;
+                    if stt <= 0.0 {
+                        return ym;
+                    }
+                    let sty: f64 = (lo..=hi).map(|k| (k as f64 - tm) * (rows[k][d] - ym)).sum();
+                    ym + sty / stt * (i as f64 - tm)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Centred moving average of a pose sequence (kept for callers that want plain averaging).
 pub fn smooth(poses: &[Pose2], half: usize) -> Vec<Pose2> {
     (0..poses.len())
         .map(|i| {
@@ -97,17 +144,19 @@ pub fn smooth(poses: &[Pose2], half: usize) -> Vec<Pose2> {
         .collect()
 }
 
-/// Regression inputs of every instant of an object trajectory.
-pub fn trajectory_features(poses: &[Pose2], params: &ForestParams) -> Vec<Vec<f64>> {
+/// Regression inputs of every instant of an object trajectory (rows of pose features, see
+/// [`Sample::pose_features`]). With [`Target::Displacement`] the poses are taken relative to
+/// the smoothed start pose, and the start pose is an input too.
+pub fn trajectory_features(poses: &[Vec<f64>], params: &ForestParams) -> Vec<Vec<f64>> {
     if poses.is_empty() {
         return Vec::new();
     }
-    let sm = smooth(poses, params.smoothing_half_window);
-    let goal = pose_features(&sm[sm.len() - 1]);
+    let sm = smooth_rows(poses, params.smoothing_half_window);
+    let goal = sm[sm.len() - 1].clone();
     sm.iter()
         .enumerate()
         .map(|(i, p)| {
-            let mut f = pose_features(p);
+            let mut f = p.clone();
             if params.inputs != Inputs::Pose {
                 f.push(i as f64 * params.sample_period_s);
             }
@@ -119,22 +168,103 @@ pub fn trajectory_features(poses: &[Pose2], params: &ForestParams) -> Vec<Vec<f6
         .collect()
 }
 
-/// Classifier input: start and end poses.
-fn task_features(start: &Pose2, end: &Pose2) -> Vec<f64> {
-    let mut f = pose_features(start);
-    f.extend(pose_features(end));
+/// Number of pose coordinates at the front of a [`trajectory_features`] row.
+fn pose_dim(row_len: usize, params: &ForestParams) -> usize {
+    let extra = usize::from(params.inputs != Inputs::Pose);
+    let copies = 1 + usize::from(params.inputs == Inputs::PoseTimeGoal);
+    (row_len - extra) / copies
+}
+
+/// Quadratic monomials of the pose displacement (and a constant): the basis of the
+/// second-order inverse hand-object Jacobian.
+fn quadratic_basis(row: &[f64], d: usize) -> Vec<f64> {
+    let p = &row[..d];
+    let mut b = Vec::with_capacity(1 + d + d * (d + 1) / 2);
+    b.push(1.0);
+    b.extend_from_slice(p);
+    for i in 0..d {
+        for j in i..d {
+            b.push(p[i] * p[j]);
+        }
+    }
+    b
+}
+
+/// Ridge least squares: coefficients of `basis -> y`.
+fn least_squares(basis: &[Vec<f64>], y: &[f64]) -> Vec<f64> {
+    let k = basis[0].len();
+    let mut ata = nalgebra::DMatrix::<f64>::zeros(k, k);
+    let mut aty = nalgebra::DVector::<f64>::zeros(k);
+    for (b, yi) in basis.iter().zip(y) {
+        for i in 0..k {
+            aty[i] += b[i] * yi;
+            for j in 0..k {
+                ata[(i, j)] += b[i] * b[j];
+            }
+        }
+    }
+    let scale = (0..k).map(|i| ata[(i, i)]).fold(0.0, f64::max).max(1e-12);
+    for i in 0..k {
+        ata[(i, i)] += 1e-9 * scale;
+    }
+    ata.lu().solve(&aty).map(|v| v.iter().copied().collect()).unwrap_or_else(|| vec![0.0; k])
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Pose features of every sample of a trial.
+pub fn trial_poses(t: &Trial) -> Vec<Vec<f64>> {
+    t.samples.iter().map(|s| s.pose_features()).collect()
+}
+
+/// Classifier input: start and end pose features.
+fn task_features(start: &[f64], end: &[f64]) -> Vec<f64> {
+    let mut f = start.to_vec();
+    f.extend_from_slice(end);
     f
 }
 
-/// One cluster's model: a forest per motor.
+/// One cluster's model: a forest per motor (on what the polynomial leaves, for
+/// [`Target::Displacement`]).
 struct ClusterModel {
     per_motor: Vec<Regressor>,
+}
+
+/// The quadratic least-squares map from the pose to the motor displacement, per motor (empty
+/// for [`Target::Absolute`]).
+struct Polynomial {
+    linear: Vec<Vec<f64>>,
+    /// Per pose coordinate, the [min, max] seen in training: the polynomial is evaluated with
+    /// its inputs clamped to this box, so that it never extrapolates.
+    pose_box: Vec<[f64; 2]>,
+    d: usize,
+}
+
+impl Polynomial {
+    fn eval(&self, motor: usize, row: &[f64]) -> f64 {
+        let c = &self.linear[motor];
+        if c.is_empty() {
+            return 0.0;
+        }
+        let mut r = row[..self.d].to_vec();
+        for (v, [lo, hi]) in r.iter_mut().zip(&self.pose_box) {
+            *v = v.clamp(*lo, *hi);
+        }
+        dot(c, &quadratic_basis(&r, self.d))
+    }
 }
 
 /// The trained set of task-specific models and the classifier that picks one.
 pub struct TaskModels {
     n_motors: usize,
     params: ForestParams,
+    polynomial: Polynomial,
+    /// Per motor, the [min, max] normalised position seen in training: estimates are clamped
+    /// to it (a pose the training never saw, e.g. after an unseen slip, must not drive the
+    /// estimate to motor positions no task ever used).
+    motor_box: Vec<[f64; 2]>,
     models: Vec<Option<ClusterModel>>,
     classifier: Option<Classifier>,
     /// The single cluster label when k-means found only one usable cluster.
@@ -160,17 +290,54 @@ impl TaskModels {
         let feats: Vec<Vec<f64>> = trials.iter().filter_map(|t| trial_features(model, t)).collect();
         let (k, clustering, _) = choose_k(&standardise(&feats), 2..=6, 4, rng);
         let n_motors = model.motors.len();
+        let displacement = params.target == Target::Displacement;
+        // Motor targets of a trial: normalised positions, or their displacement from the start.
+        let targets = |t: &Trial, m: usize| -> Vec<f64> {
+            let m0 = if displacement { model.normalise(m, t.samples[0].motors_rad[m]) } else { 0.0 };
+            t.samples.iter().map(|s| model.normalise(m, s.motors_rad[m]) - m0).collect()
+        };
+        // The polynomial part is fitted on all trials: it is the hand's inverse hand-object
+        // Jacobian, common to every task, and fitting it globally keeps it from extrapolating
+        // when a trial strays into a region its cluster never saw.
+        let all_x: Vec<Vec<f64>> =
+            trials.iter().flat_map(|t| trajectory_features(&trial_poses(t), params)).collect();
+        let d = pose_dim(all_x[0].len(), params);
+        let pose_box: Vec<[f64; 2]> = (0..d)
+            .map(|j| {
+                all_x
+                    .iter()
+                    .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], r| [lo.min(r[j]), hi.max(r[j])])
+            })
+            .collect();
+        let linear: Vec<Vec<f64>> = if displacement {
+            let basis: Vec<Vec<f64>> = all_x.iter().map(|r| quadratic_basis(r, d)).collect();
+            (0..n_motors)
+                .map(|m| {
+                    let y: Vec<f64> = trials.iter().flat_map(|t| targets(t, m)).collect();
+                    least_squares(&basis, &y)
+                })
+                .collect()
+        } else {
+            vec![Vec::new(); n_motors]
+        };
+        let motor_box: Vec<[f64; 2]> = (0..n_motors)
+            .map(|m| {
+                trials.iter().flat_map(|t| &t.samples).fold(
+                    [f64::INFINITY, f64::NEG_INFINITY],
+                    |[lo, hi], s| {
+                        let v = model.normalise(m, s.motors_rad[m]);
+                        [lo.min(v), hi.max(v)]
+                    },
+                )
+            })
+            .collect();
+        let polynomial = Polynomial { linear, pose_box, d };
         let mut models = Vec::with_capacity(k);
         for c in 0..k {
             let members: Vec<&Trial> =
                 trials.iter().zip(&clustering.labels).filter(|(_, &l)| l == c).map(|(t, _)| *t).collect();
-            let x: Vec<Vec<f64>> = members
-                .iter()
-                .flat_map(|t| {
-                    let poses: Vec<Pose2> = t.samples.iter().map(|s| s.object).collect();
-                    trajectory_features(&poses, params)
-                })
-                .collect();
+            let x: Vec<Vec<f64>> =
+                members.iter().flat_map(|t| trajectory_features(&trial_poses(t), params)).collect();
             if x.len() < 4 {
                 models.push(None);
                 continue;
@@ -178,10 +345,10 @@ impl TaskModels {
             let xm = matrix(&x)?;
             let mut per_motor = Vec::with_capacity(n_motors);
             for m in 0..n_motors {
-                let y: Vec<f64> = members
-                    .iter()
-                    .flat_map(|t| t.samples.iter().map(|s| model.normalise(m, s.motors_rad[m])))
-                    .collect();
+                let mut y: Vec<f64> = members.iter().flat_map(|t| targets(t, m)).collect();
+                for (yi, r) in y.iter_mut().zip(&x) {
+                    *yi -= polynomial.eval(m, r);
+                }
                 let p = RandomForestRegressorParameters::default()
                     .with_n_trees(params.n_trees)
                     .with_min_samples_leaf(params.min_samples_leaf)
@@ -199,9 +366,9 @@ impl TaskModels {
                 .zip(&clustering.labels)
                 .filter(|(_, l)| models[**l].is_some())
                 .map(|(t, l)| {
-                    let s = &t.samples[0].object;
-                    let e = &t.samples[t.samples.len() - 1].object;
-                    (task_features(s, e), *l as u32)
+                    let s = t.samples[0].pose_features();
+                    let e = t.samples[t.samples.len() - 1].pose_features();
+                    (task_features(&s, &e), *l as u32)
                 })
                 .unzip();
             let p = RandomForestClassifierParameters {
@@ -214,11 +381,12 @@ impl TaskModels {
         } else {
             None
         };
-        Ok(Self { n_motors, params: *params, models, classifier, only })
+        Ok(Self { n_motors, params: *params, polynomial, motor_box, models, classifier, only })
     }
 
-    /// Picks the task-specific model for a start and end pose.
-    pub fn classify(&self, start: &Pose2, end: &Pose2) -> Result<usize, TaskModelError> {
+    /// Picks the task-specific model for a start and end pose (rows of
+    /// [`Sample::pose_features`]).
+    pub fn classify(&self, start: &[f64], end: &[f64]) -> Result<usize, TaskModelError> {
         let Some(c) = &self.classifier else {
             return Ok(self.only);
         };
@@ -227,9 +395,24 @@ impl TaskModels {
         Ok(if self.models.get(label).is_some_and(|m| m.is_some()) { label } else { self.only })
     }
 
-    /// Normalised motor trajectory for an object trajectory, with the model picked from its
-    /// first and last poses. Rows: samples; columns: motors.
-    pub fn motor_trajectory(&self, poses: &[Pose2]) -> Result<Vec<Vec<f64>>, TaskModelError> {
+    /// Normalised motor trajectory for a planar object trajectory, starting from the normalised
+    /// motor positions `start_motors` (used with [`Target::Displacement`]).
+    pub fn motor_trajectory(
+        &self,
+        poses: &[Pose2],
+        start_motors: &[f64],
+    ) -> Result<Vec<Vec<f64>>, TaskModelError> {
+        let rows: Vec<Vec<f64>> = poses.iter().map(pose_features).collect();
+        self.motor_trajectory_features(&rows, start_motors)
+    }
+
+    /// Normalised motor trajectory for an object trajectory given as rows of pose features,
+    /// with the model picked from its first and last poses. Rows: samples; columns: motors.
+    pub fn motor_trajectory_features(
+        &self,
+        poses: &[Vec<f64>],
+        start_motors: &[f64],
+    ) -> Result<Vec<Vec<f64>>, TaskModelError> {
         let (Some(first), Some(last)) = (poses.first(), poses.last()) else {
             return Ok(Vec::new());
         };
@@ -237,10 +420,20 @@ impl TaskModels {
         let Some(Some(model)) = self.models.get(label) else {
             return Err(TaskModelError::Forest("no usable model".into()));
         };
-        let x = matrix(&trajectory_features(poses, &self.params))?;
+        let feats = trajectory_features(poses, &self.params);
+        let x = matrix(&feats)?;
         let mut cols = Vec::with_capacity(self.n_motors);
-        for f in &model.per_motor {
-            cols.push(f.predict(&x).map_err(forest_err)?);
+        for (m, f) in model.per_motor.iter().enumerate() {
+            let mut c = f.predict(&x).map_err(forest_err)?;
+            if self.params.target == Target::Displacement {
+                let m0 = start_motors.get(m).copied().unwrap_or(0.0);
+                for (v, r) in c.iter_mut().zip(&feats) {
+                    *v += m0 + self.polynomial.eval(m, r);
+                }
+            }
+            let [lo, hi] = self.motor_box[m];
+            c.iter_mut().for_each(|v| *v = v.clamp(lo, hi));
+            cols.push(c);
         }
         Ok((0..poses.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect())
     }
@@ -264,14 +457,29 @@ pub fn similarity_pct(actual: &[Vec<f64>], estimated: &[Vec<f64>]) -> f64 {
     100.0 * (1.0 - (num / n as f64).sqrt() / (den / n as f64).sqrt())
 }
 
-/// S of one trial under trained models.
+/// S of one trial under trained models (over the motors of
+/// [`ForestParams::scored_motors_mask`]).
 pub fn trial_similarity(model: &HandModel, models: &TaskModels, t: &Trial) -> Result<f64, TaskModelError> {
-    let poses: Vec<Pose2> = t.samples.iter().map(|s| s.object).collect();
-    let est = models.motor_trajectory(&poses)?;
+    let start: Vec<f64> =
+        t.samples[0].motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect();
+    let est = models.motor_trajectory_features(&trial_poses(t), &start)?;
+    let mask = models.params.scored_motors_mask;
+    let keep = |m: usize| mask == 0 || (m < 32 && mask & (1 << m) != 0);
     let act: Vec<Vec<f64>> = t
         .samples
         .iter()
-        .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
+        .map(|s| {
+            s.motors_rad
+                .iter()
+                .enumerate()
+                .filter(|(m, _)| keep(*m))
+                .map(|(m, v)| model.normalise(m, *v))
+                .collect()
+        })
+        .collect();
+    let est: Vec<Vec<f64>> = est
+        .iter()
+        .map(|r| r.iter().enumerate().filter(|(m, _)| keep(*m)).map(|(_, v)| *v).collect())
         .collect();
     Ok(similarity_pct(&act, &est))
 }
@@ -283,6 +491,8 @@ pub struct CvResult {
     pub similarity_pct: f64,
     /// Standard deviation of the per-fold means.
     pub similarity_sd_pct: f64,
+    /// Standard deviation of S over the test trials.
+    pub similarity_sd_over_trials_pct: f64,
     pub folds: usize,
     pub trials: usize,
 }
@@ -295,30 +505,56 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, sd)
 }
 
-/// k-fold cross-validation over trials (shuffled with `rng`).
+/// k-fold cross-validation over trials (shuffled with `rng`). With `by_path`, all executions
+/// of one explored path ([`Trial::path`]) fall into the same fold, so that every test trial
+/// executes a path the models never saw.
 pub fn cross_validate(
     model: &HandModel,
     trials: &[Trial],
     folds: usize,
     params: &ForestParams,
+    by_path: bool,
     rng: &mut ChaCha8Rng,
 ) -> Result<CvResult, TaskModelError> {
     let usable: Vec<&Trial> = trials.iter().filter(|t| t.samples.len() >= 2).collect();
     if usable.len() < folds.max(2) * 2 {
         return Err(TaskModelError::TooFewTrials { need: folds.max(2) * 2, have: usable.len() });
     }
-    let mut order: Vec<usize> = (0..usable.len()).collect();
-    order.shuffle(rng);
+    // Groups of trial indices that must share a fold.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    if by_path {
+        let mut index: std::collections::BTreeMap<u32, usize> = std::collections::BTreeMap::new();
+        for (i, t) in usable.iter().enumerate() {
+            match t.path {
+                Some(p) => {
+                    let g = *index.entry(p).or_insert_with(|| {
+                        groups.push(Vec::new());
+                        groups.len() - 1
+                    });
+                    groups[g].push(i);
+                }
+                None => groups.push(vec![i]),
+            }
+        }
+    } else {
+        groups = (0..usable.len()).map(|i| vec![i]).collect();
+    }
+    groups.shuffle(rng);
+    let mut fold_of = vec![0usize; usable.len()];
+    for (pos, g) in groups.iter().enumerate() {
+        for &i in g {
+            fold_of[i] = pos % folds;
+        }
+    }
     let mut fold_means = Vec::new();
     let mut all = Vec::new();
     for f in 0..folds {
-        let test: Vec<&Trial> = order.iter().skip(f).step_by(folds).map(|&i| usable[i]).collect();
-        let train: Vec<Trial> = order
-            .iter()
-            .enumerate()
-            .filter(|(pos, _)| pos % folds != f)
-            .map(|(_, &i)| usable[i].clone())
-            .collect();
+        let test: Vec<&Trial> = (0..usable.len()).filter(|&i| fold_of[i] == f).map(|i| usable[i]).collect();
+        let train: Vec<Trial> =
+            (0..usable.len()).filter(|&i| fold_of[i] != f).map(|i| usable[i].clone()).collect();
+        if test.is_empty() {
+            continue;
+        }
         let models = TaskModels::train(model, &train, params, rng)?;
         let s: Vec<f64> =
             test.iter().map(|t| trial_similarity(model, &models, t)).collect::<Result<_, _>>()?;
@@ -328,6 +564,7 @@ pub fn cross_validate(
     Ok(CvResult {
         similarity_pct: mean_sd(&all).0,
         similarity_sd_pct: mean_sd(&fold_means).1,
+        similarity_sd_over_trials_pct: mean_sd(&all).1,
         folds,
         trials: usable.len(),
     })

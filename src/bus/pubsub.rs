@@ -4,7 +4,7 @@ use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-use zenoh::handlers::FifoChannelHandler;
+use zenoh::handlers::{RingChannel, RingChannelHandler};
 use zenoh::sample::Sample;
 
 use super::codec::{self, CodecError, Message};
@@ -79,9 +79,12 @@ pub struct Received<T> {
     pub msg: T,
 }
 
+/// Samples a subscriber keeps for its reader before it drops the oldest.
+pub const SUBSCRIBER_QUEUE: usize = 4096;
+
 /// Receives messages of one type from a key expression.
 pub struct Subscriber<T: Message> {
-    inner: zenoh::pubsub::Subscriber<FifoChannelHandler<Sample>>,
+    inner: zenoh::pubsub::Subscriber<RingChannelHandler<Sample>>,
     errors: Arc<AtomicU64>,
     last_error: std::sync::Mutex<Option<CodecError>>,
     _t: PhantomData<fn() -> T>,
@@ -89,7 +92,15 @@ pub struct Subscriber<T: Message> {
 
 impl<T: Message> Subscriber<T> {
     pub(crate) async fn declare(bus: &Bus, key_expr: &str) -> Result<Self, BusError> {
-        let inner = bus.session().declare_subscriber(key_expr.to_string()).await.map_err(BusError::zenoh)?;
+        // A ring, not a FIFO: a subscriber that is not read (or read too slowly) loses its
+        // oldest samples instead of blocking Zenoh's receive thread, which would stall every
+        // other subscription and skill reply of the process.
+        let inner = bus
+            .session()
+            .declare_subscriber(key_expr.to_string())
+            .with(RingChannel::new(SUBSCRIBER_QUEUE))
+            .await
+            .map_err(BusError::zenoh)?;
         Ok(Subscriber { inner, errors: Arc::default(), last_error: Default::default(), _t: PhantomData })
     }
 

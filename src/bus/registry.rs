@@ -111,6 +111,15 @@ fn all_types() -> &'static [TypeEntry] {
             TypeEntry::of::<crate::adaptive::node::MoveObjectSkillGoal>(),
             TypeEntry::of::<crate::adaptive::node::MotionFeedback>(),
             TypeEntry::of::<crate::adaptive::node::MotionResult>(),
+            TypeEntry::of::<crate::hand::skills::GraspGoal>(),
+            TypeEntry::of::<crate::hand::skills::GraspSkillFeedback>(),
+            TypeEntry::of::<crate::hand::skills::GraspResult>(),
+            TypeEntry::of::<crate::hand::skills::OpenGoal>(),
+            TypeEntry::of::<crate::hand::skills::OpenFeedback>(),
+            TypeEntry::of::<crate::hand::skills::OpenResult>(),
+            TypeEntry::of::<crate::hand::skills::UkrCycleGoal>(),
+            TypeEntry::of::<crate::hand::skills::UkrCycleFeedback>(),
+            TypeEntry::of::<crate::hand::skills::UkrCycleResult>(),
         ]
     })
 }
@@ -126,6 +135,9 @@ fn all_skills() -> &'static [SkillEntry] {
             SkillEntry::of::<Echo>(r#"{"seq": 1}"#),
             SkillEntry::of::<Count>(r#"{"to": 5, "period_ms": 100}"#),
             SkillEntry::of::<Stream>(r#"{"hz": 1000.0, "count": 1000, "joints": 7}"#),
+            SkillEntry::of::<crate::hand::node::Grasp>(r#"{"prototype": "power"}"#),
+            SkillEntry::of::<crate::hand::node::Open>(r#"{"prototype": null}"#),
+            SkillEntry::of::<crate::hand::node::UkrCycle>(r#"{"radius_m": 0.025, "speed": 0.2, "cycles": 2}"#),
             SkillEntry::of::<crate::adaptive::node::Grasp>(r#"{"hand": "t42_pp"}"#),
             SkillEntry::of::<crate::adaptive::node::Release>(r#"{"hand": "t42_pp"}"#),
             SkillEntry::of::<crate::adaptive::node::Primitive>(

@@ -166,6 +166,12 @@ pub struct NodeArgs {
     /// adaptive: seed of the task models' forests.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// hand: which Shadow hand (the node is `hand/<side>`).
+    #[arg(long, default_value = "right")]
+    pub side: String,
+    /// hand: the kinematic hand holds the object of this grasp prototype (power, pinch, ...).
+    #[arg(long)]
+    pub hold: Option<String>,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -181,6 +187,8 @@ pub enum NodeKindArg {
     Sim,
     /// An adaptive hand (`--hand t42_pp --hand-backend sim|dynamixel`).
     Adaptive,
+    /// A Shadow hand server (`--side right|left`, `--hold PROTOTYPE`).
+    Hand,
 }
 
 impl From<NodeKindArg> for NodeKind {
@@ -193,6 +201,7 @@ impl From<NodeKindArg> for NodeKind {
             NodeKindArg::Vision => NodeKind::Vision,
             NodeKindArg::Sim => NodeKind::Sim,
             NodeKindArg::Adaptive => NodeKind::Adaptive,
+            NodeKindArg::Hand => NodeKind::Hand,
         }
     }
 }
@@ -407,6 +416,33 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                         }
                     };
                     eprintln!("sim: {steps} steps");
+                    node.shutdown();
+                    bus.close().await.ok();
+                    Ok(0)
+                });
+            }
+            if kind == NodeKind::Hand {
+                use crate::hand::node::{HandNodeConfig, LoadedHandServer};
+                let root = std::env::current_dir()?;
+                let mut cfg = HandNodeConfig::new(&root, &args.side);
+                cfg.hold = args.hold.clone();
+                // Model, grasp and manifold errors are reported before joining the bus.
+                let loaded = LoadedHandServer::load(&cfg)?;
+                let mut spec = spec.clone();
+                if args.name.is_none() {
+                    spec.name = Some(format!("hand/{}", loaded.side));
+                }
+                return runtime()?.block_on(async {
+                    let bus = Bus::open(&global.bus_options(&cell)).await?;
+                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                    crate::hand::node::serve(&node, loaded).await?;
+                    node.announce().await?;
+                    eprintln!(
+                        "node {} (kinematic Shadow hand) in cell {}; Ctrl-C stops it",
+                        node.name(),
+                        bus.cell()
+                    );
+                    crate::cell::shutdown_signal().await;
                     node.shutdown();
                     bus.close().await.ok();
                     Ok(0)

@@ -137,7 +137,8 @@ pub fn ukr_cycle(
         for (m, f) in max_forces_n.iter_mut().zip(hand.fingertip_forces_n()) {
             *m = m.max(f);
         }
-        let done = ((k as f64 * per_period) + 1e-9).floor() as u32;
+        // The last period completes the last cycle, whatever the rounding of `total`.
+        let done = if k == total { params.cycles } else { ((k as f64 * per_period) + 1e-9).floor() as u32 };
         if done > cycles_done {
             cycles_done = done.min(params.cycles);
             feedback(&CycleFeedback {

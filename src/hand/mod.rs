@@ -18,6 +18,7 @@ pub mod demos;
 pub mod error;
 pub mod grasp;
 pub mod model;
+pub mod node;
 pub mod plot;
 pub mod posture;
 pub mod sim_backend;

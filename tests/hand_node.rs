@@ -1,0 +1,129 @@
+//! `ambidex node hand`: the Shadow hand server as a real process, called over the bus.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use ambidex::bus::messages::JointState;
+use ambidex::bus::{CallOptions, FailureKind, GoalEvent, SkillClient, SkillError};
+use ambidex::hand::node::{Grasp, Open, UkrCycle};
+use ambidex::hand::skills::{GraspGoal, OpenGoal, UkrCycleGoal};
+use common::*;
+
+fn on(node: &str) -> CallOptions {
+    CallOptions::timeout(Duration::from_secs(30)).on_node(node)
+}
+
+#[test]
+fn grasp_open_cycle_and_cancel_over_the_bus() {
+    let port = port();
+    let right = spawn_with(
+        "hn",
+        port,
+        &["node", "hand", "--side", "right", "--hold", "power"],
+        &[("RUST_LOG", "ambidex=debug")],
+    );
+    let _left = spawn("hn", port, &["node", "hand", "--side", "left"]);
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    rt.block_on(async {
+        let bus = bus("hn", port).await;
+        wait_skill(&bus, "hand.ukr_cycle").await;
+        let deadline = Instant::now() + Duration::from_secs(30);
+        while ambidex::bus::presence::list_nodes(&bus, Duration::from_millis(300))
+            .await
+            .unwrap()
+            .iter()
+            .filter(|n| n.node.starts_with("hand/") && n.skills.iter().any(|s| s == "hand.grasp"))
+            .count()
+            < 2
+        {
+            assert!(Instant::now() < deadline, "both hand nodes did not come up");
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
+        let joints = me.subscribe::<JointState>("ambidex/hn/hand/right/joints").await.unwrap();
+        let client = SkillClient::new(&bus, "test");
+
+        // The right hand holds the power prototype's object: three or more fingers touch.
+        let power = GraspGoal { prototype: "power".into() };
+        let r = client.call::<Grasp>(&power, on("hand/right")).await.unwrap();
+        assert!(r.success, "{r:?}");
+        assert!(r.touching.len() >= 3, "{r:?}");
+        // The left hand holds nothing: the grasp closes fully and says why it failed.
+        let r = client.call::<Grasp>(&power, on("hand/left")).await.unwrap();
+        assert!(!r.success);
+        assert!(r.reason.as_deref().unwrap_or("").contains("touched"), "{r:?}");
+        // An unknown prototype is a clear error naming it.
+        let e = client
+            .call::<Grasp>(&GraspGoal { prototype: "claw".into() }, on("hand/right"))
+            .await
+            .unwrap_err();
+        assert!(e.to_string().contains("claw"), "{e}");
+
+        let r = client.call::<Open>(&OpenGoal { prototype: None }, on("hand/right")).await.unwrap();
+        assert!(r.posture.q_rad.iter().all(|q| q.abs() < 1e-6), "{r:?}");
+
+        // The posture is published while the hand moves.
+        let js = tokio::time::timeout(Duration::from_secs(5), joints.recv())
+            .await
+            .ok()
+            .flatten()
+            .expect("a joint state")
+            .msg;
+        assert_eq!(js.names.len(), 24);
+        assert_eq!(js.names[0], "WRJ2");
+
+        // A cycle with feedback, then one cancelled soon after it starts.
+        let goal = UkrCycleGoal { radius_m: 0.025, speed: 0.3, cycles: 1, squeeze_m: None };
+        let mut g = client.start::<UkrCycle>(&goal, on("hand/right")).await.unwrap();
+        let mut feedback = 0;
+        let done = loop {
+            match g.next().await.expect("a result") {
+                Ok(GoalEvent::Feedback(f)) => {
+                    eprintln!("feedback {f:?}");
+                    feedback += 1
+                }
+                Ok(GoalEvent::Done(r)) => break r,
+                Err(e) => {
+                    while let Some(l) = right.line(Duration::from_millis(200)) {
+                        eprintln!("node: {l}");
+                    }
+                    panic!("{e}")
+                }
+            }
+        };
+        assert_eq!(done.cycles_done, 1);
+        assert_eq!(feedback, 1);
+        let long = UkrCycleGoal { cycles: 20, ..goal.clone() };
+        let g = client.start::<UkrCycle>(&long, on("hand/right")).await.unwrap();
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        let t0 = Instant::now();
+        g.cancel().await;
+        let e = g.result().await.unwrap_err();
+        assert!(
+            matches!(&e, SkillError::Failed { failure, .. } if failure.kind == FailureKind::Cancelled),
+            "{e}"
+        );
+        assert!(t0.elapsed() < Duration::from_secs(2), "cancel took {:?}", t0.elapsed());
+        // Too fast a cycle is refused with the reason.
+        let e = client
+            .call::<UkrCycle>(&UkrCycleGoal { speed: 5.0, ..goal }, on("hand/right"))
+            .await
+            .unwrap_err();
+        assert!(
+            matches!(&e, SkillError::Failed { failure, .. } if failure.kind == FailureKind::BadGoal),
+            "{e}"
+        );
+        bus.close().await.ok();
+    });
+}
+
+#[test]
+fn a_bad_side_or_missing_manifold_is_an_error_before_joining_the_bus() {
+    let (code, _, err) = run("hn2", port(), &["node", "hand", "--side", "middle"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--side"), "{err}");
+    let (code, _, err) = run("hn2", port(), &["node", "hand", "--hold", "claw"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("claw"), "{err}");
+}
