@@ -323,6 +323,19 @@ impl MotorBackend for Paced<'_> {
     }
 }
 
+/// Points from `from` (exclusive) towards `to` (exclusive) so that no motor moves more than
+/// `max_step` between two commands.
+fn ramp(from: &[f64], to: &[f64], max_step: f64) -> Vec<Vec<f64>> {
+    let biggest = from.iter().zip(to).fold(0.0f64, |a, (f, t)| a.max((t - f).abs()));
+    let n = (biggest / max_step.max(1e-6)).ceil() as usize;
+    (1..n)
+        .map(|k| {
+            let a = k as f64 / n as f64;
+            from.iter().zip(to).map(|(f, t)| f + a * (t - f)).collect()
+        })
+        .collect()
+}
+
 /// What a motion goal asks for.
 enum Motion {
     Grasp,
@@ -387,6 +400,15 @@ where
                 object: None,
             });
         }
+        // No jumps: ramp from where the motors are to the plan's first point.
+        let trajectory = match (backend.read(), trajectory.first()) {
+            (Ok(now), Some(first)) if now.len() == first.len() => {
+                let mut ramped = ramp(&now, first, hand.executor.max_step);
+                ramped.extend(trajectory);
+                ramped
+            }
+            _ => trajectory,
+        };
         let steps = trajectory.len();
         let mut paced = Paced { inner: backend, period };
         let played = hand.executor.play(&mut paced, &trajectory, &worker_cancel, |step, p| {
