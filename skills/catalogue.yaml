@@ -11,6 +11,21 @@ skills:
       hand: { type: string, enum: [left, right] }
       grasp: { type: string, enum: [power, pinch, precision] }
       force_n: { type: number, required: false }
+  hand.grasp:
+    description: Close a Shadow hand from a prototype's pre-shape until enough fingers touch (hand/<side>).
+    goal:
+      prototype: { type: string, enum: [power, pinch, precision] }
+  hand.open:
+    description: Open a Shadow hand to a prototype's pre-shape, or flat.
+    goal:
+      prototype: { type: string, enum: [power, pinch, precision], required: false }
+  hand.ukr_cycle:
+    description: Turn a lid by walking the cap-turning manifold at a radius (cancellable).
+    goal:
+      radius_m: number
+      speed: number
+      cycles: integer
+      squeeze_m: { type: number, required: false }
   arm.place:
     goal:
       arm: { type: string, enum: [left, right] }

@@ -136,7 +136,7 @@ fn all_skills() -> &'static [SkillEntry] {
             SkillEntry::of::<Count>(r#"{"to": 5, "period_ms": 100}"#),
             SkillEntry::of::<Stream>(r#"{"hz": 1000.0, "count": 1000, "joints": 7}"#),
             SkillEntry::of::<crate::hand::node::Grasp>(r#"{"prototype": "power"}"#),
-            SkillEntry::of::<crate::hand::node::Open>(r#"{"prototype": null}"#),
+            SkillEntry::of::<crate::hand::node::Open>(r#"{"prototype": "power"}"#),
             SkillEntry::of::<crate::hand::node::UkrCycle>(r#"{"radius_m": 0.025, "speed": 0.2, "cycles": 2}"#),
             SkillEntry::of::<crate::adaptive::node::Grasp>(r#"{"hand": "t42_pp"}"#),
             SkillEntry::of::<crate::adaptive::node::Release>(r#"{"hand": "t42_pp"}"#),
