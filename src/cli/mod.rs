@@ -60,7 +60,7 @@ pub struct GlobalArgs {
 pub enum Command {
     /// Run one node of the cell in this process (distributed mode).
     #[command(
-        after_help = "Examples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2"
+        after_help = "Examples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2\n  ambidex node hand --side right --hold power\n  ambidex node adaptive --hand t42_pp --db trials.sqlite"
     )]
     Node(NodeArgs),
     /// Run a demo with every node of the cell in this process (embedded mode).
