@@ -12,7 +12,6 @@
 //! The planning and playing is [`PrimitiveExecutor`]'s; this file only puts it on the bus.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -354,10 +353,7 @@ async fn run_motion<S>(
 where
     S: Skill<Feedback = MotionFeedback, Result = MotionResult>,
 {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let (fb_tx, mut fb_rx) = tokio::sync::mpsc::unbounded_channel::<MotionFeedback>();
-    let worker_cancel = cancel.clone();
-    let mut work = tokio::task::spawn_blocking(move || -> Result<MotionResult, SkillFailure> {
+    ctx.run_blocking(move |worker_cancel, fb_tx| -> Result<MotionResult, SkillFailure> {
         let mut hand = hand.lock().map_err(|_| failure("hand state poisoned by an earlier panic"))?;
         let hand = &mut *hand;
         let trajectory: Vec<Vec<f64>> = match &motion {
@@ -411,9 +407,9 @@ where
         };
         let steps = trajectory.len();
         let mut paced = Paced { inner: backend, period };
-        let played = hand.executor.play(&mut paced, &trajectory, &worker_cancel, |step, p| {
+        let played = hand.executor.play(&mut paced, &trajectory, worker_cancel, |step, p| {
             if step % 5 == 0 || step == steps {
-                let _ = fb_tx.send(MotionFeedback { step, steps, positions: p.to_vec() });
+                fb_tx(MotionFeedback { step, steps, positions: p.to_vec() });
             }
         });
         let object = backend.object();
@@ -431,19 +427,8 @@ where
             return Err(SkillFailure::cancelled());
         }
         Ok(MotionResult { hand: hand.name.clone(), steps_sent, final_positions, object })
-    });
-    loop {
-        tokio::select! {
-            r = &mut work => {
-                while let Ok(f) = fb_rx.try_recv() {
-                    ctx.feedback(&f).await;
-                }
-                return r.map_err(|e| failure(format!("motion task: {e}")))?;
-            }
-            Some(f) = fb_rx.recv() => ctx.feedback(&f).await,
-            _ = ctx.cancelled(), if !cancel.load(Ordering::SeqCst) => cancel.store(true, Ordering::SeqCst),
-        }
-    }
+    })
+    .await
 }
 
 /// A hand loaded for the node: model, synergy sets, grasp start and task models.

@@ -14,7 +14,7 @@
 use std::collections::HashMap;
 use std::future::Future;
 use std::marker::PhantomData;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -241,6 +241,36 @@ impl<S: Skill> GoalContext<S> {
     /// Whether the client asked to cancel.
     pub fn is_cancelled(&self) -> bool {
         *self.cancel.borrow()
+    }
+
+    /// Runs blocking work `f` (motor loops, solvers) on a thread of the blocking pool: `f` gets
+    /// a cancel flag, set when the client cancels, and a sink whose messages are streamed as
+    /// feedback while it runs. Returns what `f` returns; a panic in `f` is an `Aborted` failure.
+    pub async fn run_blocking<R, F>(&self, f: F) -> Result<R, SkillFailure>
+    where
+        R: Send + 'static,
+        F: FnOnce(&AtomicBool, &mut dyn FnMut(S::Feedback)) -> Result<R, SkillFailure> + Send + 'static,
+    {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<S::Feedback>();
+        let flag = cancel.clone();
+        let mut work = tokio::task::spawn_blocking(move || {
+            f(&flag, &mut |fb| {
+                let _ = tx.send(fb);
+            })
+        });
+        loop {
+            tokio::select! {
+                r = &mut work => {
+                    while let Ok(fb) = rx.try_recv() {
+                        self.feedback(&fb).await;
+                    }
+                    return r.map_err(|e| SkillFailure::aborted(format!("{}: {e}", S::NAME)))?;
+                }
+                Some(fb) = rx.recv() => self.feedback(&fb).await,
+                _ = self.cancelled(), if !cancel.load(Ordering::SeqCst) => cancel.store(true, Ordering::SeqCst),
+            }
+        }
     }
 
     /// Resolves when the client asks to cancel (never, if it does not).

@@ -198,7 +198,7 @@ fn joint_state(p: &HandPosture, seq: u64) -> JointState {
     }
 }
 
-/// Runs one routine in a blocking thread with cancel and feedback forwarding.
+/// Runs one routine on the blocking pool (see [`GoalContext::run_blocking`]).
 async fn run_routine<S, F>(
     skills: Arc<Mutex<HandSkills>>,
     busy: Arc<AtomicBool>,
@@ -216,35 +216,19 @@ where
         + Send
         + 'static,
 {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<S::Feedback>();
-    let c = cancel.clone();
-    let mut work = tokio::task::spawn_blocking(move || {
+    ctx.run_blocking(move |cancel, feedback| {
         let mut skills =
             skills.lock().map_err(|_| SkillFailure::aborted("hand state poisoned by a panic"))?;
         busy.store(true, Ordering::SeqCst);
-        let r = routine(&mut skills, &c, &mut |f: &S::Feedback| {
-            let _ = tx.send(f.clone());
-        });
+        let r = routine(&mut skills, cancel, &mut |f: &S::Feedback| feedback(f.clone()));
         busy.store(false, Ordering::SeqCst);
         r.map_err(|e| match e {
             super::HandError::Cancelled { .. } => SkillFailure::cancelled(),
             super::HandError::Invalid(m) => SkillFailure::bad_goal(m),
             other => SkillFailure::aborted(other.to_string()),
         })
-    });
-    loop {
-        tokio::select! {
-            r = &mut work => {
-                while let Ok(f) = rx.try_recv() {
-                    ctx.feedback(&f).await;
-                }
-                return r.map_err(|e| SkillFailure::aborted(format!("hand routine: {e}")))?;
-            }
-            Some(f) = rx.recv() => ctx.feedback(&f).await,
-            _ = ctx.cancelled(), if !cancel.load(Ordering::SeqCst) => cancel.store(true, Ordering::SeqCst),
-        }
-    }
+    })
+    .await
 }
 
 /// Serves the hand's skills on `node` and publishes its posture until the node shuts down.

@@ -396,7 +396,8 @@ impl UkrManifold {
             return Err(HandError::Invalid("UKR bandwidths must be positive and non-empty".into()));
         }
         let (y, mut x, point_seq, point_radius_m, seqs) = flatten(set);
-        let dummy = UkrConfig { lambda_radius: 0.0, lambda_order: 0.0, lambda_spacing: 0.0, ..cfg.clone() };
+        let unstructured =
+            UkrConfig { lambda_radius: 0.0, lambda_order: 0.0, lambda_spacing: 0.0, ..cfg.clone() };
         let mut radii: Vec<f64> = point_radius_m.clone();
         radii.sort_by(f64::total_cmp);
         radii.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
@@ -406,7 +407,7 @@ impl UkrManifold {
         let mut grid = Vec::new();
         for &h_t in &cfg.time_bandwidths_rad {
             for &h_r in &cfg.radius_bandwidths_m {
-                let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &dummy);
+                let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &unstructured);
                 let l = obj.loo(&x);
                 let c = obj.cross_radius_error(&point_radius_m, &interior);
                 grid.push((h_t, h_r, l, c));
@@ -452,7 +453,7 @@ impl UkrManifold {
                 // Aligned latents support a narrower time kernel: choose h_t again by LOO.
                 let mut best_t = (f64::INFINITY, h_t);
                 for &cand in cfg.time_bandwidths_rad.iter().filter(|&&c| c <= h_t) {
-                    let mut o = Objective::new(&y, N_JOINTS, cand, h_r, &seqs, &dummy);
+                    let mut o = Objective::new(&y, N_JOINTS, cand, h_r, &seqs, &unstructured);
                     let l = o.loo(&x);
                     if l < best_t.0 {
                         best_t = (l, cand);
@@ -938,16 +939,16 @@ mod tests {
         let mut obj = Objective::new(&y, d, 0.4, 0.004, &seqs, &cfg);
         let mut g = vec![[0.0; 2]; x.len()];
         obj.cost_grad(&x, &mut g);
-        let mut dummy = vec![[0.0; 2]; x.len()];
+        let mut grad_scratch = vec![[0.0; 2]; x.len()];
         for i in 0..x.len() {
             for c in 0..2 {
                 let h = if c == 0 { 1e-6 } else { 1e-8 };
                 let mut xp = x.clone();
                 xp[i][c] += h;
-                let cp = obj.cost_grad(&xp, &mut dummy);
+                let cp = obj.cost_grad(&xp, &mut grad_scratch);
                 let mut xm = x.clone();
                 xm[i][c] -= h;
-                let cm = obj.cost_grad(&xm, &mut dummy);
+                let cm = obj.cost_grad(&xm, &mut grad_scratch);
                 let fd = (cp - cm) / (2.0 * h);
                 assert!(
                     (fd - g[i][c]).abs() <= 1e-5 * (1.0 + fd.abs()),
