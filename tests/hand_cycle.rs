@@ -5,17 +5,15 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+mod hand_common;
+use hand_common::model;
+
 use ambidex::hand::cycle::{ukr_cycle, CycleParams};
 use ambidex::hand::demos::{self, SynthConfig};
 use ambidex::hand::grasp::RoutineConfig;
 use ambidex::hand::skills::{HandSkills, UkrCycleGoal};
 use ambidex::hand::ukr::{UkrConfig, UkrManifold};
-use ambidex::hand::{HandBackend, HandError, HandModel, HandPosture, KinematicHand};
-
-fn model() -> HandModel {
-    HandModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots/shadow_hand_right.urdf"))
-        .unwrap()
-}
+use ambidex::hand::{HandBackend, HandError, HandPosture, KinematicHand};
 
 fn manifold() -> UkrManifold {
     let set = demos::synthesize(

@@ -1,34 +1,12 @@
 //! Synthesised cap-turning demonstrations: counts, limits, coupling, the CSV format and its
 //! located errors, and the `demos` commands through the CLI.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use ambidex::hand::demos::{self, SynthConfig};
-use ambidex::hand::{HandError, HandModel, JOINT_NAMES};
-use clap::Parser;
-
-#[derive(Parser)]
-struct Cli {
-    #[command(subcommand)]
-    cmd: ambidex::hand::cli::Command,
-}
-
-fn run(args: &[&str]) -> anyhow::Result<i32> {
-    let cli = Cli::try_parse_from(std::iter::once("ambidex").chain(args.iter().copied()))?;
-    ambidex::hand::cli::run(cli.cmd)
-}
-
-fn model() -> HandModel {
-    HandModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots/shadow_hand_right.urdf"))
-        .unwrap()
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ambidex-hand-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use ambidex::hand::{HandError, JOINT_NAMES};
+mod hand_common;
+use hand_common::{model, run, scratch_dir};
 
 #[test]
 fn synthesised_demos_have_the_seed_shape_and_respect_limits_and_coupling() {

@@ -3,28 +3,12 @@
 //! ones are refused, and the evaluation beats the PCA baseline.
 
 use std::f64::consts::TAU;
-use std::path::{Path, PathBuf};
 
 use ambidex::hand::demos::{self, DemoSet, SynthConfig};
 use ambidex::hand::ukr::{UkrConfig, UkrManifold};
-use ambidex::hand::{HandError, HandModel};
-use clap::Parser;
-
-#[derive(Parser)]
-struct Cli {
-    #[command(subcommand)]
-    cmd: ambidex::hand::cli::Command,
-}
-
-fn run(args: &[&str]) -> anyhow::Result<i32> {
-    let cli = Cli::try_parse_from(std::iter::once("ambidex").chain(args.iter().copied()))?;
-    ambidex::hand::cli::run(cli.cmd)
-}
-
-fn model() -> HandModel {
-    HandModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots/shadow_hand_right.urdf"))
-        .unwrap()
-}
+use ambidex::hand::HandError;
+mod hand_common;
+use hand_common::{model, run, scratch_dir};
 
 /// 5 radii x 2 sequences: small enough for debug builds.
 fn small_set() -> DemoSet {
@@ -34,13 +18,6 @@ fn small_set() -> DemoSet {
 
 fn small_cfg(iterations: usize) -> UkrConfig {
     UkrConfig { iterations, ..UkrConfig::default() }
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ambidex-ukr-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]

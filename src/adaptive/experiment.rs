@@ -166,27 +166,16 @@ pub fn replay(
             slipped = true;
             let base = refs[i].s_m;
             let sign = -eq.contacts[i].tangential_n.signum();
-            let (mut d0, mut f0) = (0.0, excess(&eq));
-            let mut d1 = 1e-4 * sign;
-            let mut ok = false;
-            for _ in 0..12 {
-                refs[i].s_m = base + d1;
-                let Ok(e1) = hand.equilibrium(disc, &actual, &eq.state, &refs, &all) else {
-                    break;
-                };
-                let f1 = excess(&e1);
-                if f1.abs() < 1e-4 {
-                    eq = e1;
-                    ok = true;
+            let slid = secant_slide(excess(&eq), 1e-4 * sign, excess, |d| {
+                refs[i].s_m = base + d;
+                hand.equilibrium(disc, &actual, &eq.state, &refs, &all).ok()
+            });
+            match slid {
+                Some(e) => eq = e,
+                None => {
+                    dropped = true;
                     break;
                 }
-                let d2 = if (f1 - f0).abs() > 1e-12 { d1 - f1 * (d1 - d0) / (f1 - f0) } else { d1 * 2.0 };
-                (d0, f0) = (d1, f1);
-                d1 = d2.clamp(-0.01, 0.01);
-            }
-            if !ok {
-                dropped = true;
-                break;
             }
         }
         if dropped {
@@ -284,28 +273,17 @@ pub fn replay_spatial(
             let tn = t[0].hypot(t[1]).max(1e-12);
             let dir = [-t[0] / tn, -t[1] / tn];
             let base = refs[i];
-            let (mut d0, mut f0) = (0.0, excess(&eq));
-            let mut d1 = 1e-4;
-            let mut ok = false;
-            for _ in 0..12 {
-                refs[i].s_m = base.s_m + d1 * dir[0];
-                refs[i].w_m = base.w_m + d1 * dir[1];
-                let Ok(e1) = hand.equilibrium(sphere, &actual, &eq.state, &refs) else {
-                    break;
-                };
-                let f1 = excess(&e1);
-                if f1.abs() < 1e-4 {
-                    eq = e1;
-                    ok = true;
+            let slid = secant_slide(excess(&eq), 1e-4, excess, |d| {
+                refs[i].s_m = base.s_m + d * dir[0];
+                refs[i].w_m = base.w_m + d * dir[1];
+                hand.equilibrium(sphere, &actual, &eq.state, &refs).ok()
+            });
+            match slid {
+                Some(e) => eq = e,
+                None => {
+                    dropped = true;
                     break;
                 }
-                let d2 = if (f1 - f0).abs() > 1e-12 { d1 - f1 * (d1 - d0) / (f1 - f0) } else { d1 * 2.0 };
-                (d0, f0) = (d1, f1);
-                d1 = d2.clamp(-0.01, 0.01);
-            }
-            if !ok {
-                dropped = true;
-                break;
             }
         }
         if dropped {
@@ -349,6 +327,30 @@ pub fn replay_spatial(
         prev = Some((actual, state.object));
     }
     Trial { samples, slipped, dropped, path: None }
+}
+
+/// Secant search for the slide `d` (m) of a contact along its surface at which `excess`
+/// (tangential force beyond the friction cone) vanishes, from `(0, f0)` and a first step `d1`.
+/// `solve(d)` is the equilibrium with the contact slid by `d` (`None` if it fails). At most 12
+/// steps, slides within +-1 cm; `None` when the search fails.
+fn secant_slide<E>(
+    f0: f64,
+    d1: f64,
+    excess: impl Fn(&E) -> f64,
+    mut solve: impl FnMut(f64) -> Option<E>,
+) -> Option<E> {
+    let (mut d0, mut f0, mut d1) = (0.0, f0, d1);
+    for _ in 0..12 {
+        let e1 = solve(d1)?;
+        let f1 = excess(&e1);
+        if f1.abs() < 1e-4 {
+            return Some(e1);
+        }
+        let d2 = if (f1 - f0).abs() > 1e-12 { d1 - f1 * (d1 - d0) / (f1 - f0) } else { d1 * 2.0 };
+        (d0, f0) = (d1, f1);
+        d1 = d2.clamp(-0.01, 0.01);
+    }
+    None
 }
 
 #[cfg(test)]

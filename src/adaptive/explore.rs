@@ -266,18 +266,11 @@ pub fn explore_spatial(
     n_kept: usize,
     max_attempts: usize,
     rng: &mut ChaCha8Rng,
-    mut progress: impl FnMut(usize, usize),
+    progress: impl FnMut(usize, usize),
 ) -> (Vec<Trial>, usize) {
-    let mut kept = Vec::with_capacity(n_kept);
-    let mut attempts = 0;
-    while kept.len() < n_kept && attempts < max_attempts {
-        attempts += 1;
-        if let Some(t) = explore_trial_spatial(model, hand, sphere, start, params, rng) {
-            kept.push(t);
-        }
-        progress(kept.len(), attempts);
-    }
-    (kept, attempts)
+    keep_feasible(n_kept, max_attempts, progress, || {
+        explore_trial_spatial(model, hand, sphere, start, params, rng)
+    })
 }
 
 #[allow(clippy::too_many_arguments)] // the seed's inputs, each needed; a struct would only rename them
@@ -292,13 +285,24 @@ pub fn explore(
     n_kept: usize,
     max_attempts: usize,
     rng: &mut ChaCha8Rng,
+    progress: impl FnMut(usize, usize),
+) -> (Vec<Trial>, usize) {
+    keep_feasible(n_kept, max_attempts, progress, || explore_trial(model, hand, disc, start, params, rng))
+}
+
+/// Runs `attempt` until `n_kept` trials are kept or `max_attempts` are made, calling
+/// `progress(kept, attempts)` after each attempt.
+fn keep_feasible(
+    n_kept: usize,
+    max_attempts: usize,
     mut progress: impl FnMut(usize, usize),
+    mut attempt: impl FnMut() -> Option<Trial>,
 ) -> (Vec<Trial>, usize) {
     let mut kept = Vec::with_capacity(n_kept);
     let mut attempts = 0;
     while kept.len() < n_kept && attempts < max_attempts {
         attempts += 1;
-        if let Some(t) = explore_trial(model, hand, disc, start, params, rng) {
+        if let Some(t) = attempt() {
             kept.push(t);
         }
         progress(kept.len(), attempts);

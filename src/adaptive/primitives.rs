@@ -297,19 +297,9 @@ pub fn primitive_range(
         let mut state = start.equilibrium.state.clone();
         for i in 1..=250 {
             let a = dir * step * i as f64;
-            let motors: Vec<f64> = start
-                .motors_rad
-                .iter()
-                .enumerate()
-                .map(|(m, v)| model.denormalise(m, model.normalise(m, *v) + a * component[m]))
-                .collect();
-            if motors
-                .iter()
-                .enumerate()
-                .any(|(m, v)| *v < model.motors[m].range_rad[0] || *v > model.motors[m].range_rad[1])
-            {
+            let Some(motors) = motors_along(model, &start.motors_rad, component, a) else {
                 break;
-            }
+            };
             let Ok(eq) = hand.equilibrium(disc, &motors, &state, &start.refs, &rolling) else {
                 break;
             };
@@ -321,10 +311,7 @@ pub fn primitive_range(
             let dx = (p.x_m - o.x_m) * 1e3;
             let dy = (p.y_m - o.y_m) * 1e3;
             let dt = (p.theta_rad - o.theta_rad).to_degrees();
-            r.x_mm = [r.x_mm[0].min(dx), r.x_mm[1].max(dx)];
-            r.y_mm = [r.y_mm[0].min(dy), r.y_mm[1].max(dy)];
-            r.theta_deg = [r.theta_deg[0].min(dt), r.theta_deg[1].max(dt)];
-            r.amplitude = [r.amplitude[0].min(a), r.amplitude[1].max(a)];
+            r.include(dx, dy, dt, a);
         }
     }
     r
@@ -348,19 +335,9 @@ pub fn primitive_range_spatial(
         let mut refs = start.refs.clone();
         for i in 1..=250 {
             let a = dir * step * i as f64;
-            let motors: Vec<f64> = start
-                .motors_rad
-                .iter()
-                .enumerate()
-                .map(|(m, v)| model.denormalise(m, model.normalise(m, *v) + a * component[m]))
-                .collect();
-            if motors
-                .iter()
-                .enumerate()
-                .any(|(m, v)| *v < model.motors[m].range_rad[0] || *v > model.motors[m].range_rad[1])
-            {
+            let Some(motors) = motors_along(model, &start.motors_rad, component, a) else {
                 break;
-            }
+            };
             let Ok(eq) = hand.equilibrium(sphere, &motors, &state, &refs) else {
                 break;
             };
@@ -373,13 +350,35 @@ pub fn primitive_range_spatial(
             let dx = (p.position_m[0] - o.position_m[0]) * 1e3;
             let dy = (p.position_m[1] - o.position_m[1]) * 1e3;
             let dt = (p.rotation_rad[2] - o.rotation_rad[2]).to_degrees();
-            r.x_mm = [r.x_mm[0].min(dx), r.x_mm[1].max(dx)];
-            r.y_mm = [r.y_mm[0].min(dy), r.y_mm[1].max(dy)];
-            r.theta_deg = [r.theta_deg[0].min(dt), r.theta_deg[1].max(dt)];
-            r.amplitude = [r.amplitude[0].min(a), r.amplitude[1].max(a)];
+            r.include(dx, dy, dt, a);
         }
     }
     r
+}
+
+/// Motor positions (rad) at amplitude `a` along `component` (normalised units) from `start_rad`;
+/// `None` when a motor leaves its range.
+fn motors_along(model: &HandModel, start_rad: &[f64], component: &[f64], a: f64) -> Option<Vec<f64>> {
+    let motors: Vec<f64> = start_rad
+        .iter()
+        .enumerate()
+        .map(|(m, v)| model.denormalise(m, model.normalise(m, *v) + a * component[m]))
+        .collect();
+    let inside = motors
+        .iter()
+        .enumerate()
+        .all(|(m, v)| *v >= model.motors[m].range_rad[0] && *v <= model.motors[m].range_rad[1]);
+    inside.then_some(motors)
+}
+
+impl ObjectRange {
+    /// Widens the ranges to hold an object displacement (mm, mm, deg) reached at amplitude `a`.
+    fn include(&mut self, dx_mm: f64, dy_mm: f64, dtheta_deg: f64, a: f64) {
+        self.x_mm = [self.x_mm[0].min(dx_mm), self.x_mm[1].max(dx_mm)];
+        self.y_mm = [self.y_mm[0].min(dy_mm), self.y_mm[1].max(dy_mm)];
+        self.theta_deg = [self.theta_deg[0].min(dtheta_deg), self.theta_deg[1].max(dtheta_deg)];
+        self.amplitude = [self.amplitude[0].min(a), self.amplitude[1].max(a)];
+    }
 }
 
 impl SynergyLibrary {

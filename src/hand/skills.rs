@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::backend::HandBackend;
 use super::cycle::{ukr_cycle, CycleFeedback, CycleParams};
 use super::error::HandError;
-use super::grasp::{grasp, open, FingerContact, GraspFeedback, GraspSet, RoutineConfig};
+use super::grasp::{grasp, open, GraspFeedback, GraspOutcome, GraspSet, RoutineConfig};
 use super::posture::HandPosture;
 use super::ukr::UkrManifold;
 
@@ -29,17 +29,9 @@ pub struct GraspGoal {
 /// `hand.grasp` feedback (every control period).
 pub type GraspSkillFeedback = GraspFeedback;
 
-/// `hand.grasp` result. A grasp that closed without enough contacts is a result with
-/// `success: false` and a `reason`, not an error.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GraspResult {
-    pub prototype: String,
-    pub success: bool,
-    pub touching: Vec<FingerContact>,
-    pub forces_n: [f64; 5],
-    pub reason: Option<String>,
-    pub elapsed_s: f64,
-}
+/// `hand.grasp` result: the routine's outcome. A grasp that closed without enough contacts is
+/// a result with `success: false` and a `reason`, not an error.
+pub type GraspResult = GraspOutcome;
 
 /// `hand.open` goal: open to a prototype's pre-shape, or flat (all joints 0) without one.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -100,15 +92,7 @@ impl HandSkills {
         feedback: &mut dyn FnMut(&GraspSkillFeedback),
     ) -> Result<GraspResult, HandError> {
         let proto = self.grasps.get(&goal.prototype)?.clone();
-        let o = grasp(self.hand.as_mut(), &proto, &self.config, cancel, feedback)?;
-        Ok(GraspResult {
-            prototype: o.prototype,
-            success: o.success,
-            touching: o.touching,
-            forces_n: o.forces_n,
-            reason: o.reason,
-            elapsed_s: o.elapsed_s,
-        })
+        grasp(self.hand.as_mut(), &proto, &self.config, cancel, feedback)
     }
 
     pub fn run_open(
