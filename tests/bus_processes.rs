@@ -344,3 +344,95 @@ async fn a_subscriber_nobody_reads_does_not_stall_the_process() {
     assert_eq!(echo.seq, 7);
     assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_frame_larger_than_one_batch_crosses_in_fragments() {
+    // 1280x720 grayscale: 900 KiB, thirty-one fragments of at most 30 KiB.
+    let port = port();
+    let echo = spawn("t12", port, &["bus", "echo", "ambidex/t12/**", "--count", "3", "--json"]);
+    echo.wait_for("listening on", Duration::from_secs(20)).expect("echo started");
+    let bus = bus("t12", port).await;
+    let node = Node::join(&bus, "cam").await.unwrap();
+    let camera = node.publisher::<ambidex::bus::messages::GrayFrame>("camera").await.unwrap();
+    let joints = node.publisher::<JointState>("joints").await.unwrap();
+    // Until the echo process hears us, small messages.
+    let heard = async {
+        loop {
+            joints.put(&JointState { seq: 1, ..Default::default() }).await.unwrap();
+            if let Some(line) = echo.line(Duration::from_millis(200)) {
+                if line.contains("\"key\"") {
+                    return line;
+                }
+            }
+        }
+    };
+    let line = tokio::time::timeout(Duration::from_secs(20), heard).await.expect("echo hears the cell");
+    assert!(line.contains("\"seq\":1"), "{line}");
+    let (w, h) = (1280u32, 720u32);
+    let data: Vec<u8> = (0..w * h).map(|i| (i % 251) as u8).collect();
+    let frame = ambidex::bus::messages::GrayFrame { t_s: 1.5, width: w, height: h, stride_bytes: w, data };
+    camera.put(&frame).await.unwrap();
+    // The link survives the big message: a small one still arrives after it.
+    joints.put(&JointState { seq: 7, ..Default::default() }).await.unwrap();
+    let first = echo.wait_for("\"key\"", Duration::from_secs(20)).expect("the frame arrives");
+    let v: serde_json::Value = serde_json::from_str(&first).unwrap();
+    assert_eq!(v["type"], "ambidex.GrayFrame", "{}", &first[..first.len().min(300)]);
+    let pixels = v["data"]["data"].as_array().unwrap();
+    assert_eq!(pixels.len(), (w * h) as usize);
+    assert_eq!(pixels[1000].as_u64(), Some(1000 % 251));
+    let second = echo.wait_for("\"key\"", Duration::from_secs(10)).expect("the joint state arrives");
+    assert!(second.contains("ambidex.JointState") && second.contains("\"seq\":7"), "{second}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_goal_larger_than_one_message_is_refused_by_name() {
+    let port = port();
+    let _server = spawn("t13", port, &["node", "diag"]);
+    let bus = bus("t13", port).await;
+    wait_skill(&bus, "bus.echo").await;
+    let client = SkillClient::new(&bus, "test");
+    let Err(err) = client.start_raw("bus.echo", vec![0u8; 100_000], CallOptions::default()).await else {
+        panic!("a 100 kB goal was sent")
+    };
+    let text = err.to_string();
+    assert!(text.contains("bus.echo") && text.contains("100000 bytes") && text.contains("at most"), "{text}");
+    // The refusal sent nothing; the server still answers.
+    let echo = client.call::<Echo>(&EchoGoal { seq: 3 }, CallOptions::timeout(Duration::from_secs(10))).await;
+    assert_eq!(echo.unwrap().seq, 3);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_call_finds_the_new_server_after_the_last_one_died() {
+    // The client remembers which node served a skill and asks it directly next time; when that
+    // node is gone, the call goes to whichever node serves the skill now.
+    let port = port();
+    let bus = bus("t14", port).await;
+    let client = SkillClient::new(&bus, "test");
+    let first = spawn("t14", port, &["node", "diag", "--name", "diag/a"]);
+    wait_skill(&bus, "bus.echo").await;
+    let mut goal = client
+        .start::<Echo>(&EchoGoal { seq: 1 }, CallOptions::timeout(Duration::from_secs(10)))
+        .await
+        .unwrap();
+    assert!(matches!(goal.next().await, Some(Ok(GoalEvent::Done(_)))));
+    assert_eq!(goal.node(), Some("diag/a"));
+    first.signal(libc::SIGKILL);
+    let watcher = NodeWatcher::new(&bus).await.unwrap();
+    let _second = spawn("t14", port, &["node", "diag", "--name", "diag/b"]);
+    let t0 = Instant::now();
+    loop {
+        let event = tokio::time::timeout(Duration::from_secs(30), watcher.next()).await.unwrap().unwrap();
+        if (event.event, event.node.as_str()) == (PresenceKind::Appear, "diag/b") {
+            break;
+        }
+    }
+    let mut goal = client
+        .start::<Echo>(&EchoGoal { seq: 2 }, CallOptions::timeout(Duration::from_secs(10)))
+        .await
+        .unwrap();
+    match goal.next().await {
+        Some(Ok(GoalEvent::Done(r))) => assert_eq!(r.seq, 2),
+        other => panic!("expected the echo from diag/b, got {other:?} after {:?}", t0.elapsed()),
+    }
+    assert_eq!(goal.node(), Some("diag/b"));
+}

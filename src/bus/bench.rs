@@ -28,6 +28,8 @@ pub struct BenchOptions {
     /// Messages of the flood.
     pub flood_count: u32,
     pub vanish_trials: usize,
+    /// A Zenoh JSON5 configuration for both processes (default: the built-in loopback peer).
+    pub zenoh_config: Option<PathBuf>,
 }
 
 impl Default for BenchOptions {
@@ -39,6 +41,7 @@ impl Default for BenchOptions {
             stream_hz: 1000.0,
             flood_count: 100_000,
             vanish_trials: 5,
+            zenoh_config: None,
         }
     }
 }
@@ -86,9 +89,15 @@ impl Drop for ChildGuard {
     }
 }
 
-fn spawn_diag(exe: &PathBuf, cell: &str, port: u16, name: &str) -> anyhow::Result<ChildGuard> {
-    let child = Command::new(exe)
-        .args(["--cell", cell, "--port", &port.to_string(), "node", "diag", "--name", name])
+fn spawn_diag(options: &BenchOptions, cell: &str, port: u16, name: &str) -> anyhow::Result<ChildGuard> {
+    let exe = &options.exe;
+    let mut command = Command::new(exe);
+    command.args(["--cell", cell, "--port", &port.to_string()]);
+    if let Some(config) = &options.zenoh_config {
+        command.arg("--zenoh").arg(config);
+    }
+    let child = command
+        .args(["node", "diag", "--name", name])
         .env("RUST_LOG", "error")
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -102,8 +111,10 @@ fn spawn_diag(exe: &PathBuf, cell: &str, port: u16, name: &str) -> anyhow::Resul
 pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     let cell = "bench";
     let port = free_port()?;
-    let _peer = spawn_diag(&options.exe, cell, port, "bench/peer")?;
-    let bus = Bus::open(&BusOptions::loopback(cell, port)).await?;
+    let _peer = spawn_diag(options, cell, port, "bench/peer")?;
+    let bus_options =
+        BusOptions { zenoh_config: options.zenoh_config.clone(), ..BusOptions::loopback(cell, port) };
+    let bus = Bus::open(&bus_options).await?;
     if !presence::wait_for_skill(&bus, "bus.stream", Duration::from_secs(20)).await? {
         anyhow::bail!("the peer process did not come up on port {port}");
     }
@@ -200,7 +211,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     let mut vanish_ms = Vec::new();
     for k in 0..options.vanish_trials {
         let name = format!("bench/victim-{k}");
-        let mut victim = spawn_diag(&options.exe, cell, port, &name)?;
+        let mut victim = spawn_diag(options, cell, port, &name)?;
         let appeared = tokio::time::timeout(Duration::from_secs(20), async {
             while let Some(ev) = watcher.next().await {
                 if ev.node == name && ev.event == PresenceKind::Appear {

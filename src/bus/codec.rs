@@ -48,6 +48,8 @@ pub enum CodecError {
     Corrupt { type_name: &'static str, reason: String },
     #[error("`{type_name}` body has {extra} trailing bytes")]
     Trailing { type_name: &'static str, extra: usize },
+    #[error("bad fragment: {reason}")]
+    Fragment { reason: String },
 }
 
 /// FNV-1a, 32 bit: a stable, dependency-free tag for a type name.

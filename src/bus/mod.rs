@@ -3,7 +3,7 @@
 //! - [`session`]: opening a session for a cell (`config/zenoh/*.json5`, `--port`, endpoints).
 //! - [`keys`]: the key expressions `ambidex/<cell>/<node>/<topic>` and the reserved `_` keys.
 //! - [`codec`]: the one versioned binary encoding; [`registry`]: every type and skill by name.
-//! - [`pubsub`]: typed publishers and subscribers.
+//! - [`pubsub`]: typed publishers and subscribers; [`fragment`]: big messages in pieces.
 //! - [`skill`]: long-running actions with goal, feedback, result, cancel and timeout.
 //! - [`presence`]: liveliness tokens, the node watcher and `bus list`.
 //! - [`node`]: what a node holds: its name, token, topics and skills.
@@ -13,6 +13,7 @@
 
 pub mod bench;
 pub mod codec;
+pub mod fragment;
 pub mod keys;
 pub mod messages;
 pub mod node;

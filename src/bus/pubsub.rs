@@ -8,6 +8,7 @@ use zenoh::handlers::{RingChannel, RingChannelHandler};
 use zenoh::sample::Sample;
 
 use super::codec::{self, CodecError, Message};
+use super::fragment::{self, Reassembler};
 use super::session::{Bus, BusError};
 
 /// How a publisher treats a congested link.
@@ -55,15 +56,21 @@ impl<T: Message> Publisher<T> {
         &self.key
     }
 
-    /// Publishes one message.
+    /// Publishes one message (in fragments when it is larger than [`fragment::MAX_PAYLOAD`]).
     pub async fn put(&self, msg: &T) -> Result<(), BusError> {
-        self.inner.put(codec::encode(msg)).await.map_err(BusError::zenoh)
+        for part in fragment::split(codec::encode(msg)) {
+            self.inner.put(part).await.map_err(BusError::zenoh)?;
+        }
+        Ok(())
     }
 
     /// Publishes one message from a thread outside the async runtime.
     pub fn put_blocking(&self, msg: &T) -> Result<(), BusError> {
         use zenoh::Wait;
-        self.inner.put(codec::encode(msg)).wait().map_err(BusError::zenoh)
+        for part in fragment::split(codec::encode(msg)) {
+            self.inner.put(part).wait().map_err(BusError::zenoh)?;
+        }
+        Ok(())
     }
 
     /// Publishes raw bytes (for tests of how subscribers cope with corrupt payloads).
@@ -87,6 +94,7 @@ pub struct Subscriber<T: Message> {
     inner: zenoh::pubsub::Subscriber<RingChannelHandler<Sample>>,
     errors: Arc<AtomicU64>,
     last_error: std::sync::Mutex<Option<CodecError>>,
+    fragments: std::sync::Mutex<Reassembler>,
     _t: PhantomData<fn() -> T>,
 }
 
@@ -101,7 +109,13 @@ impl<T: Message> Subscriber<T> {
             .with(RingChannel::new(SUBSCRIBER_QUEUE))
             .await
             .map_err(BusError::zenoh)?;
-        Ok(Subscriber { inner, errors: Arc::default(), last_error: Default::default(), _t: PhantomData })
+        Ok(Subscriber {
+            inner,
+            errors: Arc::default(),
+            last_error: Default::default(),
+            fragments: Default::default(),
+            _t: PhantomData,
+        })
     }
 
     /// The next message that decodes; undecodable ones are logged and skipped. `None` when the
@@ -109,8 +123,18 @@ impl<T: Message> Subscriber<T> {
     pub async fn recv(&self) -> Option<Received<T>> {
         loop {
             let sample = self.inner.recv_async().await.ok()?;
-            match codec::decode::<T>(&sample.payload().to_bytes()) {
-                Ok(msg) => return Some(Received { key: sample.key_expr().as_str().to_string(), msg }),
+            let key = sample.key_expr().as_str();
+            let payload = sample.payload().to_bytes();
+            let decoded = {
+                let mut fragments = self.fragments.lock().unwrap_or_else(|p| p.into_inner());
+                match fragments.push(key, &payload) {
+                    Ok(None) => continue,
+                    Ok(Some(whole)) => codec::decode::<T>(&whole),
+                    Err(e) => Err(e),
+                }
+            };
+            match decoded {
+                Ok(msg) => return Some(Received { key: key.to_string(), msg }),
                 Err(e) => {
                     self.errors.fetch_add(1, Ordering::Relaxed);
                     tracing::error!(key = %sample.key_expr(), error = %e, "dropped an undecodable sample");

@@ -1,6 +1,8 @@
 //! Opening a Zenoh session for a cell: configuration files, defaults and overrides.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 use thiserror::Error;
 
@@ -133,6 +135,9 @@ impl BusError {
 pub struct Bus {
     session: zenoh::Session,
     cell: String,
+    /// The node that last served each skill, so that the next call asks it by its exact key
+    /// (a wildcard query costs Zenoh a route computation each time). See `skill.rs`.
+    pub(crate) skill_servers: Arc<Mutex<HashMap<String, String>>>,
 }
 
 impl Bus {
@@ -145,7 +150,7 @@ impl Bus {
             zenoh::open(config).await.map_err(|e| BusError::Open(e.to_string()))
         };
         let Some(port) = options.scheme_port(&config) else {
-            return Ok(Bus { session: open(config).await?, cell });
+            return Ok(Bus::new(open(config).await?, cell));
         };
         let cell_port = [format!("tcp/127.0.0.1:{port}")];
         if port_is_free(port) {
@@ -160,7 +165,7 @@ impl Bus {
             match open(first).await {
                 Ok(session) => {
                     tracing::debug!(port, "first process of the cell: listening on its port");
-                    return Ok(Bus { session, cell });
+                    return Ok(Bus::new(session, cell));
                 }
                 // Another process took the port between the probe and the bind: join it.
                 Err(e) => tracing::debug!(port, error = %e, "lost the race for the cell port"),
@@ -168,7 +173,30 @@ impl Bus {
         }
         set_endpoints(&mut config, "listen/endpoints", &["tcp/127.0.0.1:0".to_string()])?;
         set_endpoints(&mut config, "connect/endpoints", &cell_port)?;
-        Ok(Bus { session: open(config).await?, cell })
+        Ok(Bus::new(open(config).await?, cell))
+    }
+
+    fn new(session: zenoh::Session, cell: String) -> Bus {
+        Bus { session, cell, skill_servers: Arc::default() }
+    }
+
+    /// The node that served `skill` last, if it is remembered.
+    pub(crate) fn last_server(&self, skill: &str) -> Option<String> {
+        self.skill_servers.lock().ok()?.get(skill).cloned()
+    }
+
+    pub(crate) fn remember_server(&self, skill: &str, node: &str) {
+        if let Ok(mut map) = self.skill_servers.lock() {
+            if map.get(skill).map(String::as_str) != Some(node) {
+                map.insert(skill.to_string(), node.to_string());
+            }
+        }
+    }
+
+    pub(crate) fn forget_server(&self, skill: &str) {
+        if let Ok(mut map) = self.skill_servers.lock() {
+            map.remove(skill);
+        }
     }
 
     /// The cell this bus is bound to.

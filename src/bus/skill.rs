@@ -25,6 +25,7 @@ use zenoh::handlers::FifoChannelHandler;
 use zenoh::query::{ConsolidationMode, Query, Reply};
 
 use super::codec::{self, CodecError, Message};
+use super::fragment;
 use super::keys;
 use super::session::{Bus, BusError};
 
@@ -162,7 +163,7 @@ impl SkillError {
     }
 }
 
-fn new_goal_id() -> u64 {
+pub(crate) fn new_goal_id() -> u64 {
     static COUNTER: AtomicU64 = AtomicU64::new(1);
     static BASE: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
     let base = *BASE.get_or_init(|| {
@@ -232,7 +233,12 @@ impl<S: Skill> GoalContext<S> {
 
     /// Streams one feedback message to the client.
     pub async fn feedback(&self, feedback: &S::Feedback) {
-        let reply = SkillReply::Feedback { goal_id: self.goal_id, payload: codec::encode(feedback) };
+        let payload = codec::encode(feedback);
+        if let Some(why) = too_large("feedback", Some(<S::Feedback as Message>::TYPE_NAME), payload.len()) {
+            tracing::error!(skill = S::NAME, "feedback not sent: {why}");
+            return;
+        }
+        let reply = SkillReply::Feedback { goal_id: self.goal_id, payload };
         if let Err(e) = self.query.reply(self.reply_key.clone(), codec::encode(&reply)).await {
             tracing::debug!(skill = S::NAME, error = %e, "feedback not delivered");
         }
@@ -416,9 +422,27 @@ fn on_query<S, F, Fut>(
 
 fn final_reply<R: Message>(goal_id: u64, outcome: Result<R, SkillFailure>) -> SkillReply {
     match outcome {
-        Ok(result) => SkillReply::Done { goal_id, payload: codec::encode(&result) },
+        Ok(result) => {
+            let payload = codec::encode(&result);
+            match too_large("result", Some(R::TYPE_NAME), payload.len()) {
+                None => SkillReply::Done { goal_id, payload },
+                Some(why) => SkillReply::Failed { goal_id, failure: SkillFailure::aborted(why) },
+            }
+        }
         Err(failure) => SkillReply::Failed { goal_id, failure },
     }
+}
+
+/// Room a goal, feedback or result leaves for the reply envelope in one bus message.
+const ENVELOPE_ROOM: usize = 256;
+
+/// Why a goal, feedback or result of `len` encoded bytes cannot travel, if it cannot: a skill
+/// message is one Zenoh message, at most [`fragment::MAX_PAYLOAD`] bytes with its envelope.
+fn too_large(what: &str, type_name: Option<&str>, len: usize) -> Option<String> {
+    let limit = fragment::MAX_PAYLOAD - ENVELOPE_ROOM;
+    let type_name = type_name.map(|t| format!(" (`{t}`)")).unwrap_or_default();
+    (len > limit)
+        .then(|| format!("the {what}{type_name} is {len} bytes; a skill message carries at most {limit}"))
 }
 
 async fn wait_cancelled_then_grace(mut rx: watch::Receiver<bool>) {
@@ -500,13 +524,39 @@ pub enum RawEvent {
     Done(Vec<u8>),
 }
 
+/// Sends the goal query.
+async fn query(
+    bus: &Bus,
+    skill: &str,
+    selector: String,
+    payload: Vec<u8>,
+    timeout: Duration,
+) -> Result<FifoChannelHandler<Reply>, SkillError> {
+    bus.session()
+        .get(selector)
+        .payload(payload)
+        .consolidation(ConsolidationMode::None)
+        // Replies travel with the query's QoS: send each at once, unbatched.
+        .express(true)
+        .timeout(timeout)
+        .await
+        .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })
+}
+
 /// A goal in flight whose messages are not decoded (tools use it with the registry).
 pub struct RawGoal {
     bus: Bus,
     skill: String,
     goal_id: u64,
     node: Option<String>,
+    /// The caller asked for whichever node serves the skill.
+    any_node: bool,
     replies: FifoChannelHandler<Reply>,
+    /// The goal went to the skill's last server by its exact key: the request to send to every
+    /// node if that query ends without a single reply, and the query's timeout.
+    retry_any_node: Option<(Vec<u8>, Duration)>,
+    /// Some reply arrived.
+    replied: bool,
     started: Instant,
     deadline: Option<Instant>,
     finished: bool,
@@ -527,37 +577,40 @@ impl SkillClient {
     ) -> Result<RawGoal, SkillError> {
         keys::check_skill(skill)
             .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
+        if let Some(reason) = too_large("goal", None, goal.len()) {
+            return Err(SkillError::Bus { skill: skill.into(), reason });
+        }
         let goal_id = new_goal_id();
         let request = SkillRequest { goal_id, client: self.name.clone(), goal };
         // The query outlives the goal's own timeout so that our timeout, which cancels, fires first.
         let query_timeout =
             options.timeout.map(|t| t + Duration::from_secs(5)).unwrap_or(Duration::from_secs(7 * 86_400));
         let started = Instant::now();
-        let selector = match &options.node {
+        let payload = codec::encode(&request);
+        // A goal for any node goes first to the node that served this skill last, by its exact
+        // key; if that query gets no reply at all (the node is gone or no longer serves the
+        // skill), `next` asks every node.
+        let (selector, retry) = match &options.node {
             Some(node) => {
                 keys::check_node(node)
                     .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
-                keys::skill(self.bus.cell(), node, skill)
+                (keys::skill(self.bus.cell(), node, skill), None)
             }
-            None => keys::skill_any_node(self.bus.cell(), skill),
+            None => match self.bus.last_server(skill) {
+                Some(node) => (keys::skill(self.bus.cell(), &node, skill), Some(payload.clone())),
+                None => (keys::skill_any_node(self.bus.cell(), skill), None),
+            },
         };
-        let replies = self
-            .bus
-            .session()
-            .get(selector)
-            .payload(codec::encode(&request))
-            .consolidation(ConsolidationMode::None)
-            // Replies travel with the query's QoS: send each at once, unbatched.
-            .express(true)
-            .timeout(query_timeout)
-            .await
-            .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
+        let replies = query(&self.bus, skill, selector, payload, query_timeout).await?;
         Ok(RawGoal {
             bus: self.bus.clone(),
             skill: skill.to_string(),
             goal_id,
             node: None,
+            any_node: options.node.is_none(),
             replies,
+            retry_any_node: retry.map(|payload| (payload, query_timeout)),
+            replied: false,
             started,
             deadline: options.timeout.map(|t| started + t),
             finished: false,
@@ -616,6 +669,26 @@ impl RawGoal {
             };
             let Ok(reply) = reply else {
                 // The stream ended without a result.
+                if !self.replied {
+                    if let Some((payload, timeout)) = self.retry_any_node.take() {
+                        // Nobody answered at the last server's key: ask every node.
+                        self.bus.forget_server(&self.skill);
+                        let selector = keys::skill_any_node(self.bus.cell(), &self.skill);
+                        match query(&self.bus, &self.skill, selector, payload, timeout).await {
+                            Ok(replies) => {
+                                self.replies = replies;
+                                continue;
+                            }
+                            Err(e) => {
+                                self.finished = true;
+                                return Some(Err(e));
+                            }
+                        }
+                    }
+                }
+                if self.any_node {
+                    self.bus.forget_server(&self.skill);
+                }
                 self.finished = true;
                 return Some(Err(match &self.node {
                     None => SkillError::NoServer { cell: self.bus.cell().into(), skill: self.skill.clone() },
@@ -624,6 +697,7 @@ impl RawGoal {
                     }
                 }));
             };
+            self.replied = true;
             let sample = match reply.result() {
                 Ok(sample) => sample,
                 Err(e) => {
@@ -641,7 +715,12 @@ impl RawGoal {
             match msg {
                 SkillReply::Accepted { goal_id, node } if goal_id == self.goal_id => {
                     match &self.node {
-                        None => self.node = Some(node),
+                        None => {
+                            if self.any_node {
+                                self.bus.remember_server(&self.skill, &node);
+                            }
+                            self.node = Some(node)
+                        }
                         Some(first) if *first != node => {
                             // A second server took the same goal: the first one keeps it.
                             tracing::warn!(skill = %self.skill, first = %first, second = %node, "skill served twice; cancelling the second");
@@ -662,6 +741,9 @@ impl RawGoal {
                         continue;
                     }
                     self.finished = true;
+                    if self.any_node {
+                        self.bus.remember_server(&self.skill, &from);
+                    }
                     self.node = Some(from);
                     return Some(Ok(RawEvent::Done(payload)));
                 }

@@ -114,7 +114,12 @@ fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<
 
 pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> anyhow::Result<i32> {
     if let BusCommand::Bench { json, rtt_samples, stream_count } = cmd {
-        let options = crate::bus::bench::BenchOptions { rtt_samples, stream_count, ..Default::default() };
+        let options = crate::bus::bench::BenchOptions {
+            rtt_samples,
+            stream_count,
+            zenoh_config: global.zenoh.clone(),
+            ..Default::default()
+        };
         let report = crate::bus::bench::run(&options).await?;
         if json {
             println!("{}", serde_json::to_string(&report)?);
@@ -158,13 +163,20 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
                 .map_err(|e| anyhow::anyhow!("cannot subscribe to `{key_expr}`: {e}"))?;
             eprintln!("listening on {key_expr}");
             let mut n = 0;
+            let mut fragments = crate::bus::fragment::Reassembler::default();
             while count.is_none_or(|c| n < c) {
                 let Ok(sample) = sub.recv_async().await else {
                     break;
                 };
-                n += 1;
                 let key = sample.key_expr().as_str().to_string();
-                match registry::to_json(&sample.payload().to_bytes()) {
+                let payload = sample.payload().to_bytes();
+                let decoded = match fragments.push(&key, &payload) {
+                    Ok(None) => continue,
+                    Ok(Some(whole)) => registry::to_json(&whole),
+                    Err(e) => Err(e),
+                };
+                n += 1;
+                match decoded {
                     Ok((ty, value)) if json => {
                         println!("{}", serde_json::json!({"key": key, "type": ty, "data": value}))
                     }

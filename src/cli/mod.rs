@@ -300,8 +300,20 @@ fn init_tracing(verbose: u8) {
     let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
 }
 
+/// How Zenoh's runtimes share threads unless `ZENOH_RUNTIME` says otherwise: the receive,
+/// network and accept work runs on the application pool of two threads instead of pools of
+/// their own, which saves a thread hand-over (and a wake-up of an idle core) per message.
+/// The transmit runtime keeps its own thread: handing it over too deadlocks concurrent goals
+/// (`tests/bus_processes.rs::several_goals_run_at_once`). See docs/bus.md for the figures.
+pub const ZENOH_RUNTIME_DEFAULT: &str =
+    "(rx: (handover: app), net: (handover: app), acc: (handover: app), app: (worker_threads: 2))";
+
 /// Runs the command line; returns the process exit code.
 pub fn main() -> i32 {
+    // Zenoh reads this when it starts its first runtime; here the process has one thread.
+    if std::env::var_os("ZENOH_RUNTIME").is_none() {
+        std::env::set_var("ZENOH_RUNTIME", ZENOH_RUNTIME_DEFAULT);
+    }
     let cli = Cli::parse();
     init_tracing(cli.global.verbose);
     match run(cli) {
