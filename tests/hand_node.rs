@@ -127,3 +127,63 @@ fn a_bad_side_or_missing_manifold_is_an_error_before_joining_the_bus() {
     assert_ne!(code, 0);
     assert!(err.contains("claw"), "{err}");
 }
+
+#[test]
+fn the_hand_node_drives_the_simulated_worlds_hand_over_the_bus() {
+    let port = port();
+    let _sim = spawn("hn3", port, &["node", "sim"]);
+    let _hand = spawn("hn3", port, &["node", "hand", "--side", "right", "--sim-world"]);
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    rt.block_on(async {
+        let bus = bus("hn3", port).await;
+        wait_skill(&bus, "hand.grasp").await;
+        let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
+        let sim_joints = me.subscribe::<JointState>("ambidex/hn3/sim/joints/right_hand").await.unwrap();
+        let open = tokio::time::timeout(Duration::from_secs(30), sim_joints.recv()).await.unwrap().unwrap();
+        let ffj3 = open.msg.names.iter().position(|n| n == "FFJ3").unwrap();
+        assert!(open.msg.position_rad[ffj3].abs() < 0.2, "{:?}", open.msg.position_rad);
+        // Nothing is between the fingers of the simulated hand: the power grasp closes the
+        // simulated fingers fully, feels nothing, and says so.
+        let client = SkillClient::new(&bus, "test");
+        let power = GraspGoal { prototype: "power".into() };
+        let r = client.call::<Grasp>(&power, on("hand/right")).await.unwrap();
+        assert!(!r.success && r.touching.is_empty(), "{r:?}");
+        assert!(r.reason.as_deref().unwrap_or("").contains("0 of 3"), "{r:?}");
+        // The simulator's hand closed: its index finger's middle joint is near the target.
+        // (A debug build may simulate slower than real time: give the fingers time to arrive.)
+        let mut closed = 0.0;
+        for _ in 0..20 {
+            closed = newest(&sim_joints).await.position_rad[ffj3];
+            if closed > 1.2 {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(250)).await;
+        }
+        assert!(closed > 1.2, "FFJ3 at {closed} rad after the power grasp");
+        let r = client.call::<Open>(&OpenGoal { prototype: None }, on("hand/right")).await.unwrap();
+        let _ = r;
+        let mut reopened = f64::NAN;
+        for _ in 0..20 {
+            reopened = newest(&sim_joints).await.position_rad[ffj3];
+            if reopened < 0.3 {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(250)).await;
+        }
+        assert!(reopened < 0.3, "FFJ3 at {reopened} rad after hand.open");
+    });
+}
+
+/// The newest joint state: what the subscriber queued is drained, then one more is awaited.
+async fn newest(sub: &ambidex::bus::pubsub::Subscriber<JointState>) -> JointState {
+    while let Ok(Some(_)) = tokio::time::timeout(Duration::from_millis(5), sub.recv()).await {}
+    tokio::time::timeout(Duration::from_secs(10), sub.recv()).await.unwrap().unwrap().msg
+}
+
+#[test]
+fn a_sim_world_hand_without_a_simulator_says_what_is_missing() {
+    let (code, _, err) =
+        run("hn4", port(), &["node", "hand", "--side", "left", "--sim-world", "--sim-wait-s", "1"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("ambidex node sim") && err.contains("left_hand"), "{err}");
+}

@@ -60,7 +60,7 @@ pub struct GlobalArgs {
 pub enum Command {
     /// Run one node of the cell in this process (distributed mode).
     #[command(
-        after_help = "Examples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2\n  ambidex node hand --side right --hold power\n  ambidex node adaptive --hand t42_pp --db trials.sqlite"
+        after_help = "Examples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2\n  ambidex node hand --side right --hold power\n  ambidex node hand --side right --sim-world   (with `ambidex node sim` running)\n  ambidex node adaptive --hand t42_pp --db trials.sqlite"
     )]
     Node(NodeArgs),
     /// Run a demo with every node of the cell in this process (embedded mode).
@@ -172,6 +172,13 @@ pub struct NodeArgs {
     /// hand: the kinematic hand holds the object of this grasp prototype (power, pinch, ...).
     #[arg(long)]
     pub hold: Option<String>,
+    /// hand: drive the Shadow hand of `ambidex node sim` (same cell) over the bus instead of
+    /// the kinematic hand.
+    #[arg(long)]
+    pub sim_world: bool,
+    /// hand --sim-world: how long to wait for the simulator's first joint state (s).
+    #[arg(long, default_value_t = 30.0)]
+    pub sim_wait_s: f64,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -187,7 +194,7 @@ pub enum NodeKindArg {
     Sim,
     /// An adaptive hand (`--hand t42_pp --hand-backend sim|dynamixel`).
     Adaptive,
-    /// A Shadow hand server (`--side right|left`, `--hold PROTOTYPE`).
+    /// A Shadow hand server (`--side right|left`, `--hold PROTOTYPE` or `--sim-world`).
     Hand,
 }
 
@@ -438,22 +445,26 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 let root = std::env::current_dir()?;
                 let mut cfg = HandNodeConfig::new(&root, &args.side);
                 cfg.hold = args.hold.clone();
+                let sim_world = args.sim_world;
                 // Model, grasp and manifold errors are reported before joining the bus.
                 let loaded = LoadedHandServer::load(&cfg)?;
+                let sim_wait = std::time::Duration::from_secs_f64(args.sim_wait_s.clamp(0.0, 3600.0));
                 let mut spec = spec.clone();
                 if args.name.is_none() {
-                    spec.name = Some(format!("hand/{}", loaded.side));
+                    spec.name = Some(format!("hand/{}", cfg.side));
                 }
                 return runtime()?.block_on(async {
                     let bus = Bus::open(&global.bus_options(&cell)).await?;
                     let node = crate::cell::start_node(&bus, &spec, &cell).await?;
+                    let loaded = match sim_world {
+                        false => loaded,
+                        true => LoadedHandServer::load_on_sim(&cfg, &node, sim_wait).await?,
+                    };
                     crate::hand::node::serve(&node, loaded).await?;
                     node.announce().await?;
-                    eprintln!(
-                        "node {} (kinematic Shadow hand) in cell {}; Ctrl-C stops it",
-                        node.name(),
-                        bus.cell()
-                    );
+                    let what =
+                        if sim_world { "the simulated world's Shadow hand" } else { "kinematic Shadow hand" };
+                    eprintln!("node {} ({what}) in cell {}; Ctrl-C stops it", node.name(), bus.cell());
                     crate::cell::shutdown_signal().await;
                     node.shutdown();
                     bus.close().await.ok();

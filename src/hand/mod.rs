@@ -12,6 +12,7 @@
 //! radians unless a name says `_deg`.
 
 pub mod backend;
+pub mod bus_sim;
 pub mod cli;
 pub mod cycle;
 pub mod demos;

@@ -6,9 +6,10 @@
 //! canonical 24-joint order, radians) every control period while a skill runs and once a
 //! second when idle. One skill runs at a time; a second goal waits for the first.
 //!
-//! Backend: the kinematic hand (commanded = measured, fingertips stopped by an optional rigid
-//! object held in the palm), paced in real time. The rapier world is driven in-process through
-//! [`super::sim_backend::SimHand`]; the bus link to `ambidex node sim` is not written yet.
+//! Backends: the kinematic hand (commanded = measured, fingertips stopped by an optional rigid
+//! object held in the palm), paced in real time; or, with `--sim-world`, the Shadow hand of
+//! `ambidex node sim` over the bus ([`super::bus_sim::BusSimHand`]). In-process, the rapier
+//! world is driven through [`super::sim_backend::SimHand`].
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,6 +17,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use super::backend::{ContactObject, HandBackend, KinematicHand, DEFAULT_CONTACT_STIFFNESS_N_PER_M};
+use super::bus_sim::BusSimHand;
 use super::grasp::{GraspSet, RoutineConfig, GRASPS_FILE};
 use super::model::{HandModel, RIGHT_HAND_URDF};
 use super::posture::{HandPosture, JOINT_NAMES};
@@ -155,14 +157,7 @@ pub struct LoadedHandServer {
 impl LoadedHandServer {
     /// Loads model, grasps and manifold; errors name the file and the reason.
     pub fn load(cfg: &HandNodeConfig) -> anyhow::Result<Self> {
-        use anyhow::Context;
-        if cfg.side != "right" && cfg.side != "left" {
-            anyhow::bail!("--side must be `right` or `left`, got `{}`", cfg.side);
-        }
-        let model = HandModel::load(&cfg.urdf)?;
-        let grasps = GraspSet::load(&cfg.grasps)?;
-        let manifold = UkrManifold::load(&cfg.manifold)
-            .with_context(|| format!("loading the cap-turning manifold {}", cfg.manifold.display()))?;
+        let (model, grasps, manifold) = Self::load_files(cfg)?;
         let config = RoutineConfig::new(model.max_speed_rad_s);
         let mut hand = KinematicHand::new(model, HandPosture::ZERO);
         if let Some(name) = &cfg.hold {
@@ -181,6 +176,35 @@ impl LoadedHandServer {
         let period = Duration::from_secs_f64(config.control_period_s);
         let skills = HandSkills { hand: Box::new(paced), grasps, manifold: Some(manifold), config };
         Ok(LoadedHandServer { skills, latest, side: cfg.side.clone(), period })
+    }
+
+    /// Loads model, grasps and manifold as [`LoadedHandServer::load`] does, and drives the hand
+    /// `cfg.side` of the simulator on the bus (`ambidex node sim`) instead of the kinematic hand.
+    pub async fn load_on_sim(cfg: &HandNodeConfig, node: &Arc<Node>, wait: Duration) -> anyhow::Result<Self> {
+        if cfg.hold.is_some() {
+            anyhow::bail!(
+                "--hold is for the kinematic hand; in the simulated world the hand touches what is there"
+            );
+        }
+        let (model, grasps, manifold) = Self::load_files(cfg)?;
+        let config = RoutineConfig::new(model.max_speed_rad_s);
+        let hand = BusSimHand::connect(node, &cfg.side, wait).await?;
+        let latest = hand.latest.clone();
+        let period = Duration::from_secs_f64(config.control_period_s);
+        let skills = HandSkills { hand: Box::new(hand), grasps, manifold: Some(manifold), config };
+        Ok(LoadedHandServer { skills, latest, side: cfg.side.clone(), period })
+    }
+
+    fn load_files(cfg: &HandNodeConfig) -> anyhow::Result<(HandModel, GraspSet, UkrManifold)> {
+        use anyhow::Context;
+        if cfg.side != "right" && cfg.side != "left" {
+            anyhow::bail!("--side must be `right` or `left`, got `{}`", cfg.side);
+        }
+        let model = HandModel::load(&cfg.urdf)?;
+        let grasps = GraspSet::load(&cfg.grasps)?;
+        let manifold = UkrManifold::load(&cfg.manifold)
+            .with_context(|| format!("loading the cap-turning manifold {}", cfg.manifold.display()))?;
+        Ok((model, grasps, manifold))
     }
 }
 

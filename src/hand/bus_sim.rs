@@ -1,0 +1,144 @@
+//! [`HandBackend`] over the bus: a Shadow hand of `ambidex node sim` (another process, or the
+//! same one), driven by its joint-command topic and read from its joint states and fingertip
+//! readings. The simulator runs in real time; `step` waits for the time to pass.
+//!
+//! | key (under `ambidex/<cell>/sim/`) | message | use |
+//! | --- | --- | --- |
+//! | `cmd/<side>_hand` | `JointState` (24 targets, canonical order, rad) | out |
+//! | `joints/<side>_hand` | `JointState` | the measured posture |
+//! | `fingertips` | `FingertipForces` | the readings of `<side>_hand/<link>` |
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use super::backend::HandBackend;
+use super::model::Finger;
+use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
+use super::sim_backend::finger_of_link;
+use crate::bus::messages::JointState;
+use crate::bus::pubsub::{Delivery, Publisher};
+use crate::bus::{BusError, Node};
+use crate::sim::bus_adapter::FingertipForces;
+
+/// What the subscriptions saw last.
+#[derive(Debug, Clone, Default)]
+struct Seen {
+    measured: Option<HandPosture>,
+    tips_n: [f64; 5],
+}
+
+/// The Shadow hand of joint group `<side>_hand` of the simulator on the bus.
+pub struct BusSimHand {
+    group: String,
+    commands: Publisher<JointState>,
+    seen: Arc<Mutex<Seen>>,
+    commanded: HandPosture,
+    seq: u64,
+    /// Set after each step to the measured posture, for the hand node's own joint topic.
+    pub latest: Arc<Mutex<HandPosture>>,
+}
+
+/// Why the simulated hand is not there.
+#[derive(Debug, thiserror::Error)]
+pub enum BusSimHandError {
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error(
+        "no joint state of `{group}` on ambidex/{cell}/sim/joints/{group} within {waited:?}: is `ambidex node sim` running in cell `{cell}` with the robot enabled?"
+    )]
+    NoSimulator { cell: String, group: String, waited: Duration },
+    #[error("`ambidex/{cell}/sim/joints/{group}` has {found} joints; a Shadow hand has {N_JOINTS}")]
+    NotAHand { cell: String, group: String, found: usize },
+}
+
+impl BusSimHand {
+    /// Subscribes to the simulator's hand `side` (`right` or `left`) and waits up to `wait`
+    /// for its first joint state.
+    pub async fn connect(node: &Arc<Node>, side: &str, wait: Duration) -> Result<Self, BusSimHandError> {
+        let cell = node.cell().to_string();
+        let group = format!("{side}_hand");
+        let seen = Arc::new(Mutex::new(Seen::default()));
+        let joints = node.subscribe::<JointState>(&format!("ambidex/{cell}/sim/joints/{group}")).await?;
+        let fingertips = node.subscribe::<FingertipForces>(&format!("ambidex/{cell}/sim/fingertips")).await?;
+        let commands =
+            Publisher::declare(node.bus(), format!("ambidex/{cell}/sim/cmd/{group}"), None, Delivery::Latest)
+                .await?;
+
+        // The first joint state says whether there is a hand at all.
+        let first = tokio::time::timeout(wait, joints.recv()).await.ok().flatten().ok_or_else(|| {
+            BusSimHandError::NoSimulator { cell: cell.clone(), group: group.clone(), waited: wait }
+        })?;
+        let Some(q0) = HandPosture::from_slice(&first.msg.position_rad) else {
+            return Err(BusSimHandError::NotAHand { cell, group, found: first.msg.position_rad.len() });
+        };
+        {
+            let mut s = seen.lock().unwrap_or_else(|p| p.into_inner());
+            s.measured = Some(q0);
+        }
+        let sink = seen.clone();
+        tokio::spawn(async move {
+            while let Some(r) = joints.recv().await {
+                if let Some(q) = HandPosture::from_slice(&r.msg.position_rad) {
+                    sink.lock().unwrap_or_else(|p| p.into_inner()).measured = Some(q);
+                }
+            }
+        });
+        let sink = seen.clone();
+        let prefix = format!("{group}/");
+        tokio::spawn(async move {
+            while let Some(r) = fingertips.recv().await {
+                let mut tips_n = [0.0; 5];
+                for tip in &r.msg.tips {
+                    let finger = tip.name.strip_prefix(&prefix).and_then(finger_of_link);
+                    if let Some(k) = finger.and_then(|f| Finger::ALL.iter().position(|x| *x == f)) {
+                        tips_n[k] = tip.pressure_n;
+                    }
+                }
+                sink.lock().unwrap_or_else(|p| p.into_inner()).tips_n = tips_n;
+            }
+        });
+        Ok(BusSimHand { group, commands, seen, commanded: q0, seq: 0, latest: Arc::new(Mutex::new(q0)) })
+    }
+
+    /// The joint group this hand is, e.g. `right_hand`.
+    pub fn group(&self) -> &str {
+        &self.group
+    }
+
+    fn seen(&self) -> Seen {
+        self.seen.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+}
+
+impl HandBackend for BusSimHand {
+    fn command(&mut self, posture: HandPosture) {
+        self.commanded = posture;
+        self.seq += 1;
+        let msg = JointState {
+            stamp_ns: 0,
+            seq: self.seq,
+            names: JOINT_NAMES.iter().map(|n| n.to_string()).collect(),
+            position_rad: posture.q_rad.to_vec(),
+            velocity_rad_s: Vec::new(),
+            effort_nm: Vec::new(),
+        };
+        if let Err(e) = self.commands.put_blocking(&msg) {
+            tracing::warn!(group = %self.group, error = %e, "hand command not sent");
+        }
+    }
+
+    fn measured(&self) -> HandPosture {
+        self.seen().measured.unwrap_or(self.commanded)
+    }
+
+    fn fingertip_forces_n(&self) -> [f64; 5] {
+        self.seen().tips_n
+    }
+
+    fn step(&mut self, dt_s: f64) {
+        // The simulator keeps its own clock; wait for the wall time of one step.
+        std::thread::sleep(Duration::from_secs_f64(dt_s.max(0.0)));
+        let measured = self.measured();
+        *self.latest.lock().unwrap_or_else(|p| p.into_inner()) = measured;
+    }
+}
