@@ -12,9 +12,8 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use super::backend::HandBackend;
-use super::model::Finger;
 use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
-use super::sim_backend::finger_of_link;
+use super::sim_backend::finger_index_of_reading;
 use crate::bus::messages::JointState;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, Node};
@@ -84,13 +83,12 @@ impl BusSimHand {
             }
         });
         let sink = seen.clone();
-        let prefix = format!("{group}/");
+        let g = group.clone();
         tokio::spawn(async move {
             while let Some(r) = fingertips.recv().await {
                 let mut tips_n = [0.0; 5];
                 for tip in &r.msg.tips {
-                    let finger = tip.name.strip_prefix(&prefix).and_then(finger_of_link);
-                    if let Some(k) = finger.and_then(|f| Finger::ALL.iter().position(|x| *x == f)) {
+                    if let Some(k) = finger_index_of_reading(&tip.name, &g) {
                         tips_n[k] = tip.pressure_n;
                     }
                 }

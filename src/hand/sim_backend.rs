@@ -32,6 +32,14 @@ pub fn finger_of_link(name: &str) -> Option<Finger> {
     }
 }
 
+/// Which finger (index into [`Finger::ALL`]: thumb, index, middle, ring, little) a fingertip
+/// reading of the world belongs to, if it is one of hand `group`'s (`<group>/<link>`).
+pub fn finger_index_of_reading(reading: &str, group: &str) -> Option<usize> {
+    let link = reading.strip_prefix(group)?.strip_prefix('/')?;
+    let finger = finger_of_link(link)?;
+    Finger::ALL.iter().position(|x| *x == finger)
+}
+
 impl<'w> SimHand<'w> {
     /// The hand of `group`; fails when the world has no such hand group.
     pub fn new(world: &'w mut World, group: &str) -> Result<Self, String> {
@@ -48,11 +56,7 @@ impl<'w> SimHand<'w> {
         }
         let mut tips = [None; 5];
         for (i, f) in world.fingertip_forces().iter().enumerate() {
-            let Some(link) = f.name.strip_prefix(group).and_then(|l| l.strip_prefix('/')) else {
-                continue;
-            };
-            if let Some(finger) = finger_of_link(link) {
-                let k = Finger::ALL.iter().position(|x| *x == finger).unwrap_or(0);
+            if let Some(k) = finger_index_of_reading(&f.name, group) {
                 tips[k] = Some(i);
             }
         }
