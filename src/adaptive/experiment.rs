@@ -181,10 +181,7 @@ pub fn replay(
         if dropped {
             break;
         }
-        if eq.contacts.iter().any(|c| c.normal_n <= 0.0)
-            || eq.reduced_hessian_min_eig.is_nan()
-            || eq.reduced_hessian_min_eig <= 0.0
-        {
+        if lost_or_unstable(eq.contacts.iter().map(|c| c.normal_n), eq.reduced_hessian_min_eig) {
             dropped = true;
             break;
         }
@@ -289,10 +286,7 @@ pub fn replay_spatial(
         if dropped {
             break;
         }
-        if eq.contacts.iter().any(|c| c.normal_n <= 0.0)
-            || eq.reduced_hessian_min_eig.is_nan()
-            || eq.reduced_hessian_min_eig <= 0.0
-        {
+        if lost_or_unstable(eq.contacts.iter().map(|c| c.normal_n), eq.reduced_hessian_min_eig) {
             dropped = true;
             break;
         }
@@ -327,6 +321,14 @@ pub fn replay_spatial(
         prev = Some((actual, state.object));
     }
     Trial { samples, slipped, dropped, path: None }
+}
+
+/// A replayed step loses the object when a contact lets go (no normal force) or the grasp is
+/// no longer a strict energy minimum (the reduced Hessian's smallest eigenvalue, NaN included).
+fn lost_or_unstable(normals_n: impl IntoIterator<Item = f64>, reduced_hessian_min_eig: f64) -> bool {
+    normals_n.into_iter().any(|n| n <= 0.0)
+        || reduced_hessian_min_eig.is_nan()
+        || reduced_hessian_min_eig <= 0.0
 }
 
 /// Secant search for the slide `d` (m) of a contact along its surface at which `excess`

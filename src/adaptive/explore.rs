@@ -137,6 +137,30 @@ pub fn gauss(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// Runs one exploration trial; `None` when it was omitted (too short).
+/// One exploration step: the unlocked motors move by `step_rad` along `dir` plus jitter (the
+/// jitter drawn for every motor, locked or not, so the random stream does not depend on the
+/// locks); `None` when a motor would leave its range.
+fn perturbed(
+    model: &HandModel,
+    params: &ExploreParams,
+    motors: &[f64],
+    dir: &[f64],
+    rng: &mut ChaCha8Rng,
+) -> Option<Vec<f64>> {
+    let mut next = motors.to_vec();
+    for (m, v) in next.iter_mut().enumerate() {
+        let jitter = params.jitter * gauss(rng);
+        if !params.is_locked(m) {
+            *v += params.step_rad * (dir[m] + jitter);
+        }
+    }
+    let outside = next.iter().enumerate().any(|(m, v)| {
+        let [lo, hi] = model.motors[m].range_rad;
+        *v < lo || *v > hi
+    });
+    (!outside).then_some(next)
+}
+
 pub fn explore_trial(
     model: &HandModel,
     hand: &PlanarHand,
@@ -160,20 +184,9 @@ pub fn explore_trial(
         stability: start.equilibrium.stability,
     }];
     for _ in 0..params.max_steps {
-        let mut next = motors.clone();
-        for (m, v) in next.iter_mut().enumerate() {
-            let jitter = params.jitter * gauss(rng);
-            if !params.is_locked(m) {
-                *v += params.step_rad * (dir[m] + jitter);
-            }
-        }
-        if next
-            .iter()
-            .enumerate()
-            .any(|(m, v)| *v < model.motors[m].range_rad[0] || *v > model.motors[m].range_rad[1])
-        {
+        let Some(next) = perturbed(model, params, &motors, &dir, rng) else {
             break;
-        }
+        };
         let Ok(eq) = hand.equilibrium(disc, &next, &state, &start.refs, &rolling) else {
             break;
         };
@@ -226,20 +239,9 @@ pub fn explore_trial_spatial(
     let mut refs = start.refs.clone();
     let mut samples = vec![spatial_sample(&motors, &state.object, start.equilibrium.stability)];
     for _ in 0..params.max_steps {
-        let mut next = motors.clone();
-        for (m, v) in next.iter_mut().enumerate() {
-            let jitter = params.jitter * gauss(rng);
-            if !params.is_locked(m) {
-                *v += params.step_rad * (dir[m] + jitter);
-            }
-        }
-        if next
-            .iter()
-            .enumerate()
-            .any(|(m, v)| *v < model.motors[m].range_rad[0] || *v > model.motors[m].range_rad[1])
-        {
+        let Some(next) = perturbed(model, params, &motors, &dir, rng) else {
             break;
-        }
+        };
         let Ok(eq) = hand.equilibrium(sphere, &next, &state, &refs) else {
             break;
         };
