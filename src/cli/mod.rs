@@ -456,10 +456,8 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 return runtime()?.block_on(async {
                     let bus = Bus::open(&global.bus_options(&cell)).await?;
                     let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                    let loaded = match sim_world {
-                        false => loaded,
-                        true => LoadedHandServer::load_on_sim(&cfg, &node, sim_wait).await?,
-                    };
+                    let loaded =
+                        if sim_world { loaded.on_sim_world(&cfg, &node, sim_wait).await? } else { loaded };
                     crate::hand::node::serve(&node, loaded).await?;
                     node.announce().await?;
                     let what =

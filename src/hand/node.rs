@@ -157,7 +157,14 @@ pub struct LoadedHandServer {
 impl LoadedHandServer {
     /// Loads model, grasps and manifold; errors name the file and the reason.
     pub fn load(cfg: &HandNodeConfig) -> anyhow::Result<Self> {
-        let (model, grasps, manifold) = Self::load_files(cfg)?;
+        use anyhow::Context;
+        if cfg.side != "right" && cfg.side != "left" {
+            anyhow::bail!("--side must be `right` or `left`, got `{}`", cfg.side);
+        }
+        let model = HandModel::load(&cfg.urdf)?;
+        let grasps = GraspSet::load(&cfg.grasps)?;
+        let manifold = UkrManifold::load(&cfg.manifold)
+            .with_context(|| format!("loading the cap-turning manifold {}", cfg.manifold.display()))?;
         let config = RoutineConfig::new(model.max_speed_rad_s);
         let mut hand = KinematicHand::new(model, HandPosture::ZERO);
         if let Some(name) = &cfg.hold {
@@ -178,33 +185,24 @@ impl LoadedHandServer {
         Ok(LoadedHandServer { skills, latest, side: cfg.side.clone(), period })
     }
 
-    /// Loads model, grasps and manifold as [`LoadedHandServer::load`] does, and drives the hand
-    /// `cfg.side` of the simulator on the bus (`ambidex node sim`) instead of the kinematic hand.
-    pub async fn load_on_sim(cfg: &HandNodeConfig, node: &Arc<Node>, wait: Duration) -> anyhow::Result<Self> {
+    /// The same server on the Shadow hand `side` of the simulator on the bus (`ambidex node
+    /// sim`) instead of the kinematic hand; waits up to `wait` for the simulator's first joint
+    /// state. The files stay as [`LoadedHandServer::load`] loaded them.
+    pub async fn on_sim_world(
+        mut self,
+        cfg: &HandNodeConfig,
+        node: &Arc<Node>,
+        wait: Duration,
+    ) -> anyhow::Result<Self> {
         if cfg.hold.is_some() {
             anyhow::bail!(
                 "--hold is for the kinematic hand; in the simulated world the hand touches what is there"
             );
         }
-        let (model, grasps, manifold) = Self::load_files(cfg)?;
-        let config = RoutineConfig::new(model.max_speed_rad_s);
-        let hand = BusSimHand::connect(node, &cfg.side, wait).await?;
-        let latest = hand.latest.clone();
-        let period = Duration::from_secs_f64(config.control_period_s);
-        let skills = HandSkills { hand: Box::new(hand), grasps, manifold: Some(manifold), config };
-        Ok(LoadedHandServer { skills, latest, side: cfg.side.clone(), period })
-    }
-
-    fn load_files(cfg: &HandNodeConfig) -> anyhow::Result<(HandModel, GraspSet, UkrManifold)> {
-        use anyhow::Context;
-        if cfg.side != "right" && cfg.side != "left" {
-            anyhow::bail!("--side must be `right` or `left`, got `{}`", cfg.side);
-        }
-        let model = HandModel::load(&cfg.urdf)?;
-        let grasps = GraspSet::load(&cfg.grasps)?;
-        let manifold = UkrManifold::load(&cfg.manifold)
-            .with_context(|| format!("loading the cap-turning manifold {}", cfg.manifold.display()))?;
-        Ok((model, grasps, manifold))
+        let hand = BusSimHand::connect(node, &self.side, wait).await?;
+        self.latest = hand.latest.clone();
+        self.skills.hand = Box::new(hand);
+        Ok(self)
     }
 }
 
