@@ -58,7 +58,12 @@ impl<T: Message> Publisher<T> {
 
     /// Publishes one message (in fragments when it is larger than [`fragment::MAX_PAYLOAD`]).
     pub async fn put(&self, msg: &T) -> Result<(), BusError> {
-        for part in fragment::split(codec::encode(msg)) {
+        let bytes = codec::encode(msg);
+        if bytes.len() <= fragment::MAX_PAYLOAD {
+            // The common case, without the list of fragments.
+            return self.inner.put(bytes).await.map_err(BusError::zenoh);
+        }
+        for part in fragment::split(bytes) {
             self.inner.put(part).await.map_err(BusError::zenoh)?;
         }
         Ok(())
@@ -67,7 +72,11 @@ impl<T: Message> Publisher<T> {
     /// Publishes one message from a thread outside the async runtime.
     pub fn put_blocking(&self, msg: &T) -> Result<(), BusError> {
         use zenoh::Wait;
-        for part in fragment::split(codec::encode(msg)) {
+        let bytes = codec::encode(msg);
+        if bytes.len() <= fragment::MAX_PAYLOAD {
+            return self.inner.put(bytes).wait().map_err(BusError::zenoh);
+        }
+        for part in fragment::split(bytes) {
             self.inner.put(part).wait().map_err(BusError::zenoh)?;
         }
         Ok(())
