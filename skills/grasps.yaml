@@ -15,6 +15,8 @@ prototypes:
     palm_from_object: {xyz_m: [0.0, -0.045, 0.13], rpy_rad: [0.0, 1.5707963, 0.0]}
     force_threshold_n: 1.0
     min_touching_fingers: 3
+    # Once the fingers touch, close 20 degrees further: the grip that carries the jar.
+    squeeze_deg: 20
     object: {cylinder: {radius_m: 0.035, half_length_m: 0.08}}
   pinch:
     description: thumb against index fingertip, for small objects

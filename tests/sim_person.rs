@@ -16,22 +16,22 @@ fn person_moves_the_jar_on_schedule_and_lets_go() {
     let mut w = World::from_scenario(&s, root()).unwrap();
     w.run_until(0.9);
     let start = w.ground_truth().world_from_jar.translation.vector;
-    assert!((start - na::Vector3::new(0.0, -0.25, 1.05)).norm() < 0.005, "held at {start}");
+    assert!((start - na::Vector3::new(0.45, 0.0, 0.20)).norm() < 0.005, "held at {start}");
     w.run_until(3.0);
     let gt = w.ground_truth();
     let moved = gt.world_from_jar.translation.vector;
-    // Target (0.08, -0.22, 1.07), yaw 0.4; the grip's sag under the jar's weight is ~2 mm.
-    assert!((moved - na::Vector3::new(0.08, -0.22, 1.07)).norm() < 0.005, "moved to {moved}");
+    // Target (0.42, 0.08, 0.22), yaw 1.9708; the grip's sag under the jar's weight is ~2 mm.
+    assert!((moved - na::Vector3::new(0.42, 0.08, 0.22)).norm() < 0.005, "moved to {moved}");
     let (_, _, yaw) = gt.world_from_jar.rotation.euler_angles();
-    assert!((yaw - 0.4).abs() < 0.02, "yaw {yaw}");
+    assert!((yaw - 1.9708).abs() < 0.02, "yaw {yaw}");
     assert!(gt.person_holding);
     w.run_until(6.6);
     let gt = w.ground_truth();
     assert!(!gt.person_holding);
-    // Dropped onto the table (top at 0.75 m): upright (base at 0.75) or tipped over (base
-    // centre a half-width above the table).
+    // Dropped onto the table (its top is the world's z = 0): upright (base at 0) or tipped
+    // over (base centre a half-width above the table).
     let z = gt.world_from_jar.translation.z;
-    assert!((0.745..0.80).contains(&z), "jar at z = {z}");
+    assert!((-0.005..0.05).contains(&z), "jar at z = {z}");
 }
 
 #[test]

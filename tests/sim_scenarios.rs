@@ -34,9 +34,35 @@ fn bad_scenario_file_is_a_located_error() {
     assert!(msg.contains("bad.yaml:4:") && msg.contains("pich_m"), "{msg}");
     let e = Scenario::load(&dir.join("missing.yaml")).unwrap_err();
     assert!(matches!(e, SimError::Io { .. }), "{e}");
-    // A scenario naming a missing URDF fails with the path, not a panic.
-    let s = Scenario::parse("robot: {arm_urdf: config/robots/nope.urdf}", &p).unwrap();
-    let e = World::from_scenario(&s, Path::new(env!("CARGO_MANIFEST_DIR"))).err().unwrap();
+    // A scenario naming a missing cell file, or a cell whose URDF is missing or broken, fails
+    // with the path, not a panic.
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let s = Scenario::parse("robot: {cell: config/nope.yaml}", &p).unwrap();
+    let e = World::from_scenario(&s, repo).err().unwrap();
+    assert!(e.to_string().contains("nope.yaml"), "{e}");
+    let geometry = std::fs::read_to_string(repo.join("config/cell_geometry.yaml")).unwrap();
+    let cell = dir.join("cell.yaml");
+    std::fs::write(&cell, geometry.replace("config/robots/ambidex_cell.urdf", "config/robots/nope.urdf"))
+        .unwrap();
+    let s = Scenario::parse(&format!("robot: {{cell: {}}}", cell.display()), &p).unwrap();
+    let e = World::from_scenario(&s, repo).err().unwrap();
     assert!(e.to_string().contains("nope.urdf"), "{e}");
+    let urdf = dir.join("broken.urdf");
+    let text = std::fs::read_to_string(repo.join("config/robots/ambidex_cell.urdf")).unwrap();
+    std::fs::write(&urdf, text.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>", 1)).unwrap();
+    std::fs::write(&cell, geometry.replace("config/robots/ambidex_cell.urdf", &urdf.display().to_string()))
+        .unwrap();
+    let e = World::from_scenario(&s, repo).err().unwrap();
+    // The kinematics' loader locates it: the file, the line and the joint.
+    let msg = e.to_string();
+    assert!(msg.contains("broken.urdf") && msg.contains("right_j1") && msg.contains("zero"), "{msg}");
+    // The robot off, the same broken cell still fails: the table and frame come from it.
+    let s = Scenario::parse(&format!("robot: {{enabled: false, cell: {}}}", cell.display()), &p).unwrap();
+    assert!(World::from_scenario(&s, repo).is_err());
+    // A cell geometry naming a link the URDF lacks names the field.
+    std::fs::write(&cell, geometry.replace("flange_link: right_flange", "flange_link: right_flang")).unwrap();
+    let s = Scenario::parse(&format!("robot: {{cell: {}}}", cell.display()), &p).unwrap();
+    let msg = World::from_scenario(&s, repo).err().unwrap().to_string();
+    assert!(msg.contains("arms.right.flange_link") && msg.contains("right_flang"), "{msg}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -7,7 +7,7 @@ jar:
   lid_radius_m: 0.03
   thread: {pitch_m: 0.003, turns_to_release: 1.5, static_torque_nm: 0.04, dynamic_torque_nm: 0.025}
 person:
-  hold: {xyz_m: [0.0, -0.25, 1.05], rpy_rad: [0.0, 0.0, 0.0]}
+  hold: {xyz_m: [0.45, 0.0, 0.20], rpy_rad: [0.0, 0.0, 1.5708]}
   hold_jitter_m: [0.02, 0.02, 0.01]
   hold_jitter_yaw_rad: 0.3
   let_go_on_grasp_n: 5.0

@@ -88,6 +88,8 @@ struct PrototypeSpec {
     force_threshold_n: f64,
     min_touching_fingers: usize,
     #[serde(default)]
+    squeeze_deg: f64,
+    #[serde(default)]
     object: Option<ObjectSpec>,
 }
 
@@ -112,6 +114,10 @@ pub struct GraspPrototype {
     /// Fingertip force (N) at which a finger stops closing and counts as touching.
     pub force_threshold_n: f64,
     pub min_touching_fingers: usize,
+    /// How far a finger that touched closes further once every finger has stopped (rad, its
+    /// joint that moves most): the compliant joints then press with stiffness x squeeze, a
+    /// grip that carries the object, not the touch that detected it. 0 = stop at the touch.
+    pub squeeze_rad: f64,
     /// The object the prototype is made for, if the file names one (for tests and demos).
     pub object: Option<ContactShape>,
 }
@@ -175,6 +181,12 @@ impl GraspSet {
             if s.fingers.is_empty() {
                 return Err(bad("fingers must name at least one finger".into()));
             }
+            if !(0.0..=45.0).contains(&s.squeeze_deg) {
+                return Err(bad(format!(
+                    "squeeze_deg must be between 0 and 45 degrees, got {}",
+                    s.squeeze_deg
+                )));
+            }
             if s.min_touching_fingers == 0 || s.min_touching_fingers > s.fingers.len() {
                 return Err(bad(format!(
                     "min_touching_fingers must be between 1 and the {} listed fingers, got {}",
@@ -216,6 +228,7 @@ impl GraspSet {
                 ),
                 force_threshold_n: s.force_threshold_n,
                 min_touching_fingers: s.min_touching_fingers,
+                squeeze_rad: s.squeeze_deg.to_radians(),
                 object,
             });
         }
@@ -406,6 +419,38 @@ pub fn grasp(
             }
             settle_s += dt;
         }
+    }
+    if proto.squeeze_rad > 0.0 {
+        // Every finger that touched closes `squeeze` further along its closing direction; the
+        // others stay. The hand cannot arrive (the object is in the way): move_to gives up
+        // after the settle timeout, with the compliant joints pressing.
+        let mut squeezed = proto.pre_shape;
+        for (g, (finger, js)) in groups.iter().enumerate() {
+            let stretch = js
+                .iter()
+                .map(|&j| (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]).abs())
+                .fold(0.0, f64::max);
+            let extra = if finger.is_some() && stopped[g] && stretch > 0.0 {
+                proto.squeeze_rad / stretch
+            } else {
+                0.0
+            };
+            for &j in js {
+                squeezed.q_rad[j] = proto.pre_shape.q_rad[j]
+                    + (s[g] + extra) * (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]);
+            }
+        }
+        // The backend clamps the command into the joint limits.
+        let start_s = elapsed_s;
+        elapsed_s += move_to(hand, &squeezed, cfg, cancel, &mut |t, h| {
+            let forces_n = h.fingertip_forces_n();
+            feedback(&GraspFeedback {
+                phase: "squeeze".into(),
+                elapsed_s: start_s + t,
+                forces_n,
+                touching: count(&forces_n),
+            })
+        })?;
     }
     let forces_n = hand.fingertip_forces_n();
     let touching: Vec<FingerContact> = proto

@@ -112,6 +112,8 @@ pub struct Link {
     pub parent_joint: Option<usize>,
     pub child_joints: Vec<usize>,
     pub collisions: Vec<LinkShape>,
+    /// `<inertial><mass>` (kg), when the URDF gives a positive one.
+    pub mass_kg: Option<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -124,6 +126,9 @@ pub struct Joint {
     /// Unit axis in the joint frame.
     pub axis: Unit<Vector3<f64>>,
     pub limits: JointLimits,
+    /// `<limit effort>` (N m or N) and `<limit velocity>` (rad/s or m/s), when positive.
+    pub effort: Option<f64>,
+    pub max_velocity: Option<f64>,
     pub mimic: Option<MimicRule>,
 }
 

@@ -206,7 +206,14 @@ fn build_model(robot: &urdf_rs::Robot, index: &SourceIndex) -> Result<RobotModel
             collisions.push(LinkShape { link_from_shape, shape });
         }
         by_name.insert(l.name.as_str(), links.len());
-        links.push(Link { name: l.name.clone(), parent_joint: None, child_joints: Vec::new(), collisions });
+        let mass_kg = Some(l.inertial.mass.value).filter(|m| m.is_finite() && *m > 0.0);
+        links.push(Link {
+            name: l.name.clone(),
+            parent_joint: None,
+            child_joints: Vec::new(),
+            collisions,
+            mass_kg,
+        });
     }
     let mut joints: Vec<Joint> = Vec::with_capacity(robot.joints.len());
     for (ji, j) in robot.joints.iter().enumerate() {
@@ -287,6 +294,8 @@ fn build_model(robot: &urdf_rs::Robot, index: &SourceIndex) -> Result<RobotModel
             parent_from_joint,
             axis,
             limits,
+            effort: Some(j.limit.effort).filter(|e| e.is_finite() && *e > 0.0),
+            max_velocity: Some(j.limit.velocity).filter(|v| v.is_finite() && *v > 0.0),
             mimic: None,
         });
     }

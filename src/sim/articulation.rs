@@ -12,11 +12,13 @@
 //! Frames: a link's body frame is its URDF link frame. A joint's rapier frame has its x axis
 //! along the URDF joint axis, so the joint angle is the rotation about that x.
 
+use super::convert::to_pose;
 use super::error::SimError;
 use super::jar::GROUP_OBJECT;
 use super::probe::GROUP_ROBOT;
 use super::world::GROUP_CELL;
-use nalgebra as na;
+use crate::kinematics::robot_model::{JointKind, Link, RobotModel, ShapeKind};
+use crate::kinematics::urdf_loader::load_urdf_file;
 use rapier3d::prelude::*;
 use std::collections::HashMap;
 use std::path::Path;
@@ -37,7 +39,15 @@ pub struct Gains {
     pub gravity_scale: f64,
     /// Armature: inertia added to every link about each axis (kg m^2).
     pub min_inertia_kg_m2: f64,
+    /// Integral action of the position loop (1/s): the set-point handed to the motor is
+    /// corrected by this times the integrated error, so a servo holds its posture under a
+    /// steady load (an arm carrying its hand) instead of sagging; 0 = a pure spring (the
+    /// compliant fingers). The correction is at most [`MAX_INTEGRAL_RAD`].
+    pub integral_per_s: f64,
 }
+
+/// Largest set-point correction the integral action adds (rad).
+pub const MAX_INTEGRAL_RAD: f64 = 0.1;
 
 /// How the root link is held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,6 +81,9 @@ pub struct ActuatedJoint {
     pub damping: f64,
     /// Rate-limited set-point the motor tracks (rad).
     pub setpoint_rad: f64,
+    /// Integral action (1/s) and its current set-point correction (rad).
+    pub integral_per_s: f64,
+    pub integral_rad: f64,
     /// Measured, unwrapped angle (rad).
     pub position_rad: f64,
     pub velocity_rad_s: f64,
@@ -97,20 +110,40 @@ fn urdf_err(path: &Path, message: impl Into<String>) -> SimError {
     SimError::Urdf { path: path.to_path_buf(), message: message.into() }
 }
 
-fn pose_of(o: &urdf_rs::Pose) -> Pose {
-    let [x, y, z] = o.xyz.0;
-    let [r, p, yw] = o.rpy.0;
-    let q = na::UnitQuaternion::from_euler_angles(r, p, yw);
-    super::convert::to_pose(&na::Isometry3::from_parts(na::Translation3::new(x, y, z), q))
-}
-
 /// Rotation taking x onto `axis` (unit).
 fn x_to(axis: Vector) -> Rotation {
     Rotation::from_rotation_arc(Vector::X, axis)
 }
 
+/// Reads an URDF with the kinematics' loader (located errors: file, line, joint or link).
+pub fn load_model(urdf_path: &Path) -> Result<RobotModel, SimError> {
+    load_urdf_file(urdf_path).map_err(|e| urdf_err(urdf_path, e.to_string()))
+}
+
+/// `world_from_link` of a link that fixed joints alone attach to a root of `model` (a mount).
+pub fn fixed_pose_from_root(model: &RobotModel, path: &Path, link: usize) -> Result<Pose, SimError> {
+    let mut pose = Pose::IDENTITY;
+    for j in model.joints_from_root(link) {
+        let joint = &model.joints[j];
+        if joint.kind != JointKind::Fixed {
+            return Err(urdf_err(
+                path,
+                format!(
+                    "link `{}` must be bolted to the world by fixed joints, but joint `{}` is {}",
+                    model.links[link].name,
+                    joint.name,
+                    joint.kind.name()
+                ),
+            ));
+        }
+        pose = pose * to_pose(&joint.parent_from_joint);
+    }
+    Ok(pose)
+}
+
 impl Articulation {
-    /// Reads `urdf_path` and builds the robot with its root link at `world_from_root`.
+    /// Reads `urdf_path` (one tree) and builds the whole robot with its root link at
+    /// `world_from_root`.
     pub fn build(
         world: &mut PhysicsWorld,
         urdf_path: &Path,
@@ -119,23 +152,31 @@ impl Articulation {
         base: BaseMode,
         gains: Gains,
     ) -> Result<Articulation, SimError> {
-        let robot = urdf_rs::read_file(urdf_path).map_err(|e| urdf_err(urdf_path, e.to_string()))?;
-        let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
-        let mut has_parent = std::collections::HashSet::new();
-        for j in &robot.joints {
-            children.entry(j.parent.link.as_str()).or_default().push(j);
-            if !has_parent.insert(j.child.link.as_str()) {
-                return Err(urdf_err(urdf_path, format!("link `{}` has two parent joints", j.child.link)));
-            }
-        }
-        let roots: Vec<_> = robot.links.iter().filter(|l| !has_parent.contains(l.name.as_str())).collect();
-        let [root_link] = roots.as_slice() else {
+        let model = load_model(urdf_path)?;
+        let roots: Vec<usize> = model.roots().collect();
+        let [root] = roots.as_slice() else {
             return Err(urdf_err(urdf_path, format!("expected one root link, found {}", roots.len())));
         };
-        let link_by_name: HashMap<&str, &urdf_rs::Link> =
-            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        Articulation::build_subtree(world, &model, urdf_path, *root, &[], group, world_from_root, base, gains)
+    }
 
+    /// Builds the links of `model` from `root` down, not descending into the links of `stop`
+    /// (a hand below an arm's flange is its own articulation), with `root` at
+    /// `world_from_root`. `path` names the file in errors.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_subtree(
+        world: &mut PhysicsWorld,
+        model: &RobotModel,
+        path: &Path,
+        root: usize,
+        stop: &[usize],
+        group: &str,
+        world_from_root: Pose,
+        base: BaseMode,
+        gains: Gains,
+    ) -> Result<Articulation, SimError> {
         let groups = InteractionGroups::new(GROUP_ROBOT, GROUP_OBJECT | GROUP_CELL, InteractionTestMode::And);
+        let root_link = &model.links[root];
         let mut art = Articulation {
             group: group.to_string(),
             root: RigidBodyHandle::invalid(),
@@ -145,7 +186,7 @@ impl Articulation {
             tip_link: root_link.name.clone(),
             edges: Vec::new(),
         };
-        let insert_link = |world: &mut PhysicsWorld, link: &urdf_rs::Link, pose: Pose, mode: BaseMode| {
+        let insert_link = |world: &mut PhysicsWorld, link: &Link, pose: Pose, mode: BaseMode| {
             let rb = match mode {
                 BaseMode::Fixed => RigidBodyBuilder::fixed(),
                 BaseMode::Kinematic => RigidBodyBuilder::kinematic_position_based(),
@@ -156,17 +197,18 @@ impl Articulation {
             .can_sleep(false);
             let h = world.insert_body(rb);
             let shapes: Vec<(SharedShape, Pose)> = link
-                .collision
+                .collisions
                 .iter()
-                .filter_map(|c| shape_of(&c.geometry).map(|s| (s.0, pose_of(&c.origin) * s.1)))
+                .filter_map(|c| shape_of(&c.shape).map(|s| (s.0, to_pose(&c.link_from_shape) * s.1)))
                 .collect();
-            let urdf_mass = link.inertial.mass.value;
             let volume: f64 = shapes.iter().map(|(s, _)| s.mass_properties(1.0).mass() as f64).sum();
             let mut cols = Vec::new();
             for (shape, p) in &shapes {
                 let v = shape.mass_properties(1.0).mass() as f64;
-                let m =
-                    if urdf_mass > 0.0 { urdf_mass * v / volume.max(1e-12) } else { v * gains.density_kg_m3 };
+                let m = match link.mass_kg {
+                    Some(mass) => mass * v / volume.max(1e-12),
+                    None => v * gains.density_kg_m3,
+                };
                 let c = ColliderBuilder::new(shape.clone())
                     .position(*p)
                     .mass(m as f32)
@@ -180,7 +222,7 @@ impl Articulation {
             let arm = gains.min_inertia_kg_m2 as f32;
             if shapes.is_empty() {
                 // A link without shapes still needs inertia: a 1 cm ball of the URDF mass.
-                let m = if urdf_mass > 0.0 { urdf_mass } else { 0.01 };
+                let m = link.mass_kg.unwrap_or(0.01);
                 let mp = MassProperties::from_ball(1.0, 0.01);
                 let scale = (m / mp.mass() as f64) as f32;
                 world.bodies[h].set_additional_mass_properties(
@@ -205,17 +247,16 @@ impl Articulation {
         art.link_colliders.insert(root_link.name.clone(), root_cols);
 
         // Depth-first over the tree, in URDF joint order.
-        let mut stack: Vec<(&str, Pose, usize)> = vec![(root_link.name.as_str(), world_from_root, 0)];
+        let mut stack: Vec<(usize, Pose, usize)> = vec![(root, world_from_root, 0)];
         let mut deepest = 0;
-        while let Some((parent_name, world_from_parent, depth)) = stack.pop() {
-            let Some(js) = children.get(parent_name) else {
-                continue;
-            };
-            for j in js.iter().rev() {
-                let child = link_by_name.get(j.child.link.as_str()).ok_or_else(|| {
-                    urdf_err(urdf_path, format!("joint `{}`: unknown child link `{}`", j.name, j.child.link))
-                })?;
-                let parent_from_child = pose_of(&j.origin);
+        while let Some((parent, world_from_parent, depth)) = stack.pop() {
+            for &ji in model.links[parent].child_joints.iter().rev() {
+                let j = &model.joints[ji];
+                if stop.contains(&j.child_link) {
+                    continue;
+                }
+                let child = &model.links[j.child_link];
+                let parent_from_child = to_pose(&j.parent_from_joint);
                 let world_from_child = world_from_parent * parent_from_child;
                 let (ch, cols) = insert_link(world, child, world_from_child, BaseMode::Dynamic);
                 art.links.insert(child.name.clone(), ch);
@@ -224,34 +265,31 @@ impl Articulation {
                     deepest = depth + 1;
                     art.tip_link = child.name.clone();
                 }
-                let ph = art.links[parent_name];
+                let ph = art.links[&model.links[parent].name];
                 art.edges.push((ph, ch));
-                match &j.joint_type {
-                    urdf_rs::JointType::Fixed => {
+                match j.kind {
+                    JointKind::Fixed => {
                         let fj = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
                             .local_frame1(parent_from_child)
                             .contacts_enabled(false)
                             .build();
                         world.insert_impulse_joint(ph, ch, fj);
                     }
-                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                        let a = j.axis.xyz.0;
-                        let axis = Vector::new(a[0] as f32, a[1] as f32, a[2] as f32);
-                        if axis.length() < 1e-6 {
-                            return Err(urdf_err(urdf_path, format!("joint `{}`: zero axis", j.name)));
-                        }
+                    JointKind::Revolute | JointKind::Continuous => {
+                        let a = j.axis.into_inner();
+                        let axis = Vector::new(a.x as f32, a.y as f32, a.z as f32);
                         let r = x_to(axis.normalize());
                         let frame1 = parent_from_child * Pose::from_rotation(r);
                         let frame2 = Pose::from_rotation(r);
-                        let continuous = matches!(j.joint_type, urdf_rs::JointType::Continuous);
-                        let (lo, hi) = if continuous || j.limit.lower >= j.limit.upper {
-                            (f64::NEG_INFINITY, f64::INFINITY)
-                        } else {
-                            (j.limit.lower, j.limit.upper)
-                        };
-                        let effort =
-                            if j.limit.effort > 0.0 { j.limit.effort } else { gains.default_effort_nm };
-                        let vel = if j.limit.velocity > 0.0 { j.limit.velocity } else { 1.0 };
+                        let continuous = j.kind == JointKind::Continuous;
+                        let (lo, hi) =
+                            if continuous || !j.limits.is_bounded() || j.limits.lower >= j.limits.upper {
+                                (f64::NEG_INFINITY, f64::INFINITY)
+                            } else {
+                                (j.limits.lower, j.limits.upper)
+                            };
+                        let effort = j.effort.unwrap_or(gains.default_effort_nm);
+                        let vel = j.max_velocity.unwrap_or(1.0);
                         let scale = effort / gains.default_effort_nm;
                         let (k, c) = (gains.stiffness * scale, gains.damping * scale);
                         let mut b = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
@@ -281,21 +319,24 @@ impl Articulation {
                             damping: c,
                             target_rad: zero,
                             setpoint_rad: 0.0,
+                            integral_per_s: gains.integral_per_s,
+                            integral_rad: 0.0,
                             position_rad: 0.0,
                             velocity_rad_s: 0.0,
                         });
                     }
                     other => {
                         return Err(urdf_err(
-                            urdf_path,
+                            path,
                             format!(
-                                "joint `{}`: type {other:?} is not supported (revolute, continuous, fixed)",
-                                j.name
+                                "joint `{}`: type {} is not supported (revolute, continuous, fixed)",
+                                j.name,
+                                other.name()
                             ),
                         ))
                     }
                 }
-                stack.push((child.name.as_str(), world_from_child, depth + 1));
+                stack.push((j.child_link, world_from_child, depth + 1));
             }
         }
         Ok(art)
@@ -329,8 +370,10 @@ impl Articulation {
         for j in &mut self.joints {
             let max = j.max_velocity_rad_s * dt_s;
             j.setpoint_rad += (j.target_rad - j.setpoint_rad).clamp(-max, max);
+            j.integral_rad = (j.integral_rad + j.integral_per_s * dt_s * (j.setpoint_rad - j.position_rad))
+                .clamp(-MAX_INTEGRAL_RAD, MAX_INTEGRAL_RAD);
             // The motor works on the wrapped angle; keep its target next to the measured one.
-            let motor_target = j.setpoint_rad - (j.position_rad - wrap(j.position_rad));
+            let motor_target = j.setpoint_rad + j.integral_rad - (j.position_rad - wrap(j.position_rad));
             if let Some(ij) = world.impulse_joints.get_mut(j.handle, false) {
                 ij.data.set_motor_position(
                     JointAxis::AngX,
@@ -363,7 +406,8 @@ impl Articulation {
         self.joints
             .iter()
             .map(|j| {
-                (j.stiffness * (j.setpoint_rad - j.position_rad) - j.damping * j.velocity_rad_s)
+                (j.stiffness * (j.setpoint_rad + j.integral_rad - j.position_rad)
+                    - j.damping * j.velocity_rad_s)
                     .clamp(-j.effort_nm, j.effort_nm)
             })
             .collect()
@@ -377,6 +421,7 @@ impl Articulation {
             let j = &mut self.joints[k];
             j.setpoint_rad = j.target_rad;
             j.position_rad = j.target_rad;
+            j.integral_rad = 0.0;
             let p = *world.bodies[j.parent].position();
             let c = p
                 * j.frame1
@@ -414,21 +459,21 @@ impl Articulation {
 
 /// rapier shape of an URDF geometry, with the shape's own offset (cylinders are along y in
 /// rapier, along z in URDF). Meshes are skipped (no mesh loader in the simulation).
-fn shape_of(g: &urdf_rs::Geometry) -> Option<(SharedShape, Pose)> {
+pub(crate) fn shape_of(g: &ShapeKind) -> Option<(SharedShape, Pose)> {
     let to_z = Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2));
     match g {
-        urdf_rs::Geometry::Box { size } => {
-            let [x, y, z] = size.0;
-            Some((SharedShape::cuboid(0.5 * x as f32, 0.5 * y as f32, 0.5 * z as f32), Pose::identity()))
-        }
-        urdf_rs::Geometry::Cylinder { radius, length } => {
+        ShapeKind::Box { size } => Some((
+            SharedShape::cuboid(0.5 * size.x as f32, 0.5 * size.y as f32, 0.5 * size.z as f32),
+            Pose::identity(),
+        )),
+        ShapeKind::Cylinder { radius, length } => {
             Some((SharedShape::cylinder(0.5 * *length as f32, *radius as f32), to_z))
         }
-        urdf_rs::Geometry::Capsule { radius, length } => {
+        ShapeKind::Capsule { radius, length } => {
             Some((SharedShape::capsule_z(0.5 * *length as f32, *radius as f32), Pose::identity()))
         }
-        urdf_rs::Geometry::Sphere { radius } => Some((SharedShape::ball(*radius as f32), Pose::identity())),
-        urdf_rs::Geometry::Mesh { .. } => None,
+        ShapeKind::Sphere { radius } => Some((SharedShape::ball(*radius as f32), Pose::identity())),
+        ShapeKind::Mesh { .. } => None,
     }
 }
 

@@ -10,6 +10,7 @@
 
 use super::articulation::{Articulation, BaseMode, Gains};
 use super::error::SimError;
+use crate::kinematics::robot_model::RobotModel;
 use rapier3d::prelude::*;
 use std::path::Path;
 
@@ -30,12 +31,15 @@ pub const HAND_GAINS: Gains = Gains {
     density_kg_m3: 1000.0,
     gravity_scale: 1.0,
     min_inertia_kg_m2: 2.0e-5,
+    integral_per_s: 0.0,
 };
 
 /// Least position gain of the two wrist joints (N m/rad): a 0.5 kg hand sags ~0.04 rad.
 pub const WRIST_STIFFNESS_NM_PER_RAD: f64 = 12.5;
 /// Least velocity gain of the wrist joints (N m s/rad).
 pub const WRIST_DAMPING_NMS_PER_RAD: f64 = 0.17;
+/// Integral action of the wrist servos (1/s): they hold the hand's posture under its weight.
+pub const WRIST_INTEGRAL_PER_S: f64 = 1.0;
 
 /// A Shadow hand in the world.
 #[derive(Debug, Clone)]
@@ -56,12 +60,44 @@ impl ShadowHand {
         world_from_root: Pose,
         base: BaseMode,
     ) -> Result<ShadowHand, SimError> {
-        let mut art = Articulation::build(world, urdf_path, group, world_from_root, base, HAND_GAINS)?;
+        let art = Articulation::build(world, urdf_path, group, world_from_root, base, HAND_GAINS)?;
+        ShadowHand::from_articulation(art, urdf_path)
+    }
+
+    /// Builds the hand whose forearm is link `root` of `model` (a hand of the cell URDF),
+    /// with that link at `world_from_root`.
+    pub fn build_subtree(
+        world: &mut PhysicsWorld,
+        model: &RobotModel,
+        urdf_path: &Path,
+        root: usize,
+        group: &str,
+        world_from_root: Pose,
+        base: BaseMode,
+    ) -> Result<ShadowHand, SimError> {
+        let art = Articulation::build_subtree(
+            world,
+            model,
+            urdf_path,
+            root,
+            &[],
+            group,
+            world_from_root,
+            base,
+            HAND_GAINS,
+        )?;
+        ShadowHand::from_articulation(art, urdf_path)
+    }
+
+    /// Finds the 24 Shadow joints and the five fingertips of a built articulation.
+    fn from_articulation(mut art: Articulation, urdf_path: &Path) -> Result<ShadowHand, SimError> {
+        let group = art.group.clone();
         // The wrist is a stiff position servo on the real hand, not a tendon-compliant finger
         // joint: it must hold the hand against gravity whatever effort the URDF states.
         for j in art.joints.iter_mut().filter(|j| j.name.ends_with("WRJ1") || j.name.ends_with("WRJ2")) {
             j.stiffness = j.stiffness.max(WRIST_STIFFNESS_NM_PER_RAD);
             j.damping = j.damping.max(WRIST_DAMPING_NMS_PER_RAD);
+            j.integral_per_s = WRIST_INTEGRAL_PER_S;
         }
         let mut order = Vec::with_capacity(24);
         for name in SHADOW_JOINTS {

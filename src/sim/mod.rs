@@ -8,8 +8,11 @@
 //! - [`person`]: holds the jar compliantly, moves it on a schedule, lets go.
 //! - [`probe`]: minimal compliant fingertips for physics tests.
 //! - [`touch`]: fingertip forces from the contact graph.
-//! - [`articulation`], [`hand`], [`robot`]: URDF robots as position-controlled impulse
-//!   joints; the Shadow hand's coupling and fingertips; the two-arm cell.
+//! - [`articulation`], [`hand`], [`robot`]: URDF robots (read by the kinematics' loader) as
+//!   position-controlled impulse joints; the Shadow hand's coupling and fingertips; the cell of
+//!   `config/cell_geometry.yaml` and its URDF: table, frame, two arms and their hands, in the
+//!   cell's world frame (origin on the table top, x towards the person, z up), the frame the
+//!   kinematics and the arm server use.
 //! - [`camera`], [`render`]: OpenCV camera model and the marker renderer.
 //! - [`aruco`]: the `DICT_4X4_50` marker codes.
 //! - [`script`], [`cli`]: scripted runs and the `ambidex sim` commands; [`node`]: the bus-free

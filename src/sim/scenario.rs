@@ -4,8 +4,9 @@
 //! Every field has a default that makes a working cell, so a scenario states only what it
 //! changes. Unknown fields are errors (a typo must not silently fall back to a default), and
 //! every error names the file, line and column, or the field and the allowed range.
-//! Frames: `world` has z up, origin on the floor below the table centre; lengths in metres,
-//! angles in radians, masses in kilograms, torques in newton metres.
+//! Frames: `world` is the cell's (`config/robots/ambidex_cell.urdf`): origin on the table top,
+//! x from the robot towards the person, y to the robot's left, z up; lengths in metres, angles
+//! in radians, masses in kilograms, torques in newton metres.
 
 use super::error::SimError;
 use serde::{Deserialize, Serialize};
@@ -206,7 +207,9 @@ pub struct PersonSpec {
 impl Default for PersonSpec {
     fn default() -> Self {
         PersonSpec {
-            hold: PoseSpec { xyz_m: [0.0, -0.25, 1.05], rpy_rad: [0.0, 0.0, 0.0] },
+            // The hand-over pose of config/cell_geometry.yaml, the jar's -y face (its first
+            // marker) turned towards the camera.
+            hold: PoseSpec { xyz_m: [0.45, 0.0, 0.20], rpy_rad: [0.0, 0.0, std::f64::consts::FRAC_PI_2] },
             hold_jitter_m: [0.0; 3],
             hold_jitter_yaw_rad: 0.0,
             grip_stiffness_n_per_m: 2000.0,
@@ -239,10 +242,15 @@ impl Default for CameraSpec {
     fn default() -> Self {
         CameraSpec {
             calibration: PathBuf::from("config/camera.yaml"),
-            // In front of the cell, looking along +y and 25 deg down at the hand-over area.
+            // Beyond the hand-over area on the person's side, 0.65 m from the jar and 0.4 m
+            // above it, looking back at the robot along -x and 25 deg down.
             pose: PoseSpec {
-                xyz_m: [0.0, -0.9, 1.45],
-                rpy_rad: [-std::f64::consts::FRAC_PI_2 - 25f64.to_radians(), 0.0, 0.0],
+                xyz_m: [1.10, 0.0, 0.60],
+                rpy_rad: [
+                    -std::f64::consts::FRAC_PI_2 - 25f64.to_radians(),
+                    0.0,
+                    std::f64::consts::FRAC_PI_2,
+                ],
             },
             noise_sigma: 2.0,
             blur_sigma_px: 0.0,
@@ -257,32 +265,18 @@ impl Default for CameraSpec {
 pub struct RobotSpec {
     /// Build the two arms and hands (false: jar, person, table and frame only).
     pub enabled: bool,
-    pub arm_urdf: PathBuf,
-    pub right_hand_urdf: PathBuf,
-    pub left_hand_urdf: PathBuf,
-    /// `world_from_arm_base` of the right and left arm (ceiling mounts, base z pointing down).
-    pub right_mount: PoseSpec,
-    pub left_mount: PoseSpec,
-    /// `flange_from_hand_base` for both hands.
-    pub flange_from_hand: PoseSpec,
-    /// Posture both arms start in (rad, URDF joint order): elbows bent, hands clear of the
-    /// table (straight down, a PA-10 with its hand would reach below the table top).
-    pub arm_start_q_rad: Vec<f64>,
+    /// The cell geometry (relative to the repository root): its URDF gives the table, the
+    /// frame, the two arms on their mounts and the hands on their flanges, in the cell's
+    /// world frame; the same file the kinematics and the arm server read.
+    pub cell: PathBuf,
+    /// Posture both arms start in (rad, URDF joint order); `null` = each arm's `rest_q_rad`
+    /// of the cell geometry.
+    pub arm_start_q_rad: Option<Vec<f64>>,
 }
 
 impl Default for RobotSpec {
     fn default() -> Self {
-        let down = [std::f64::consts::PI, 0.0, 0.0];
-        RobotSpec {
-            enabled: true,
-            arm_urdf: PathBuf::from("config/robots/pa10.urdf"),
-            right_hand_urdf: PathBuf::from("config/robots/shadow_hand_right.urdf"),
-            left_hand_urdf: PathBuf::from("config/robots/shadow_hand_left.urdf"),
-            right_mount: PoseSpec { xyz_m: [0.35, 0.0, 2.1], rpy_rad: down },
-            left_mount: PoseSpec { xyz_m: [-0.35, 0.0, 2.1], rpy_rad: down },
-            flange_from_hand: PoseSpec { xyz_m: [0.0, 0.0, 0.0], rpy_rad: [0.0, 0.0, 0.0] },
-            arm_start_q_rad: vec![0.0, 0.5, 0.0, 1.3, 0.0, 0.8, 0.0],
-        }
+        RobotSpec { enabled: true, cell: PathBuf::from("config/cell_geometry.yaml"), arm_start_q_rad: None }
     }
 }
 

@@ -6,19 +6,21 @@
 //! on a real-time clock, feeds [`World::set_joint_targets`] from the bus and publishes
 //! [`World::joint_states`], [`World::fingertip_forces`], [`World::render_camera`] and
 //! [`World::ground_truth`].
-//! Frames: `world` z up, origin on the floor below the table centre; SI units.
+//! Frames: `world` is the cell's (`config/robots/ambidex_cell.urdf`, the kinematics' too):
+//! origin on the table top, x from the robot towards the person, y to the robot's left, z up;
+//! SI units.
 
 use super::articulation::BaseMode;
 use super::camera::CameraModel;
 use super::convert::{to_isometry, to_pose};
 use super::error::SimError;
 use super::hand::ShadowHand;
+use super::jar::Jar;
 use super::jar::Part;
-use super::jar::{Jar, GROUP_OBJECT};
 use super::person::Person;
-use super::probe::{Probe, ProbeSpec, GROUP_ROBOT};
+use super::probe::{Probe, ProbeSpec};
 use super::render::{Exposure, GrayImage, MarkerView, Renderer};
-use super::robot::{build_robot, JointGroup, JointGroupState};
+use super::robot::{build_robot, build_static_cell, CellModel, JointGroup, JointGroupState};
 use super::scenario::Scenario;
 use super::touch::{fingertip_forces, FingertipForce};
 use nalgebra as na;
@@ -30,8 +32,8 @@ use std::path::{Path, PathBuf};
 
 /// Collision group of the static cell (table, frame bars).
 pub const GROUP_CELL: Group = Group::GROUP_3;
-/// Height of the table top above the floor (m).
-pub const TABLE_TOP_Z_M: f64 = 0.75;
+/// Height of the table top in the world frame (m): the cell's world origin is on it.
+pub const TABLE_TOP_Z_M: f64 = 0.0;
 
 /// The true state of the objects, for tests and recording only: a controller must use the
 /// vision node's estimate instead.
@@ -96,7 +98,8 @@ impl World {
         // would let fingertips 3 mm off the rim push it.
         phys.integration_parameters.length_unit = 0.05;
 
-        build_cell(&mut phys);
+        let cell = CellModel::load(&scenario.robot, repo_root)?;
+        build_static_cell(&mut phys, &cell)?;
 
         let p = &scenario.person;
         let mut hold = p.hold.isometry();
@@ -116,11 +119,8 @@ impl World {
         let jar = Jar::build(&mut phys, &scenario.jar, &markers, world_from_jar);
         let person =
             Person::new(&mut phys, &scenario.person, jar.body, world_from_jar, scenario.jar.body_height_m);
-        let groups = if scenario.robot.enabled {
-            build_robot(&mut phys, &scenario.robot, repo_root)?
-        } else {
-            Vec::new()
-        };
+        let groups =
+            if scenario.robot.enabled { build_robot(&mut phys, &scenario.robot, &cell)? } else { Vec::new() };
 
         let mut tips = Vec::new();
         for g in &groups {
@@ -405,26 +405,5 @@ impl World {
     /// Clears torques applied with [`World::apply_lid_torque`].
     pub fn clear_lid_torque(&mut self) {
         self.phys.bodies[self.jar.lid].reset_torques(true);
-    }
-}
-
-/// The static cell: table and the frame bars that bound the robot's security box.
-fn build_cell(phys: &mut PhysicsWorld) {
-    let groups = InteractionGroups::new(GROUP_CELL, GROUP_OBJECT | GROUP_ROBOT, InteractionTestMode::And);
-    let top = TABLE_TOP_Z_M as f32;
-    let mut fixed = |hx: f32, hy: f32, hz: f32, x: f32, y: f32, z: f32| {
-        phys.insert(
-            RigidBodyBuilder::fixed().translation(Vector::new(x, y, z)),
-            ColliderBuilder::cuboid(hx, hy, hz).friction(0.8).collision_groups(groups),
-        );
-    };
-    // Table 1.2 x 0.8 m, 4 cm top.
-    fixed(0.6, 0.4, 0.02, 0.0, 0.0, top - 0.02);
-    // Frame: four 4x4 cm posts at (+-0.8, +-0.6) up to 2.3 m and two top bars along x.
-    for (x, y) in [(0.8, 0.6), (-0.8, 0.6), (0.8, -0.6), (-0.8, -0.6)] {
-        fixed(0.02, 0.02, 1.15, x, y, 1.15);
-    }
-    for y in [0.6, -0.6] {
-        fixed(0.82, 0.02, 0.02, 0.0, y, 2.28);
     }
 }
