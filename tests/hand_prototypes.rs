@@ -68,6 +68,26 @@ fn power_grasp_on_a_cylinder_touches_with_at_least_three_fingers() {
 }
 
 #[test]
+fn the_squeeze_presses_harder_than_the_touch_and_spares_fingers_that_touch_nothing() {
+    let (mut touch_only, mut proto) = hand_with("power", true);
+    assert!(proto.squeeze_rad > 0.0, "power squeezes");
+    let cfg = RoutineConfig::new(touch_only.model().max_speed_rad_s);
+    let squeezed =
+        grasp(&mut hand_with("power", true).0, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    proto.squeeze_rad = 0.0;
+    let touched = grasp(&mut touch_only, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    assert!(squeezed.success && touched.success);
+    for c in &touched.touching {
+        let f = squeezed.forces_n[c.finger.index()];
+        assert!(f > 2.0 * c.force_n, "{:?}: {f} N squeezed against {} N touched", c.finger, c.force_n);
+    }
+    // On nothing, no finger touched, so the squeeze moves none: the same outcome.
+    let (mut empty, proto) = hand_with("power", false);
+    let o = grasp(&mut empty, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    assert!(!o.success && o.forces_n.iter().all(|f| *f == 0.0), "{o:?}");
+}
+
+#[test]
 fn grasp_on_nothing_fails_with_a_reason() {
     let (mut hand, proto) = hand_with("power", false);
     let cfg = RoutineConfig::new(hand.model().max_speed_rad_s);
@@ -160,6 +180,11 @@ fn grasps_yaml_errors_are_located() {
     let (_, _, reason) =
         located(&GOOD.replace("force_threshold_n: 1.0", "force_threshold_n: 1.0\n    speed: 3"));
     assert!(reason.contains("unknown field `speed`"), "{reason}");
+
+    let (line, _, reason) =
+        located(&GOOD.replace("force_threshold_n: 1.0", "force_threshold_n: 1.0\n    squeeze_deg: 90"));
+    assert_eq!(line, 2);
+    assert!(reason.contains("squeeze_deg") && reason.contains("90"), "{reason}");
 
     let e = GraspSet::load(Path::new("/nonexistent/grasps.yaml")).unwrap_err().to_string();
     assert!(e.contains("/nonexistent/grasps.yaml"), "{e}");

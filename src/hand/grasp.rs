@@ -376,6 +376,18 @@ pub fn grasp(
                 .min(1.0)
         })
         .collect();
+    // The posture with each group at its fraction `s[g]` of the way from pre-shape to target
+    // (beyond 1 past the target).
+    let posture_at = |s: &[f64]| {
+        let mut q = proto.pre_shape;
+        for ((_, js), s_g) in groups.iter().zip(s) {
+            for &j in js {
+                q.q_rad[j] =
+                    proto.pre_shape.q_rad[j] + s_g * (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]);
+            }
+        }
+        q
+    };
     let mut s = vec![0.0f64; groups.len()];
     let mut stopped = vec![false; groups.len()];
     let mut settle_s = 0.0;
@@ -392,13 +404,7 @@ pub fn grasp(
                 s[g] = (s[g] + rate[g]).min(1.0);
             }
         }
-        let mut cmd = proto.pre_shape;
-        for (g, (_, js)) in groups.iter().enumerate() {
-            for &j in js {
-                cmd.q_rad[j] =
-                    proto.pre_shape.q_rad[j] + s[g] * (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]);
-            }
-        }
+        let cmd = posture_at(&s);
         hand.command(cmd);
         hand.step(dt);
         elapsed_s += dt;
@@ -424,23 +430,20 @@ pub fn grasp(
         // Every finger that touched closes `squeeze` further along its closing direction; the
         // others stay. The hand cannot arrive (the object is in the way): move_to gives up
         // after the settle timeout, with the compliant joints pressing.
-        let mut squeezed = proto.pre_shape;
-        for (g, (finger, js)) in groups.iter().enumerate() {
-            let stretch = js
-                .iter()
-                .map(|&j| (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]).abs())
-                .fold(0.0, f64::max);
-            let extra = if finger.is_some() && stopped[g] && stretch > 0.0 {
-                proto.squeeze_rad / stretch
-            } else {
-                0.0
-            };
-            for &j in js {
-                squeezed.q_rad[j] = proto.pre_shape.q_rad[j]
-                    + (s[g] + extra) * (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]);
-            }
-        }
+        let s_squeezed: Vec<f64> = groups
+            .iter()
+            .enumerate()
+            .map(|(g, (finger, js))| {
+                let stretch = js
+                    .iter()
+                    .map(|&j| (proto.target.q_rad[j] - proto.pre_shape.q_rad[j]).abs())
+                    .fold(0.0, f64::max);
+                let touched = finger.is_some() && stopped[g] && stretch > 0.0;
+                s[g] + if touched { proto.squeeze_rad / stretch } else { 0.0 }
+            })
+            .collect();
         // The backend clamps the command into the joint limits.
+        let squeezed = posture_at(&s_squeezed);
         let start_s = elapsed_s;
         elapsed_s += move_to(hand, &squeezed, cfg, cancel, &mut |t, h| {
             let forces_n = h.fingertip_forces_n();

@@ -15,8 +15,7 @@ use super::camera::CameraModel;
 use super::convert::{to_isometry, to_pose};
 use super::error::SimError;
 use super::hand::ShadowHand;
-use super::jar::Jar;
-use super::jar::Part;
+use super::jar::{Jar, Part};
 use super::person::Person;
 use super::probe::{Probe, ProbeSpec};
 use super::render::{Exposure, GrayImage, MarkerView, Renderer};
@@ -32,8 +31,6 @@ use std::path::{Path, PathBuf};
 
 /// Collision group of the static cell (table, frame bars).
 pub const GROUP_CELL: Group = Group::GROUP_3;
-/// Height of the table top in the world frame (m): the cell's world origin is on it.
-pub const TABLE_TOP_Z_M: f64 = 0.0;
 
 /// The true state of the objects, for tests and recording only: a controller must use the
 /// vision node's estimate instead.
