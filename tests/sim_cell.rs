@@ -1,8 +1,9 @@
 //! The simulated cell is the kinematics' cell: the same URDF and geometry file, the same world
 //! frame. An arm commanded to a posture puts its hand's grasp frame where the kinematics' FK
 //! says, and at rest nothing of the robot is below the table top or outside the security box.
+//! The simulator's safety controller refuses unsafe arm targets and stops unsafe paths.
 
-use ambidex::kinematics::cell::{Cell, Side};
+use ambidex::kinematics::cell::{Cell, Infeasible, Side};
 use ambidex::sim::{Scenario, World};
 use std::path::Path;
 
@@ -70,4 +71,76 @@ fn at_rest_the_robot_is_above_the_table_and_inside_the_security_box() {
     let jar = w.ground_truth().world_from_jar.translation.vector;
     let h = cell.geometry.handover.jar_position_m;
     assert!((jar - nalgebra::Vector3::new(h[0], h[1], h[2])).norm() < 0.01, "jar at {jar:?}");
+}
+
+/// Finds, by a seeded search around the rest posture, two safe postures of the right arm whose
+/// joint-space path leaves the security box or collides on the way.
+fn unsafe_path(cell: &Cell) -> (Vec<f64>, Vec<f64>) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let rest = cell.arm(Side::Right).rest_q.clone();
+    let left = cell.arm(Side::Left).rest_q.clone();
+    let safe = |q: &[f64]| cell.check(Side::Right, q, &left).is_ok();
+    for _ in 0..20_000 {
+        let a: Vec<f64> = rest.iter().map(|r| r + rng.gen_range(-1.2..1.2)).collect();
+        let b: Vec<f64> = rest.iter().map(|r| r + rng.gen_range(-1.2..1.2)).collect();
+        if !safe(&a) || !safe(&b) {
+            continue;
+        }
+        let mid: Vec<f64> = a.iter().zip(&b).map(|(x, y)| 0.5 * (x + y)).collect();
+        if !safe(&mid) {
+            return (a, b);
+        }
+    }
+    panic!("no unsafe path found");
+}
+
+#[test]
+fn the_safety_controller_refuses_unsafe_targets_and_stops_unsafe_paths() {
+    let cell = Cell::load(root()).unwrap();
+    let mut w = world();
+    w.run_until(0.2);
+    // Straight down from the shoulder: through the table and out of the box.
+    let down = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let e = w.set_joint_targets("right_arm", &down).unwrap_err().to_string();
+    assert!(e.contains("right_arm") && e.contains("refused"), "{e}");
+    assert!(e.contains("security box") || e.contains("clearance"), "{e}");
+    let e = w.teleport_joints("right_arm", &down).unwrap_err().to_string();
+    assert!(e.contains("refused"), "{e}");
+    // The hand stays where it was.
+    w.run_until(0.5);
+    let q = w.joint_states().into_iter().find(|g| g.group == "right_arm").unwrap().position_rad;
+    let rest = &cell.arm(Side::Right).rest_q;
+    assert!(q.iter().zip(rest).all(|(a, b)| (a - b).abs() < 0.01), "{q:?}");
+
+    // Two safe postures whose path is not: the arm stops on the way, and is safe at every step.
+    let (a, b) = unsafe_path(&cell);
+    w.teleport_joints("right_arm", &a).unwrap();
+    w.run_until(0.7);
+    w.set_joint_targets("right_arm", &b).unwrap();
+    let left = cell.arm(Side::Left).rest_q.clone();
+    let mut stops = Vec::new();
+    let t = w.time_s();
+    while w.time_s() < t + 3.0 {
+        w.step();
+        stops.extend(w.take_safety_stops());
+        let q = w.joint_states().into_iter().find(|g| g.group == "right_arm").unwrap().position_rad;
+        // Never out of the security box (the measured posture lags the checked set-point by
+        // far less than the clearance).
+        let out = matches!(cell.check(Side::Right, &q, &left), Err(Infeasible::OutsideSecurityBox { .. }));
+        assert!(
+            !out,
+            "outside the security box at {q:?} (t {:.3}, a {a:.3?}, b {b:.3?}, stops {stops:?}): {:?}",
+            w.time_s(),
+            cell.check(Side::Right, &q, &left)
+        );
+    }
+    let q = w.joint_states().into_iter().find(|g| g.group == "right_arm").unwrap().position_rad;
+    assert!(cell.check(Side::Right, &q, &left).is_ok(), "stopped at an unsafe posture {q:?}");
+    println!("{stops:?}");
+    assert_eq!(stops.len(), 1, "{stops:?}");
+    assert!(stops[0].contains("safety stop of `right_arm`"), "{stops:?}");
+    let q = w.joint_states().into_iter().find(|g| g.group == "right_arm").unwrap().position_rad;
+    let dist_b: f64 = q.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(dist_b > 0.05, "the arm reached the target through an unsafe path");
 }

@@ -344,6 +344,32 @@ impl Articulation {
 
     /// Sets the targets of all actuated joints (rad), clamped to the limits.
     pub fn set_targets(&mut self, targets_rad: &[f64]) -> Result<(), SimError> {
+        let clamped = self.clamped_targets(targets_rad)?;
+        for (j, t) in self.joints.iter_mut().zip(clamped) {
+            j.target_rad = t;
+        }
+        Ok(())
+    }
+
+    /// The set-points [`Articulation::before_step`] would move to next (rad).
+    pub fn next_setpoints(&self, dt_s: f64) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let max = j.max_velocity_rad_s * dt_s;
+                j.setpoint_rad + (j.target_rad - j.setpoint_rad).clamp(-max, max)
+            })
+            .collect()
+    }
+
+    /// Current targets (rad).
+    pub fn targets(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.target_rad).collect()
+    }
+
+    /// Targets clamped into the position limits, as [`Articulation::set_targets`] would set
+    /// them; the same errors for a wrong count or a non-finite value.
+    pub fn clamped_targets(&self, targets_rad: &[f64]) -> Result<Vec<f64>, SimError> {
         if targets_rad.len() != self.joints.len() {
             return Err(SimError::Command(format!(
                 "group `{}` has {} joints, got {} targets",
@@ -358,10 +384,14 @@ impl Articulation {
                 self.group, self.joints[i].name
             )));
         }
-        for (j, t) in self.joints.iter_mut().zip(targets_rad) {
-            j.target_rad = t.clamp(j.lower_rad, j.upper_rad);
+        Ok(self.joints.iter().zip(targets_rad).map(|(j, t)| t.clamp(j.lower_rad, j.upper_rad)).collect())
+    }
+
+    /// Stops where the set-points are now: they become the targets.
+    pub fn hold(&mut self) {
+        for j in &mut self.joints {
+            j.target_rad = j.setpoint_rad;
         }
-        Ok(())
     }
 
     /// Moves the set-points towards the targets within the velocity limits and hands them to
@@ -369,9 +399,15 @@ impl Articulation {
     pub fn before_step(&mut self, world: &mut PhysicsWorld, dt_s: f64) {
         for j in &mut self.joints {
             let max = j.max_velocity_rad_s * dt_s;
-            j.setpoint_rad += (j.target_rad - j.setpoint_rad).clamp(-max, max);
-            j.integral_rad = (j.integral_rad + j.integral_per_s * dt_s * (j.setpoint_rad - j.position_rad))
-                .clamp(-MAX_INTEGRAL_RAD, MAX_INTEGRAL_RAD);
+            let step = (j.target_rad - j.setpoint_rad).clamp(-max, max);
+            j.setpoint_rad += step;
+            // Integrate only while the set-point rests: the lag of a moving joint is not a load
+            // to hold, and integrating it would wind up and overshoot when the joint stops.
+            if step == 0.0 {
+                j.integral_rad = (j.integral_rad
+                    + j.integral_per_s * dt_s * (j.setpoint_rad - j.position_rad))
+                    .clamp(-MAX_INTEGRAL_RAD, MAX_INTEGRAL_RAD);
+            }
             // The motor works on the wrapped angle; keep its target next to the measured one.
             let motor_target = j.setpoint_rad + j.integral_rad - (j.position_rad - wrap(j.position_rad));
             if let Some(ij) = world.impulse_joints.get_mut(j.handle, false) {

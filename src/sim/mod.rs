@@ -13,6 +13,7 @@
 //!   `config/cell_geometry.yaml` and its URDF: table, frame, two arms and their hands, in the
 //!   cell's world frame (origin on the table top, x towards the person, z up), the frame the
 //!   kinematics and the arm server use.
+//! - [`safety`]: the arms' safety controller (security box, table, frame, other arm).
 //! - [`camera`], [`render`]: OpenCV camera model and the marker renderer.
 //! - [`aruco`]: the `DICT_4X4_50` marker codes.
 //! - [`script`], [`cli`]: scripted runs and the `ambidex sim` commands; [`node`]: the bus-free
@@ -33,6 +34,7 @@ pub mod person;
 pub mod probe;
 pub mod render;
 pub mod robot;
+pub mod safety;
 pub mod scenario;
 pub mod script;
 pub mod thread;

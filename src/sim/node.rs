@@ -79,6 +79,9 @@ pub fn run_node(world: &mut World, bus: &mut dyn SimBus, pacing: Pacing, camera_
                 }
             }
             world.step();
+            for stop in world.take_safety_stops() {
+                bus.report_error(&stop);
+            }
             steps += 1;
             let t = world.time_s();
             bus.publish_joint_states(t, &world.joint_states());

@@ -99,6 +99,8 @@ pub struct RunReport {
     /// Time the lid came off its thread, if it did (s).
     pub lid_released_at_s: Option<f64>,
     pub max_fingertip_pressure_n: f64,
+    /// Arms the safety controller stopped, when and why ([`super::safety`]).
+    pub safety_stops: Vec<String>,
 }
 
 /// Runs `script` on `world`; `on_frame` gets a camera frame every `frame_every_s` if given.
@@ -118,6 +120,7 @@ pub fn run_script(
     let mut let_go_at = None;
     let mut released_at = None;
     let mut max_p = 0.0f64;
+    let mut safety_stops = Vec::new();
     let sample = |w: &World| Sample {
         time_s: w.time_s(),
         ground_truth: w.ground_truth(),
@@ -149,6 +152,7 @@ pub fn run_script(
             }
         }
         world.step();
+        safety_stops.extend(world.take_safety_stops());
         steps += 1;
         let gt = world.ground_truth();
         if let_go_at.is_none() && !gt.person_holding {
@@ -169,5 +173,6 @@ pub fn run_script(
         person_let_go_at_s: let_go_at,
         lid_released_at_s: released_at,
         max_fingertip_pressure_n: max_p,
+        safety_stops,
     })
 }

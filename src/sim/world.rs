@@ -20,8 +20,10 @@ use super::person::Person;
 use super::probe::{Probe, ProbeSpec};
 use super::render::{Exposure, GrayImage, MarkerView, Renderer};
 use super::robot::{build_robot, build_static_cell, CellModel, JointGroup, JointGroupState};
+use super::safety::{describe, side_of, SafetyGuard};
 use super::scenario::Scenario;
 use super::touch::{fingertip_forces, FingertipForce};
+use crate::kinematics::cell::{Cell, Side};
 use nalgebra as na;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -31,6 +33,9 @@ use std::path::{Path, PathBuf};
 
 /// Collision group of the static cell (table, frame bars).
 pub const GROUP_CELL: Group = Group::GROUP_3;
+
+/// How far ahead along its motion the safety controller checks a moving arm (s).
+pub const SAFETY_LOOKAHEAD_S: f64 = 0.05;
 
 /// The true state of the objects, for tests and recording only: a controller must use the
 /// vision node's estimate instead.
@@ -72,6 +77,10 @@ pub struct World {
     renderer: Renderer,
     /// Pixel noise has its own stream so that rendering or not does not change the physics.
     camera_rng: ChaCha8Rng,
+    /// The arms' safety controller (with the robot enabled).
+    safety: Option<SafetyGuard>,
+    /// Safety stops not yet taken by [`World::take_safety_stops`].
+    safety_stops: Vec<String>,
 }
 
 impl World {
@@ -116,8 +125,30 @@ impl World {
         let jar = Jar::build(&mut phys, &scenario.jar, &markers, world_from_jar);
         let person =
             Person::new(&mut phys, &scenario.person, jar.body, world_from_jar, scenario.jar.body_height_m);
-        let groups =
-            if scenario.robot.enabled { build_robot(&mut phys, &scenario.robot, &cell)? } else { Vec::new() };
+        let (groups, safety) = if scenario.robot.enabled {
+            let groups = build_robot(&mut phys, &scenario.robot, &cell)?;
+            let kin = Cell::new(cell.model.clone(), cell.geometry.clone())
+                .map_err(|e| SimError::invalid(&cell.geometry_path, "arms", e.to_string()))?;
+            let guard = SafetyGuard::new(kin);
+            // The start postures must be safe too.
+            let q = |name: &str| groups.iter().find(|g| g.name() == name).map(|g| g.art().targets());
+            if let (Some(r), Some(l)) = (q("right_arm"), q("left_arm")) {
+                for (group, side, me, other) in
+                    [("right_arm", Side::Right, &r, &l), ("left_arm", Side::Left, &l, &r)]
+                {
+                    guard.check(side, me, other).map_err(|e| {
+                        SimError::invalid(
+                            &cell.geometry_path,
+                            "robot.arm_start_q_rad",
+                            format!("the start posture of `{group}` is not safe: {}", describe(&e)),
+                        )
+                    })?;
+                }
+            }
+            (groups, Some(guard))
+        } else {
+            (Vec::new(), None)
+        };
 
         let mut tips = Vec::new();
         for g in &groups {
@@ -145,6 +176,8 @@ impl World {
             camera_blackout: false,
             renderer,
             camera_rng,
+            safety,
+            safety_stops: Vec::new(),
         })
     }
 
@@ -175,6 +208,7 @@ impl World {
         let press: f64 = self.forces.iter().filter(|f| f.touches_object).map(|f| f.pressure_n).sum();
         self.person.update(&mut self.phys, t, self.dt_s, press);
         self.jar.thread.before_step(&mut self.phys);
+        self.guard_arm_motion();
         for g in &mut self.groups {
             g.art_mut().before_step(&mut self.phys, self.dt_s);
         }
@@ -186,6 +220,45 @@ impl World {
         self.steps += 1;
         let objects = [self.jar.body_collider, self.jar.lid_collider];
         self.forces = fingertip_forces(&self.phys, &self.tips, &objects, self.dt_s);
+    }
+
+    /// Stops an arm whose next set-point the safety controller refuses (see [`super::safety`]).
+    fn guard_arm_motion(&mut self) {
+        let Some(guard) = &self.safety else { return };
+        let arm = |name: &str| self.groups.iter().position(|g| g.name() == name);
+        let (Some(r), Some(l)) = (arm("right_arm"), arm("left_arm")) else { return };
+        let next: Vec<Vec<f64>> =
+            [r, l].iter().map(|&i| self.groups[i].art().next_setpoints(self.dt_s)).collect();
+        let now: Vec<Vec<f64>> = [r, l]
+            .iter()
+            .map(|&i| self.groups[i].art().joints.iter().map(|j| j.setpoint_rad).collect())
+            .collect();
+        let mut stop = Vec::new();
+        // Check where the set-point will be a stopping time ahead at its present speed, not
+        // only the next step: the joints lag and overshoot their set-points a little.
+        let ahead = SAFETY_LOOKAHEAD_S / self.dt_s;
+        let ahead: Vec<Vec<f64>> =
+            (0..2).map(|k| now[k].iter().zip(&next[k]).map(|(a, b)| a + (b - a) * ahead).collect()).collect();
+        for (k, (idx, side)) in [(r, Side::Right), (l, Side::Left)].into_iter().enumerate() {
+            if next[k] == now[k] {
+                continue;
+            }
+            if let Err(e) = guard.check(side, &ahead[k], &next[1 - k]) {
+                stop.push((idx, describe(&e)));
+            }
+        }
+        let t = self.time_s();
+        for (idx, why) in stop {
+            let g = self.groups[idx].art_mut();
+            g.hold();
+            let at: Vec<f64> = g.joints.iter().map(|j| j.setpoint_rad).collect();
+            self.safety_stops.push(format!("t = {t:.3} s: safety stop of `{}` at {at:.3?}: {why}", g.group));
+        }
+    }
+
+    /// Safety stops since the last call: an arm the safety controller stopped, and why.
+    pub fn take_safety_stops(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.safety_stops)
     }
 
     /// Steps until `time_s` has passed `until_s`.
@@ -313,8 +386,23 @@ impl World {
     /// Commands joint targets (rad) of `group`: 7 for an arm (URDF order), 24 for a hand
     /// (canonical Shadow order). Targets are clamped to the limits and approached within the
     /// velocity limits.
+    /// An arm target that would leave the security box or come too near the table, the frame
+    /// or the other arm is refused ([`super::safety`]); the arm keeps its previous target.
     pub fn set_joint_targets(&mut self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
+        if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
+            let other = if side == Side::Right { "left_arm" } else { "right_arm" };
+            let me = self.group(group)?.art().clamped_targets(q_rad)?;
+            let other_q = self.group(other)?.art().targets();
+            guard.check_command(group, side, &me, &other_q)?;
+        }
         self.group_mut(group)?.set_targets(q_rad)
+    }
+
+    fn group(&self, group: &str) -> Result<&JointGroup, SimError> {
+        self.groups
+            .iter()
+            .find(|g| g.name() == group)
+            .ok_or_else(|| SimError::Command(format!("no joint group `{group}`")))
     }
 
     /// Puts `group` at `q_rad` at once (a start posture), without dynamics.
@@ -334,9 +422,36 @@ impl World {
                 }
                 art_q
             }
-            JointGroup::Arm(_) => q_rad.to_vec(),
+            JointGroup::Arm(a) => {
+                let q = a.clamped_targets(q_rad)?;
+                if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
+                    let other = if side == Side::Right { "left_arm" } else { "right_arm" };
+                    let other_q = self.group(other)?.art().targets();
+                    guard.check_command(group, side, &q, &other_q)?;
+                }
+                q
+            }
         };
-        self.groups[idx].art_mut().set_targets_now(&mut self.phys, &q)
+        let tip = |w: &World| {
+            let a = w.groups[idx].art();
+            *w.phys.bodies[a.links[&a.tip_link]].position()
+        };
+        let before = tip(self);
+        self.groups[idx].art_mut().set_targets_now(&mut self.phys, &q)?;
+        // The hand welded to an arm's flange moves with it.
+        if let Some(hand) = group.strip_suffix("_arm").map(|side| format!("{side}_hand")) {
+            let delta = tip(self) * before.inverse();
+            if let Some(h) = self.groups.iter().find(|g| g.name() == hand) {
+                for &b in h.art().links.values() {
+                    let body = &mut self.phys.bodies[b];
+                    let p = delta * *body.position();
+                    body.set_position(p, true);
+                    body.set_linvel(Vector::ZERO, true);
+                    body.set_angvel(Vector::ZERO, true);
+                }
+            }
+        }
+        Ok(())
     }
 
     fn group_mut(&mut self, group: &str) -> Result<&mut JointGroup, SimError> {
