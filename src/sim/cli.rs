@@ -195,10 +195,17 @@ pub struct BenchReport {
     pub threads: usize,
 }
 
-/// Times the physics (hands cycling between open and closed) and the renderer.
+/// Times the physics (hands cycling between open and closed, arms between their start posture
+/// and one 0.2 rad away, so the safety controller checks them) and the renderer.
 pub fn bench(s: &Scenario, root: &Path, seconds: f64, frames: usize) -> anyhow::Result<BenchReport> {
     let mut world = World::from_scenario(s, root)?;
     let groups = world.groups();
+    let arm_start: Vec<(String, Vec<f64>)> = world
+        .joint_states()
+        .into_iter()
+        .filter(|g| g.group.ends_with("_arm"))
+        .map(|g| (g.group, g.position_rad))
+        .collect();
     let steps = (seconds / world.dt_s()).round() as usize;
     let t0 = Instant::now();
     for k in 0..steps {
@@ -215,6 +222,14 @@ pub fn bench(s: &Scenario, root: &Path, seconds: f64, frames: usize) -> anyhow::
                     }
                     world.set_joint_targets(g, &q)?;
                 }
+            }
+            for (g, start) in &arm_start {
+                let q: Vec<f64> = start
+                    .iter()
+                    .zip([0.2, 0.1, 0.0, 0.2, 0.0, 0.1, 0.0])
+                    .map(|(q, d)| if closed { q + d } else { *q })
+                    .collect();
+                world.set_joint_targets(g, &q)?;
             }
         }
         world.step();

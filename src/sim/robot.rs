@@ -152,9 +152,8 @@ fn cell_groups() -> InteractionGroups {
 
 /// The static cell: every link of the cell URDF that fixed joints attach to the world (table,
 /// frame), except the arms' bases, as fixed bodies.
-pub fn build_static_cell(world: &mut PhysicsWorld, cell: &CellModel) -> Result<usize, SimError> {
+pub fn build_static_cell(world: &mut PhysicsWorld, cell: &CellModel) -> Result<(), SimError> {
     let bases = cell.arm_bases()?;
-    let mut built = 0;
     for (i, link) in cell.model.links.iter().enumerate() {
         if bases.contains(&i) || link.collisions.is_empty() {
             continue;
@@ -176,9 +175,8 @@ pub fn build_static_cell(world: &mut PhysicsWorld, cell: &CellModel) -> Result<u
                 world.colliders.insert_with_parent(col, h, &mut world.bodies);
             }
         }
-        built += 1;
     }
-    Ok(built)
+    Ok(())
 }
 
 /// Builds both arms and hands of the cell: each arm from its base link (on its mount) to its

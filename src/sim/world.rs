@@ -389,13 +389,22 @@ impl World {
     /// An arm target that would leave the security box or come too near the table, the frame
     /// or the other arm is refused ([`super::safety`]); the arm keeps its previous target.
     pub fn set_joint_targets(&mut self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
-        if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
-            let other = if side == Side::Right { "left_arm" } else { "right_arm" };
-            let me = self.group(group)?.art().clamped_targets(q_rad)?;
-            let other_q = self.group(other)?.art().targets();
-            guard.check_command(group, side, &me, &other_q)?;
+        if side_of(group).is_some() {
+            let q = self.group(group)?.art().clamped_targets(q_rad)?;
+            self.guard_target(group, &q)?;
         }
         self.group_mut(group)?.set_targets(q_rad)
+    }
+
+    /// Refuses an arm target (clamped into the limits) that the safety controller does not
+    /// pass with the other arm at its target.
+    fn guard_target(&self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
+        if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
+            let other = if side == Side::Right { "left_arm" } else { "right_arm" };
+            let other_q = self.group(other)?.art().targets();
+            guard.check_command(group, side, q_rad, &other_q)?;
+        }
+        Ok(())
     }
 
     fn group(&self, group: &str) -> Result<&JointGroup, SimError> {
@@ -424,11 +433,7 @@ impl World {
             }
             JointGroup::Arm(a) => {
                 let q = a.clamped_targets(q_rad)?;
-                if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
-                    let other = if side == Side::Right { "left_arm" } else { "right_arm" };
-                    let other_q = self.group(other)?.art().targets();
-                    guard.check_command(group, side, &q, &other_q)?;
-                }
+                self.guard_target(group, &q)?;
                 q
             }
         };
