@@ -35,6 +35,25 @@ fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
     })
     .unwrap_err();
     assert!(e.to_string().contains("commands[0]") && e.to_string().contains("24"), "{e}");
+    // An arm posture through the table is refused by the safety controller, with the reason.
+    let unsafe_arm = dir.join("unsafe_arm.yaml");
+    std::fs::write(
+        &unsafe_arm,
+        "duration_s: 1\ncommands:\n  - {at_s: 0, group: right_arm, q_rad: [0, 0, 0, 0, 0, 0, 0]}\n",
+    )
+    .unwrap();
+    let e = run(Command::Run {
+        scenario: root().join("config/scenarios/handover.yaml"),
+        script: unsafe_arm,
+        json: true,
+        seed: None,
+        frames: None,
+        frame_every_s: 0.5,
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("commands[0]: group `right_arm`") && e.contains("refused"), "{e}");
+    assert!(e.contains("security box") || e.contains("clearance"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -131,9 +131,10 @@ pub fn run_script(
         while next < cmds.len() && cmds[next].at_s <= world.time_s() + 1e-12 {
             let c = &cmds[next];
             if let Some(g) = &c.group {
-                world
-                    .set_joint_targets(g, &c.q_rad)
-                    .map_err(|e| SimError::Command(format!("script commands[{next}]: {e}")))?;
+                world.set_joint_targets(g, &c.q_rad).map_err(|e| match e {
+                    SimError::Command(m) => SimError::Command(format!("script commands[{next}]: {m}")),
+                    other => SimError::Command(format!("script commands[{next}]: {other}")),
+                })?;
             }
             if c.let_go {
                 world.person_let_go();
