@@ -192,7 +192,7 @@ pub fn build_robot(
     for (side, g) in [("right", &cell.geometry.arms.right), ("left", &cell.geometry.arms.left)] {
         let base = cell.link(&g.base_link, &format!("arms.{side}.base_link"))?;
         let flange = cell.link(&g.flange_link, &format!("arms.{side}.flange_link"))?;
-        let mounts: Vec<usize> = m.links[flange].child_joints.clone();
+        let mounts = &m.links[flange].child_joints;
         let [mount] = mounts.as_slice() else {
             return Err(SimError::invalid(
                 &cell.geometry_path,
