@@ -8,6 +8,18 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// `ambidex sim run config/scenarios/handover.yaml --script SCRIPT --json`.
+fn run_handover(script: PathBuf) -> anyhow::Result<i32> {
+    run(Command::Run {
+        scenario: root().join("config/scenarios/handover.yaml"),
+        script,
+        json: true,
+        seed: None,
+        frames: None,
+        frame_every_s: 0.5,
+    })
+}
+
 #[test]
 fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
     let code = run(Command::Run {
@@ -25,15 +37,7 @@ fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
     let bad = dir.join("bad_script.yaml");
     std::fs::write(&bad, "duration_s: 1\ncommands:\n  - {at_s: 0, group: right_hand, q_rad: [0.1]}\n")
         .unwrap();
-    let e = run(Command::Run {
-        scenario: root().join("config/scenarios/handover.yaml"),
-        script: bad,
-        json: true,
-        seed: None,
-        frames: None,
-        frame_every_s: 0.5,
-    })
-    .unwrap_err();
+    let e = run_handover(bad).unwrap_err();
     assert!(e.to_string().contains("commands[0]") && e.to_string().contains("24"), "{e}");
     // An arm posture through the table is refused by the safety controller, with the reason.
     let unsafe_arm = dir.join("unsafe_arm.yaml");
@@ -42,16 +46,7 @@ fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
         "duration_s: 1\ncommands:\n  - {at_s: 0, group: right_arm, q_rad: [0, 0, 0, 0, 0, 0, 0]}\n",
     )
     .unwrap();
-    let e = run(Command::Run {
-        scenario: root().join("config/scenarios/handover.yaml"),
-        script: unsafe_arm,
-        json: true,
-        seed: None,
-        frames: None,
-        frame_every_s: 0.5,
-    })
-    .unwrap_err()
-    .to_string();
+    let e = run_handover(unsafe_arm).unwrap_err().to_string();
     assert!(e.contains("commands[0]: group `right_arm`") && e.contains("refused"), "{e}");
     assert!(e.contains("security box") || e.contains("clearance"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
