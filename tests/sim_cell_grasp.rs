@@ -34,9 +34,8 @@ fn cell_at_the_jar() -> (World, Vec<f64>, Vec<f64>) {
     ));
     let palm_pos = centre.coords - rot * proto.palm_from_object.translation.vector;
     let world_from_palm = na::Isometry3::from_parts(na::Translation3::from(palm_pos), rot);
-    let model =
-        ambidex::kinematics::urdf_loader::load_urdf_file(root().join("config/robots/ambidex_cell.urdf"))
-            .unwrap();
+    // The cell's own URDF model (loaded by `Cell::load`), not a second read of the file.
+    let model = &cell.model;
     let palm_from_grasp = model.joints[model.joint_index("right_grasp_joint").unwrap()].parent_from_joint;
     let arm = cell.arm(Side::Right);
     let left_rest = cell.arm(Side::Left).rest_q.clone();

@@ -367,6 +367,16 @@ impl Articulation {
         self.joints.iter().map(|j| j.target_rad).collect()
     }
 
+    /// Current set-points (rad).
+    pub fn setpoints(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.setpoint_rad).collect()
+    }
+
+    /// True while some set-point has not reached its target.
+    pub fn is_moving(&self) -> bool {
+        self.joints.iter().any(|j| j.setpoint_rad != j.target_rad)
+    }
+
     /// Targets clamped into the position limits, as [`Articulation::set_targets`] would set
     /// them; the same errors for a wrong count or a non-finite value.
     pub fn clamped_targets(&self, targets_rad: &[f64]) -> Result<Vec<f64>, SimError> {

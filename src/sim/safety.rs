@@ -31,10 +31,22 @@ pub struct SafetyGuard {
 
 /// The side of an arm group (`right_arm`, `left_arm`).
 pub fn side_of(group: &str) -> Option<Side> {
-    match group {
-        "right_arm" => Some(Side::Right),
-        "left_arm" => Some(Side::Left),
-        _ => None,
+    [Side::Right, Side::Left].into_iter().find(|&s| arm_group(s) == group)
+}
+
+/// The joint group of the arm on `side`.
+pub fn arm_group(side: Side) -> &'static str {
+    match side {
+        Side::Right => "right_arm",
+        Side::Left => "left_arm",
+    }
+}
+
+/// The other arm's side.
+pub fn other_side(side: Side) -> Side {
+    match side {
+        Side::Right => Side::Left,
+        Side::Left => Side::Right,
     }
 }
 

@@ -131,9 +131,12 @@ pub fn run_script(
         while next < cmds.len() && cmds[next].at_s <= world.time_s() + 1e-12 {
             let c = &cmds[next];
             if let Some(g) = &c.group {
-                world.set_joint_targets(g, &c.q_rad).map_err(|e| match e {
-                    SimError::Command(m) => SimError::Command(format!("script commands[{next}]: {m}")),
-                    other => SimError::Command(format!("script commands[{next}]: {other}")),
+                world.set_joint_targets(g, &c.q_rad).map_err(|e| {
+                    let why = match e {
+                        SimError::Command(m) => m,
+                        other => other.to_string(),
+                    };
+                    SimError::Command(format!("script commands[{next}]: {why}"))
                 })?;
             }
             if c.let_go {

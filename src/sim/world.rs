@@ -20,7 +20,7 @@ use super::person::Person;
 use super::probe::{Probe, ProbeSpec};
 use super::render::{Exposure, GrayImage, MarkerView, Renderer};
 use super::robot::{build_robot, build_static_cell, CellModel, JointGroup, JointGroupState};
-use super::safety::{describe, side_of, SafetyGuard};
+use super::safety::{arm_group, describe, other_side, side_of, SafetyGuard};
 use super::scenario::Scenario;
 use super::touch::{fingertip_forces, FingertipForce};
 use crate::kinematics::cell::{Cell, Side};
@@ -131,16 +131,18 @@ impl World {
                 .map_err(|e| SimError::invalid(&cell.geometry_path, "arms", e.to_string()))?;
             let guard = SafetyGuard::new(kin);
             // The start postures must be safe too.
-            let q = |name: &str| groups.iter().find(|g| g.name() == name).map(|g| g.art().targets());
-            if let (Some(r), Some(l)) = (q("right_arm"), q("left_arm")) {
-                for (group, side, me, other) in
-                    [("right_arm", Side::Right, &r, &l), ("left_arm", Side::Left, &l, &r)]
-                {
-                    guard.check(side, me, other).map_err(|e| {
+            let q = |side| groups.iter().find(|g| g.name() == arm_group(side)).map(|g| g.art().targets());
+            for side in [Side::Right, Side::Left] {
+                if let (Some(me), Some(other)) = (q(side), q(other_side(side))) {
+                    guard.check(side, &me, &other).map_err(|e| {
                         SimError::invalid(
                             &cell.geometry_path,
                             "robot.arm_start_q_rad",
-                            format!("the start posture of `{group}` is not safe: {}", describe(&e)),
+                            format!(
+                                "the start posture of `{}` is not safe: {}",
+                                arm_group(side),
+                                describe(&e)
+                            ),
                         )
                     })?;
                 }
@@ -225,14 +227,14 @@ impl World {
     /// Stops an arm whose next set-point the safety controller refuses (see [`super::safety`]).
     fn guard_arm_motion(&mut self) {
         let Some(guard) = &self.safety else { return };
-        let arm = |name: &str| self.groups.iter().position(|g| g.name() == name);
-        let (Some(r), Some(l)) = (arm("right_arm"), arm("left_arm")) else { return };
+        let arm = |side| self.groups.iter().position(|g| g.name() == arm_group(side));
+        let (Some(r), Some(l)) = (arm(Side::Right), arm(Side::Left)) else { return };
+        if !self.groups[r].art().is_moving() && !self.groups[l].art().is_moving() {
+            return;
+        }
         let next: Vec<Vec<f64>> =
             [r, l].iter().map(|&i| self.groups[i].art().next_setpoints(self.dt_s)).collect();
-        let now: Vec<Vec<f64>> = [r, l]
-            .iter()
-            .map(|&i| self.groups[i].art().joints.iter().map(|j| j.setpoint_rad).collect())
-            .collect();
+        let now: Vec<Vec<f64>> = [r, l].iter().map(|&i| self.groups[i].art().setpoints()).collect();
         let mut stop = Vec::new();
         // Check where the set-point will be a stopping time ahead at its present speed, not
         // only the next step: the joints lag and overshoot their set-points a little.
@@ -251,7 +253,7 @@ impl World {
         for (idx, why) in stop {
             let g = self.groups[idx].art_mut();
             g.hold();
-            let at: Vec<f64> = g.joints.iter().map(|j| j.setpoint_rad).collect();
+            let at = g.setpoints();
             self.safety_stops.push(format!("t = {t:.3} s: safety stop of `{}` at {at:.3?}: {why}", g.group));
         }
     }
@@ -400,8 +402,7 @@ impl World {
     /// pass with the other arm at its target.
     fn guard_target(&self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
         if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
-            let other = if side == Side::Right { "left_arm" } else { "right_arm" };
-            let other_q = self.group(other)?.art().targets();
+            let other_q = self.group(arm_group(other_side(side)))?.art().targets();
             guard.check_command(group, side, q_rad, &other_q)?;
         }
         Ok(())
