@@ -12,7 +12,7 @@
 //!   position-controlled impulse joints; the Shadow hand's coupling and fingertips; the cell of
 //!   `config/cell_geometry.yaml` and its URDF: table, frame, two arms and their hands, in the
 //!   cell's world frame (origin on the table top, x towards the person, z up), the frame the
-//!   kinematics and the arm server use.
+//!   kinematics and the reach map use.
 //! - [`safety`]: the arms' safety controller (security box, table, frame, other arm).
 //! - [`camera`], [`render`]: OpenCV camera model and the marker renderer.
 //! - [`aruco`]: the `DICT_4X4_50` marker codes.

@@ -5,8 +5,8 @@
 //!
 //! The arms' links do not feel gravity: the PA-10's servo controller compensates it, and
 //! the stiff position motors stand for its high-gain joint loops; the hands do feel it.
-//! Robot links collide with objects and the cell but not with each other (the arm server
-//! predicts self- and arm-arm collisions before it moves).
+//! Robot links collide with objects and the cell but not with each other: the safety
+//! controller ([`super::safety`]) keeps the arms clear of each other and of their shoulders.
 
 use super::articulation::{fixed_pose_from_root, load_model, shape_of, Articulation, BaseMode, Gains};
 use super::convert::to_pose;

@@ -2,7 +2,7 @@
 //! box of `config/cell_geometry.yaml` or into the table, the frame or the other arm, whoever
 //! commands it (a script, the bus, a test).
 //!
-//! It uses the kinematics' [`Cell`] check (the one the reach map and the arm server use: the
+//! It uses the kinematics' [`Cell`] check (the one the reach map uses: the
 //! arm's and hand's capsules inside the box and `clearance_m` clear of the environment, of the
 //! other arm and of the arm's own shoulder). Two guards:
 //! - a commanded target that fails the check is refused with the reason (the arm keeps its

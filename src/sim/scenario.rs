@@ -267,7 +267,7 @@ pub struct RobotSpec {
     pub enabled: bool,
     /// The cell geometry (relative to the repository root): its URDF gives the table, the
     /// frame, the two arms on their mounts and the hands on their flanges, in the cell's
-    /// world frame; the same file the kinematics and the arm server read.
+    /// world frame; the same file the kinematics and the reach map read.
     pub cell: PathBuf,
     /// Posture both arms start in (rad, URDF joint order); `null` = each arm's `rest_q_rad`
     /// of the cell geometry.
