@@ -6,18 +6,26 @@
 # `object` is the nominal object of the prototype (used by tests and the kinematic hand).
 prototypes:
   power:
-    description: whole-hand wrap around a jar body or a large lid, thumb opposing the fingers
+    description: >-
+      whole-hand grasp of a jar body from the side, carrying it: palm against the body, the
+      four fingers curled under its base, the thumb across its side
     fingers: [thumb, index, middle, ring, little]
-    pre_shape_deg: {THJ5: 0, THJ4: 10, LFJ5: 10}
-    target_deg: {FFJ3: 74.5, FFJ2: 80.2, FFJ1: 68.8, MFJ3: 74.5, MFJ2: 80.2, MFJ1: 68.8,
-                 RFJ3: 74.5, RFJ2: 80.2, RFJ1: 68.8, LFJ5: 28.6, LFJ3: 74.5, LFJ2: 80.2, LFJ1: 68.8,
-                 THJ5: 51.6, THJ4: 68.8, THJ2: 28.6, THJ1: 57.3}
-    palm_from_object: {xyz_m: [0.0, -0.045, 0.13], rpy_rad: [0.0, 1.5707963, 0.0]}
+    pre_shape_deg: {THJ4: 10}
+    # Fingers: J3 90 under the base, J2 = J1 60 curling up into it. The thumb (THJ5 30,
+    # THJ4 70) lies across the body's side, towards the fingers.
+    target_deg: {FFJ3: 90, FFJ2: 60, FFJ1: 60, MFJ3: 90, MFJ2: 60, MFJ1: 60,
+                 RFJ3: 90, RFJ2: 60, RFJ1: 60, LFJ3: 90, LFJ2: 60, LFJ1: 60,
+                 THJ5: 30, THJ4: 70, THJ2: 20, THJ1: 40}
+    # The jar body's centre: 5.5 cm in front of the palm (its 3.2 cm half-depth, the palm's
+    # 2 cm, 3 mm clear), 3.5 cm along the fingers, so that its base (4.5 cm below the
+    # centre) is 1.5 cm short of the knuckles; its axis along the fingers.
+    palm_from_object: {xyz_m: [0.0, -0.055, 0.035], rpy_rad: [0.0, 0.0, 0.0]}
     force_threshold_n: 1.0
     min_touching_fingers: 3
-    # Once the fingers touch, close 20 degrees further: the grip that carries the jar.
-    squeeze_deg: 20
-    object: {cylinder: {radius_m: 0.035, half_length_m: 0.08}}
+    # Once the fingers touch, close 15 degrees further: the grip that carries the jar
+    # (30 pushes the base up and tips the jar; docs/hand.md).
+    squeeze_deg: 15
+    object: {cylinder: {radius_m: 0.032, half_length_m: 0.045}}
   pinch:
     description: thumb against index fingertip, for small objects
     fingers: [thumb, index]

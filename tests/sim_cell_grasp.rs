@@ -1,13 +1,14 @@
 //! The whole cell: the right arm, solved by the kinematics' IK, brings its Shadow hand (the
 //! cell URDF's) to the power prototype's hand-object transform on the jar the person holds;
-//! the grasp routine closes the simulated fingers until they touch and squeezes. An open hand
-//! in the same place does not hold the jar when the person lets go.
+//! the grasp routine closes the simulated fingers until they touch and squeezes, and the hand
+//! carries the jar when the person lets go. An open hand in the same place does not.
 
 use ambidex::hand::grasp::{grasp, GraspSet, RoutineConfig};
 use ambidex::hand::sim_backend::SimHand;
 use ambidex::hand::HandModel;
 use ambidex::kinematics::cell::{Cell, Side};
 use ambidex::kinematics::ik::{IkConfig, IkSolver, IkStatus, IkTarget, NullSpaceObjective};
+use ambidex::sim::script::{run_script, Script};
 use ambidex::sim::{Scenario, World};
 use nalgebra as na;
 use std::path::Path;
@@ -27,10 +28,10 @@ fn cell_at_the_jar() -> (World, Vec<f64>, Vec<f64>) {
     let jar = w.ground_truth().world_from_jar;
     // The prototype's object (a cylinder, z its axis) on the jar's axis at mid-height.
     let centre = jar * na::Point3::new(0.0, 0.0, 0.5 * s.jar.body_height_m);
-    // Palm beside the jar on the robot's right: its x up the jar axis, its fingers (z) along
-    // world +x, away from the robot, its face (-y) towards the jar (world +y).
+    // Palm beside the jar on the robot's right, its face (-y) towards the jar (world +y), its
+    // fingers (z) down along the jar's axis, the thumb (x) towards the person (world +x).
     let rot = na::UnitQuaternion::from_rotation_matrix(&na::Rotation3::from_matrix_unchecked(
-        na::Matrix3::from_columns(&[na::Vector3::z(), -na::Vector3::y(), na::Vector3::x()]),
+        na::Matrix3::from_columns(&[na::Vector3::x(), -na::Vector3::y(), -na::Vector3::z()]),
     ));
     let palm_pos = centre.coords - rot * proto.palm_from_object.translation.vector;
     let world_from_palm = na::Isometry3::from_parts(na::Translation3::from(palm_pos), rot);
@@ -89,7 +90,7 @@ fn jar_z(w: &World) -> f64 {
 }
 
 #[test]
-fn the_arm_brings_the_cell_hand_to_the_jar_and_the_power_grasp_touches_and_squeezes() {
+fn the_arm_brings_the_cell_hand_to_the_jar_and_the_power_grasp_carries_it() {
     let (mut w, q_pre, q_grasp) = cell_at_the_jar();
     reach(&mut w, &q_pre, &q_grasp);
     assert!(w.ground_truth().person_holding);
@@ -112,17 +113,25 @@ fn the_arm_brings_the_cell_hand_to_the_jar_and_the_power_grasp_touches_and_squee
     assert!(outcome.forces_n.iter().all(|f| f.is_finite() && *f < 40.0), "{outcome:?}");
     // The hand did not fling the jar: the person still holds it within a few centimetres of
     // where it was presented.
-    let jar = w.ground_truth().world_from_jar.translation.vector;
+    let jar = w.ground_truth().world_from_jar;
     assert!(w.ground_truth().person_holding);
-    assert!((jar - nalgebra::Vector3::new(0.45, 0.0, 0.20)).norm() < 0.1, "jar at {jar:?}");
-    // Whether the cell hand then carries the jar alone is not asserted: with this prototype it
-    // holds for some squeezes and not for others a few degrees away (docs/hand.md). Printed.
+    assert!((jar.translation.vector - na::Vector3::new(0.45, 0.0, 0.20)).norm() < 0.1, "jar at {jar:?}");
+    // The person lets go: the hand carries the jar. The compliant fingers give a little as
+    // they take its weight, then hold it still, upright.
     let z0 = jar_z(&w);
     w.person_let_go();
     let t = w.time_s();
     w.run_until(t + 1.0);
-    println!("jar dropped {:.4} m in the 1 s after the person let go", z0 - jar_z(&w));
-    assert!(!w.ground_truth().person_holding);
+    let drop_1s = z0 - jar_z(&w);
+    w.run_until(t + 2.0);
+    let drop_2s = z0 - jar_z(&w);
+    let after = w.ground_truth();
+    let tilt_deg = (after.world_from_jar.rotation * na::Vector3::z()).angle(&na::Vector3::z()).to_degrees();
+    println!("jar dropped {drop_1s:.4} m after 1 s, {drop_2s:.4} m after 2 s; tilted {tilt_deg:.1} deg");
+    assert!(!after.person_holding);
+    assert!(drop_2s.abs() < 0.02, "the hand let the jar move {drop_2s} m");
+    assert!((drop_2s - drop_1s).abs() < 0.0025, "the jar is still moving: {drop_1s} -> {drop_2s} m");
+    assert!(tilt_deg < 15.0, "the jar tipped {tilt_deg} deg in the hand");
 }
 
 #[test]
@@ -135,4 +144,43 @@ fn an_open_cell_hand_at_the_jar_lets_it_fall() {
     w.run_until(t + 1.0);
     let drop = z0 - jar_z(&w);
     assert!(drop > 0.1, "an open hand held the jar (drop {drop} m)");
+}
+
+#[test]
+fn the_shipped_power_grasp_script_carries_the_jar() {
+    // `ambidex sim run config/scenarios/power_grasp.yaml --script
+    // config/scenarios/scripts/power_grasp.yaml`: the script's arm postures are this test's
+    // IK solutions (to the 3 decimals it prints), so it moves to the prototype's pose.
+    let (_, q_pre, q_grasp) = cell_at_the_jar();
+    let script = Script::load(&root().join("config/scenarios/scripts/power_grasp.yaml")).unwrap();
+    let arm: Vec<&Vec<f64>> = script
+        .commands
+        .iter()
+        .filter(|c| c.group.as_deref() == Some("right_arm"))
+        .map(|c| &c.q_rad)
+        .collect();
+    for (shipped, solved) in arm.iter().zip([&q_pre, &q_grasp]) {
+        let off = shipped.iter().zip(solved).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(off < 1.5e-3, "the script's arm posture {shipped:?} is not the IK's {solved:.3?}");
+    }
+    let s = Scenario::load(&root().join("config/scenarios/power_grasp.yaml")).unwrap();
+    let mut w = World::from_scenario(&s, root()).unwrap();
+    let report = run_script(&mut w, &script, None, |_, _| {}).unwrap();
+    assert!(report.safety_stops.is_empty(), "{:?}", report.safety_stops);
+    let at = |t: f64| {
+        report.samples.iter().find(|smp| (smp.time_s - t).abs() < 1e-6).unwrap().ground_truth.clone()
+    };
+    let (late, last) = (at(8.0), at(script.duration_s - script.sample_every_s));
+    assert!(!last.person_holding && report.person_let_go_at_s.is_some());
+    let jar = last.world_from_jar;
+    let tilt_deg = (jar.rotation * na::Vector3::z()).angle(&na::Vector3::z()).to_degrees();
+    println!(
+        "jar at {:.4?}, tilted {tilt_deg:.1} deg, {:.1} s after the person let go",
+        jar.translation.vector,
+        last.time_s - 6.0
+    );
+    assert!((jar.translation.vector - na::Vector3::new(0.45, 0.0, 0.20)).norm() < 0.05, "jar at {jar:?}");
+    assert!(tilt_deg < 10.0, "the jar tipped {tilt_deg} deg");
+    let creep = (late.world_from_jar.translation.vector - jar.translation.vector).norm();
+    assert!(creep < 0.003, "the jar still moves: {creep} m in the last {} s", last.time_s - late.time_s);
 }

@@ -15,7 +15,7 @@ pub enum Command {
     /// Run a scenario driven by a script of joint targets and print what happened.
     #[command(
         long_about = "Run a scenario driven by a script of joint targets and print what happened.\n\n\
-        Example: ambidex sim run config/scenarios/handover.yaml --script config/scenarios/scripts/power_grasp.yaml --json"
+        Example: ambidex sim run config/scenarios/power_grasp.yaml --script config/scenarios/scripts/power_grasp.yaml --json"
     )]
     Run {
         /// Scenario YAML (config/scenarios/*.yaml).
