@@ -81,11 +81,11 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
     Turned { turns_per_cycle_deg: lid_turns * 360.0 / cycles as f64, lid_turns, max_force_n }
 }
 
-/// The manifold turns the 2.5 and 3.5 cm lids by 20 degrees or more per cycle: the 30
-/// is not a robust property yet (2.5 cm turns 25-38 deg and 3.5 cm 25-33 deg depending on
-/// where the jar is held and on details of the servo model, see docs/hand.md). It does not yet
-/// turn the 1.5 cm lid and turns the unseen 2.2 cm one only a little against the default
-/// thread: the test prints their figures and checks only that nothing breaks.
+/// The manifold turns the 3.5 cm lid by 30 degrees or more per cycle (the figure) and
+/// the 2.5 cm lid by 20 or more: 2.5 cm turns 20-33 deg depending on the squeeze, 3.5 cm
+/// 37-40 (docs/hand.md). The unseen 2.2 cm lid turns 19-33 deg and the 1.5 cm lid does not
+/// turn against the default thread: the test prints their figures and checks only that
+/// nothing breaks.
 #[test]
 fn ukr_cycle_turns_lids_in_the_simulated_world() {
     let mut per_cycle = Vec::new();
@@ -103,7 +103,7 @@ fn ukr_cycle_turns_lids_in_the_simulated_world() {
         assert!(t.lid_turns >= -1e-6, "radius {radius_m}: {} turns", t.lid_turns);
         per_cycle.push((radius_m, t.turns_per_cycle_deg));
     }
-    for ((radius_m, deg), goal) in per_cycle[..2].iter().zip([20.0, 20.0]) {
+    for ((radius_m, deg), goal) in per_cycle[..2].iter().zip([20.0, 30.0]) {
         assert!(*deg >= goal, "radius {radius_m}: {deg:.1} deg per cycle, expected >= {goal}");
     }
 }

@@ -112,7 +112,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="right_FFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="right_FFtip"/>
   <link name="right_MFknuckle"/>
@@ -123,7 +124,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="right_MFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="right_MFtip"/>
   <link name="right_RFknuckle"/>
@@ -134,7 +136,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="right_RFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="right_RFtip"/>
   <link name="right_LFmetacarpal"/>
@@ -146,7 +149,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="right_LFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="right_LFtip"/>
   <link name="right_THbase"/>
@@ -158,7 +162,8 @@
     <collision><origin xyz="0 0 0.016" rpy="0 0 0"/><geometry><cylinder radius="0.011" length="0.032"/></geometry></collision>
   </link>
   <link name="right_THdistal">
-    <collision><origin xyz="0 0 0.01375" rpy="0 0 0"/><geometry><cylinder radius="0.01" length="0.0275"/></geometry></collision>
+    <collision><origin xyz="0 0 0.00875" rpy="0 0 0"/><geometry><cylinder radius="0.01" length="0.0175"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0175" rpy="0 0 0"/><geometry><sphere radius="0.01"/></geometry></collision>
   </link>
   <link name="right_THtip"/>
   <link name="right_grasp"/>
@@ -396,7 +401,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="left_FFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="left_FFtip"/>
   <link name="left_MFknuckle"/>
@@ -407,7 +413,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="left_MFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="left_MFtip"/>
   <link name="left_RFknuckle"/>
@@ -418,7 +425,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="left_RFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="left_RFtip"/>
   <link name="left_LFmetacarpal"/>
@@ -430,7 +438,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="left_LFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="left_LFtip"/>
   <link name="left_THbase"/>
@@ -442,7 +451,8 @@
     <collision><origin xyz="0 0 0.016" rpy="0 0 0"/><geometry><cylinder radius="0.011" length="0.032"/></geometry></collision>
   </link>
   <link name="left_THdistal">
-    <collision><origin xyz="0 0 0.01375" rpy="0 0 0"/><geometry><cylinder radius="0.01" length="0.0275"/></geometry></collision>
+    <collision><origin xyz="0 0 0.00875" rpy="0 0 0"/><geometry><cylinder radius="0.01" length="0.0175"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0175" rpy="0 0 0"/><geometry><sphere radius="0.01"/></geometry></collision>
   </link>
   <link name="left_THtip"/>
   <link name="left_grasp"/>

@@ -7,7 +7,9 @@
      the original files. Coupling: J1 and J2 of each finger are driven by one tendon pair (Shadow's
      "J0" = J1 + J2, with J1 <= J2); modelled as <mimic> J1 = J2, i.e. the equal split of J0.
      The left hand is the mirror image of the right in the palm's x axis. Collision shapes are
-     simple cylinders/boxes; "grasp" is the lid grasp frame used by the reachability map. -->
+     simple cylinders/boxes, the distal links capped by a sphere at the tip (a rounded pad: two
+     cylinders side by side touch along a line, whose contact point the physics engine jumps
+     along); "grasp" is the lid grasp frame used by the reachability map. -->
 <robot name="shadow_hand_left">
   <link name="forearm">
     <collision><origin xyz="0 0 0.095" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.19"/></geometry></collision>
@@ -24,7 +26,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="FFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="FFtip"/>
   <link name="MFknuckle"/>
@@ -35,7 +38,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="MFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="MFtip"/>
   <link name="RFknuckle"/>
@@ -46,7 +50,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="RFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="RFtip"/>
   <link name="LFmetacarpal"/>
@@ -58,7 +63,8 @@
     <collision><origin xyz="0 0 0.0125" rpy="0 0 0"/><geometry><cylinder radius="0.009" length="0.025"/></geometry></collision>
   </link>
   <link name="LFdistal">
-    <collision><origin xyz="0 0 0.013" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></collision>
+    <collision><origin xyz="0 0 0.009" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.018"/></geometry></collision>
+    <collision><origin xyz="0 0 0.018" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
   </link>
   <link name="LFtip"/>
   <link name="THbase"/>
@@ -70,7 +76,8 @@
     <collision><origin xyz="0 0 0.016" rpy="0 0 0"/><geometry><cylinder radius="0.011" length="0.032"/></geometry></collision>
   </link>
   <link name="THdistal">
-    <collision><origin xyz="0 0 0.01375" rpy="0 0 0"/><geometry><cylinder radius="0.01" length="0.0275"/></geometry></collision>
+    <collision><origin xyz="0 0 0.00875" rpy="0 0 0"/><geometry><cylinder radius="0.01" length="0.0175"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0175" rpy="0 0 0"/><geometry><sphere radius="0.01"/></geometry></collision>
   </link>
   <link name="THtip"/>
   <link name="grasp"/>
