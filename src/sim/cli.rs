@@ -111,18 +111,28 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 let gt = &report.final_state.ground_truth;
+                let jar = gt.world_from_jar;
+                let p = jar.translation.vector;
+                let tilt_deg =
+                    (jar.rotation * nalgebra::Vector3::z()).angle(&nalgebra::Vector3::z()).to_degrees();
                 println!(
-                    "{}: {} steps at {} Hz; lid {:.3} turns (released: {}), rise {:.4} m; jar at {:?}; person holding: {}; max fingertip pressure {:.2} N",
+                    "{}: {} steps at {} Hz; lid {:.3} turns (released: {}), rise {:.4} m; jar at [{:.3}, {:.3}, {:.3}] m, tilted {:.1} deg; person holding: {}; max fingertip pressure {:.2} N",
                     s.name,
                     report.steps,
                     report.physics_rate_hz,
                     gt.lid_turns,
                     gt.lid_released,
                     gt.lid_rise_m,
-                    gt.world_from_jar.translation.vector.as_slice(),
+                    p.x,
+                    p.y,
+                    p.z,
+                    tilt_deg,
                     gt.person_holding,
                     report.max_fingertip_pressure_n
                 );
+                for stop in &report.safety_stops {
+                    println!("  {stop}");
+                }
             }
             Ok(0)
         }
