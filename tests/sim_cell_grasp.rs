@@ -126,7 +126,7 @@ fn the_arm_brings_the_cell_hand_to_the_jar_and_the_power_grasp_carries_it() {
     w.run_until(t + 2.0);
     let drop_2s = z0 - jar_z(&w);
     let after = w.ground_truth();
-    let tilt_deg = (after.world_from_jar.rotation * na::Vector3::z()).angle(&na::Vector3::z()).to_degrees();
+    let tilt_deg = after.jar_tilt_deg();
     println!("jar dropped {drop_1s:.4} m after 1 s, {drop_2s:.4} m after 2 s; tilted {tilt_deg:.1} deg");
     assert!(!after.person_holding);
     assert!(drop_2s.abs() < 0.02, "the hand let the jar move {drop_2s} m");
@@ -173,7 +173,7 @@ fn the_shipped_power_grasp_script_carries_the_jar() {
     let (late, last) = (at(8.0), at(script.duration_s - script.sample_every_s));
     assert!(!last.person_holding && report.person_let_go_at_s.is_some());
     let jar = last.world_from_jar;
-    let tilt_deg = (jar.rotation * na::Vector3::z()).angle(&na::Vector3::z()).to_degrees();
+    let tilt_deg = last.jar_tilt_deg();
     println!(
         "jar at {:.4?}, tilted {tilt_deg:.1} deg, {:.1} s after the person let go",
         jar.translation.vector,

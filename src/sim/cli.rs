@@ -111,10 +111,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 let gt = &report.final_state.ground_truth;
-                let jar = gt.world_from_jar;
-                let p = jar.translation.vector;
-                let tilt_deg =
-                    (jar.rotation * nalgebra::Vector3::z()).angle(&nalgebra::Vector3::z()).to_degrees();
+                let p = gt.world_from_jar.translation.vector;
                 println!(
                     "{}: {} steps at {} Hz; lid {:.3} turns (released: {}), rise {:.4} m; jar at [{:.3}, {:.3}, {:.3}] m, tilted {:.1} deg; person holding: {}; max fingertip pressure {:.2} N",
                     s.name,
@@ -126,7 +123,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                     p.x,
                     p.y,
                     p.z,
-                    tilt_deg,
+                    gt.jar_tilt_deg(),
                     gt.person_holding,
                     report.max_fingertip_pressure_n
                 );

@@ -57,6 +57,13 @@ pub struct GroundTruth {
     pub person_holding: bool,
 }
 
+impl GroundTruth {
+    /// Angle between the jar's axis and the world's up (deg): how far it is tipped over.
+    pub fn jar_tilt_deg(&self) -> f64 {
+        (self.world_from_jar.rotation * na::Vector3::z()).angle(&na::Vector3::z()).to_degrees()
+    }
+}
+
 /// The simulated world.
 pub struct World {
     scenario: Scenario,
