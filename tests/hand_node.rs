@@ -74,7 +74,7 @@ fn grasp_open_cycle_and_cancel_over_the_bus() {
         assert_eq!(js.names[0], "WRJ2");
 
         // A cycle with feedback, then one cancelled soon after it starts.
-        let goal = UkrCycleGoal { radius_m: 0.025, speed: 0.3, cycles: 1, squeeze_m: None };
+        let goal = UkrCycleGoal { radius_m: 0.025, speed: 0.25, cycles: 1, squeeze_m: None };
         let mut g = client.start::<UkrCycle>(&goal, on("hand/right")).await.unwrap();
         let mut feedback = 0;
         let done = loop {

@@ -62,8 +62,8 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
     let ukr = UkrManifold::load(&root().join("skills/cap_turn/manifold.ukr")).unwrap();
     let model = HandModel::load(root().join(HAND)).unwrap();
     let cfg = RoutineConfig::new(model.max_speed_rad_s);
-    let mut params = CycleParams::new(radius_m, 0.25, cycles);
-    params.squeeze_m = 0.005;
+    // The default squeeze, 5 mm.
+    let params = CycleParams::new(radius_m, 0.25, cycles);
     let cancel = AtomicBool::new(false);
     let before = w.ground_truth().lid_turns;
     let mut max_force_n = 0.0f64;

@@ -127,14 +127,15 @@ pub enum HandCommand {
     },
     /// Run cap-turning cycles of a manifold on the kinematic hand.
     #[command(
-        after_help = "Example:\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.025 --speed 0.5 --cycles 3"
+        after_help = "Example:\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.025 --speed 0.25 --cycles 3"
     )]
     Cycle {
         manifold: PathBuf,
         #[arg(long)]
         radius_m: f64,
-        /// Cycles per second.
-        #[arg(long, default_value_t = 0.5)]
+        /// Cycles per second (a speed beyond a joint's velocity limit is refused with the
+        /// highest feasible one; about 0.28 Hz at 2.5 cm).
+        #[arg(long, default_value_t = 0.25)]
         speed: f64,
         #[arg(long, default_value_t = 1)]
         cycles: u32,

@@ -20,6 +20,9 @@ use super::grasp::{move_to, RoutineConfig};
 use super::posture::{JOINT_NAMES, N_JOINTS};
 use super::ukr::UkrManifold;
 
+/// Default squeeze of [`CycleParams`] (m): latent radius = that of the cap radius minus this.
+pub const DEFAULT_SQUEEZE_M: f64 = 0.005;
+
 /// What to turn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CycleParams {
@@ -35,9 +38,11 @@ pub struct CycleParams {
 }
 
 impl CycleParams {
-    /// `cycles` turns of a cap of `radius_m` at `speed_hz`, with the seed's 2 mm squeeze.
+    /// `cycles` turns of a cap of `radius_m` at `speed_hz`, with a 5 mm squeeze. The seed
+    /// only says "slightly smaller"; in the simulated world 2 mm turned the 2.5 cm lid 16.9 deg
+    /// per cycle and the 2.2 cm one not at all, 5 mm 30.4 and 27.0 deg (docs/hand.md).
     pub fn new(radius_m: f64, speed_hz: f64, cycles: u32) -> Self {
-        Self { radius_m, speed_hz, cycles, squeeze_m: 0.002, start_phase_rad: 0.0 }
+        Self { radius_m, speed_hz, cycles, squeeze_m: DEFAULT_SQUEEZE_M, start_phase_rad: 0.0 }
     }
 }
 

@@ -59,7 +59,8 @@ pub struct UkrCycleGoal {
     pub radius_m: f64,
     pub speed: f64,
     pub cycles: u32,
-    /// How much smaller than the cap the latent radius is (m); default 2 mm as in the seed.
+    /// How much smaller than the cap the latent radius is (m); default
+    /// [`super::cycle::DEFAULT_SQUEEZE_M`] (5 mm).
     /// The simulated hand needs about 5 mm to press hard enough on the rim.
     #[serde(default)]
     pub squeeze_m: Option<f64>,
