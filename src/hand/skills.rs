@@ -60,8 +60,8 @@ pub struct UkrCycleGoal {
     pub speed: f64,
     pub cycles: u32,
     /// How much smaller than the cap the latent radius is (m); default
-    /// [`super::cycle::DEFAULT_SQUEEZE_M`] (5 mm).
-    /// The simulated hand needs about 5 mm to press hard enough on the rim.
+    /// [`super::cycle::DEFAULT_SQUEEZE_M`] (5 mm, what the simulated hand needs to press hard
+    /// enough on the rim).
     #[serde(default)]
     pub squeeze_m: Option<f64>,
 }

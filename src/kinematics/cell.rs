@@ -83,6 +83,27 @@ pub enum Side {
     Left,
 }
 
+impl Side {
+    /// Both sides, right first.
+    pub const BOTH: [Side; 2] = [Side::Right, Side::Left];
+
+    /// The other arm's side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Right => Side::Left,
+            Side::Left => Side::Right,
+        }
+    }
+
+    /// `right` or `left`, as in `config/cell_geometry.yaml`'s `arms`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Right => "right",
+            Side::Left => "left",
+        }
+    }
+}
+
 /// Why a configuration is not feasible.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Infeasible {

@@ -136,7 +136,7 @@ pub fn fixed_pose_from_root(model: &RobotModel, path: &Path, link: usize) -> Res
                 ),
             ));
         }
-        pose = pose * to_pose(&joint.parent_from_joint);
+        pose *= to_pose(&joint.parent_from_joint);
     }
     Ok(pose)
 }

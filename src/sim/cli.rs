@@ -3,6 +3,7 @@
 //! `ambidex sim ...` to [`run`].
 
 use super::render::GrayImage;
+use super::safety::side_of;
 use super::scenario::Scenario;
 use super::script::{run_script, Script};
 use super::world::World;
@@ -210,7 +211,7 @@ pub fn bench(s: &Scenario, root: &Path, seconds: f64, frames: usize) -> anyhow::
     let arm_start: Vec<(String, Vec<f64>)> = world
         .joint_states()
         .into_iter()
-        .filter(|g| g.group.ends_with("_arm"))
+        .filter(|g| side_of(&g.group).is_some())
         .map(|g| (g.group, g.position_rad))
         .collect();
     let steps = (seconds / world.dt_s()).round() as usize;

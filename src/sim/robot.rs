@@ -14,9 +14,10 @@ use super::error::SimError;
 use super::hand::{ShadowHand, SHADOW_JOINTS};
 use super::jar::GROUP_OBJECT;
 use super::probe::GROUP_ROBOT;
+use super::safety::{arm_group, hand_group};
 use super::scenario::RobotSpec;
 use super::world::GROUP_CELL;
-use crate::kinematics::cell::CellGeometry;
+use crate::kinematics::cell::{CellGeometry, Side};
 use crate::kinematics::robot_model::{JointKind, RobotModel};
 use rapier3d::prelude::*;
 use std::path::{Path, PathBuf};
@@ -189,14 +190,16 @@ pub fn build_robot(
 ) -> Result<Vec<JointGroup>, SimError> {
     let mut groups = Vec::new();
     let m = &cell.model;
-    for (side, g) in [("right", &cell.geometry.arms.right), ("left", &cell.geometry.arms.left)] {
-        let base = cell.link(&g.base_link, &format!("arms.{side}.base_link"))?;
-        let flange = cell.link(&g.flange_link, &format!("arms.{side}.flange_link"))?;
+    for (side, g) in [(Side::Right, &cell.geometry.arms.right), (Side::Left, &cell.geometry.arms.left)] {
+        // The field paths of `config/cell_geometry.yaml`, for errors.
+        let field = |name: &str| format!("arms.{}.{name}", side.name());
+        let base = cell.link(&g.base_link, &field("base_link"))?;
+        let flange = cell.link(&g.flange_link, &field("flange_link"))?;
         let mounts = &m.links[flange].child_joints;
         let [mount] = mounts.as_slice() else {
             return Err(SimError::invalid(
                 &cell.geometry_path,
-                &format!("arms.{side}.flange_link"),
+                &field("flange_link"),
                 format!(
                     "flange `{}` must carry exactly one hand (one child joint), has {}",
                     g.flange_link,
@@ -213,7 +216,7 @@ pub fn build_robot(
             &cell.urdf_path,
             base,
             &[hand_root],
-            &format!("{side}_arm"),
+            arm_group(side),
             world_from_base,
             BaseMode::Fixed,
             ARM_GAINS,
@@ -221,7 +224,7 @@ pub fn build_robot(
         if arm.joints.len() != g.rest_q_rad.len() {
             return Err(SimError::invalid(
                 &cell.geometry_path,
-                &format!("arms.{side}.rest_q_rad"),
+                &field("rest_q_rad"),
                 format!("{} values for an arm of {} joints", g.rest_q_rad.len(), arm.joints.len()),
             ));
         }
@@ -237,7 +240,7 @@ pub fn build_robot(
             m,
             &cell.urdf_path,
             hand_root,
-            &format!("{side}_hand"),
+            hand_group(side),
             world_from_flange * flange_from_hand,
             BaseMode::Dynamic,
         )?;

@@ -31,7 +31,7 @@ pub struct SafetyGuard {
 
 /// The side of an arm group (`right_arm`, `left_arm`).
 pub fn side_of(group: &str) -> Option<Side> {
-    [Side::Right, Side::Left].into_iter().find(|&s| arm_group(s) == group)
+    Side::BOTH.into_iter().find(|&s| arm_group(s) == group)
 }
 
 /// The joint group of the arm on `side`.
@@ -42,11 +42,11 @@ pub fn arm_group(side: Side) -> &'static str {
     }
 }
 
-/// The other arm's side.
-pub fn other_side(side: Side) -> Side {
+/// The joint group of the hand on `side`'s flange.
+pub fn hand_group(side: Side) -> &'static str {
     match side {
-        Side::Right => Side::Left,
-        Side::Left => Side::Right,
+        Side::Right => "right_hand",
+        Side::Left => "left_hand",
     }
 }
 

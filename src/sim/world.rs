@@ -20,7 +20,7 @@ use super::person::Person;
 use super::probe::{Probe, ProbeSpec};
 use super::render::{Exposure, GrayImage, MarkerView, Renderer};
 use super::robot::{build_robot, build_static_cell, CellModel, JointGroup, JointGroupState};
-use super::safety::{arm_group, describe, other_side, side_of, SafetyGuard};
+use super::safety::{arm_group, describe, hand_group, side_of, SafetyGuard};
 use super::scenario::Scenario;
 use super::touch::{fingertip_forces, FingertipForce};
 use crate::kinematics::cell::{Cell, Side};
@@ -139,8 +139,8 @@ impl World {
             let guard = SafetyGuard::new(kin);
             // The start postures must be safe too.
             let q = |side| groups.iter().find(|g| g.name() == arm_group(side)).map(|g| g.art().targets());
-            for side in [Side::Right, Side::Left] {
-                if let (Some(me), Some(other)) = (q(side), q(other_side(side))) {
+            for side in Side::BOTH {
+                if let (Some(me), Some(other)) = (q(side), q(side.other())) {
                     guard.check(side, &me, &other).map_err(|e| {
                         SimError::invalid(
                             &cell.geometry_path,
@@ -409,7 +409,7 @@ impl World {
     /// pass with the other arm at its target.
     fn guard_target(&self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
         if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
-            let other_q = self.group(arm_group(other_side(side)))?.art().targets();
+            let other_q = self.group(arm_group(side.other()))?.art().targets();
             guard.check_command(group, side, q_rad, &other_q)?;
         }
         Ok(())
@@ -452,7 +452,7 @@ impl World {
         let before = tip(self);
         self.groups[idx].art_mut().set_targets_now(&mut self.phys, &q)?;
         // The hand welded to an arm's flange moves with it.
-        if let Some(hand) = group.strip_suffix("_arm").map(|side| format!("{side}_hand")) {
+        if let Some(hand) = side_of(group).map(hand_group) {
             let delta = tip(self) * before.inverse();
             if let Some(h) = self.groups.iter().find(|g| g.name() == hand) {
                 for &b in h.art().links.values() {
