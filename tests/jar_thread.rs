@@ -192,6 +192,34 @@ fn fingers_that_do_not_touch_do_not_turn_the_lid() {
     assert!(gt.lid_rise_m.abs() < 1e-4);
 }
 
+/// The thread starts to slip at its static torque whatever the solver's substeps (rapier's
+/// `num_solver_iterations`, and the jar's own, `physics.object_solver_iterations`): 0.95 of it
+/// holds the lid still for a second, 1.05 of it turns the lid. (The thread reads its torque
+/// from the joint's impulse, which depends on the substep.)
+#[test]
+fn static_torque_threshold_is_the_same_at_any_substep_count() {
+    let tau_s = Scenario::default().jar.thread.static_torque_nm;
+    for (cell, object) in [(1, 1), (4, 4), (4, 12), (12, 12), (2, 20)] {
+        let mut w =
+            world(&format!("physics: {{solver_iterations: {cell}, object_solver_iterations: {object}}}"));
+        w.run_until(0.1);
+        w.apply_lid_torque(0.95 * tau_s);
+        w.run_until(1.1);
+        let held = w.ground_truth().lid_turns;
+        assert!(
+            held.abs() < 1e-4,
+            "{cell}/{object} substeps: 0.95 x static torque turned the lid {held} turns"
+        );
+        w.apply_lid_torque(1.05 * tau_s);
+        w.run_until(1.3);
+        let turned = w.ground_truth().lid_turns - held;
+        assert!(
+            turned > 0.05,
+            "{cell}/{object} substeps: 1.05 x static torque turned it only {turned} turns"
+        );
+    }
+}
+
 #[test]
 fn thread_sticks_below_static_torque_and_slips_above() {
     let tau_s = Scenario::default().jar.thread.static_torque_nm;
@@ -214,11 +242,12 @@ fn thread_sticks_below_static_torque_and_slips_above() {
 
 #[test]
 fn slippery_fingertips_slide_over_a_stuck_lid() {
-    // Same press (3 tips, ~3 N each) on a lid of friction 0.2 against a 0.02 N m static
+    // Same press (3 tips, ~3 N each) on a lid of friction 0.2 against a 0.05 N m static
     // thread; rapier averages the two coefficients (0.1 for tips of friction 0, 0.6 for
-    // tips of friction 1). The slippery tips slide over the lid, the grippy ones turn it.
+    // tips of friction 1), so the tips' friction can carry at most ~0.03 N m and ~0.18 N m on
+    // the 3.4 cm lid. The slippery tips slide over the lid, the grippy ones turn it.
     let gear = |friction: f64| {
-        let mut w = world("jar: {friction: 0.2, thread: {static_torque_nm: 0.02, dynamic_torque_nm: 0.015}}");
+        let mut w = world("jar: {friction: 0.2, thread: {static_torque_nm: 0.05, dynamic_torque_nm: 0.04}}");
         w.run_until(0.3);
         let rub = Rub::with_tips(&mut w, 0.003, tip_spec_with_friction(friction));
         let (mut lid, mut tip) = (0.0, 0.0);
@@ -230,7 +259,7 @@ fn slippery_fingertips_slide_over_a_stuck_lid() {
         lid / tip
     };
     let (slippery, grippy) = (gear(0.0), gear(1.0));
-    println!("gear ratio against a 0.02 N m thread: slippery {slippery:.3}, grippy {grippy:.3}");
+    println!("gear ratio against a 0.05 N m thread: slippery {slippery:.3}, grippy {grippy:.3}");
     assert!(slippery < 0.1, "slippery tips turned the lid: {slippery}");
     assert!(grippy > slippery + 0.3, "grippy {grippy} vs slippery {slippery}");
 }

@@ -32,6 +32,10 @@ fn bad_scenario_file_is_a_located_error() {
     let msg = e.to_string();
     assert!(matches!(e, SimError::Parse { line: 4, .. }), "{msg}");
     assert!(msg.contains("bad.yaml:4:") && msg.contains("pich_m"), "{msg}");
+    // The jar's substeps cannot be fewer than the cell's.
+    let e = Scenario::parse("physics: {solver_iterations: 8, object_solver_iterations: 4}", &p).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("physics.object_solver_iterations") && msg.contains("8..=50"), "{msg}");
     let e = Scenario::load(&dir.join("missing.yaml")).unwrap_err();
     assert!(matches!(e, SimError::Io { .. }), "{e}");
     // A scenario naming a missing cell file, or a cell whose URDF is missing or broken, fails

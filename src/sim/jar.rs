@@ -44,12 +44,14 @@ pub struct Jar {
 }
 
 impl Jar {
-    /// Builds the jar seated at `world_from_jar` with `markers` (see [`JarSpec::markers`]).
+    /// Builds the jar seated at `world_from_jar` with `markers` (see [`JarSpec::markers`]);
+    /// its bodies' islands run `extra_substeps` more solver substeps than the rest.
     pub fn build(
         world: &mut PhysicsWorld,
         spec: &JarSpec,
         markers: &[MarkerSpec],
         world_from_jar: Pose,
+        extra_substeps: usize,
     ) -> Jar {
         let [a, b] = spec.body_semi_axes_m;
         let h = spec.body_height_m;
@@ -67,8 +69,15 @@ impl Jar {
             .mass(spec.body_mass_kg as f32)
             .friction(spec.friction as f32)
             .collision_groups(groups);
-        let (body, body_collider) =
-            world.insert(RigidBodyBuilder::dynamic().pose(world_from_jar).can_sleep(false), body_col);
+        // The jar's island (and whatever touches it) gets extra substeps: see
+        // `PhysicsSpec::object_solver_iterations`.
+        let jar_body = |pose: Pose| {
+            RigidBodyBuilder::dynamic()
+                .pose(pose)
+                .can_sleep(false)
+                .additional_solver_iterations(extra_substeps)
+        };
+        let (body, body_collider) = world.insert(jar_body(world_from_jar), body_col);
         let z_seat = h + 0.5 * spec.lid_height_m;
         let lid_pose = world_from_jar * Pose::translation(0.0, 0.0, z_seat as f32);
         // rapier's cylinders are along y: turn it onto the lid's z. The lid's collider stops
@@ -87,8 +96,7 @@ impl Jar {
         .mass(spec.lid_mass_kg as f32)
         .friction(spec.friction as f32)
         .collision_groups(groups);
-        let (lid, lid_collider) =
-            world.insert(RigidBodyBuilder::dynamic().pose(lid_pose).can_sleep(false), lid_col);
+        let (lid, lid_collider) = world.insert(jar_body(lid_pose), lid_col);
         let thread = Thread::new(world, body, lid, spec.thread.clone(), z_seat);
         // Lid marker poses are given from the lid's underside; the lid body sits at its centre.
         let lid_body_from_underside = Pose::translation(0.0, 0.0, (-0.5 * spec.lid_height_m) as f32);

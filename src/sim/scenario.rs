@@ -37,14 +37,23 @@ impl PoseSpec {
 pub struct PhysicsSpec {
     /// Physics steps per simulated second.
     pub rate_hz: f64,
-    /// Solver iterations per step.
+    /// Solver iterations per step (rapier's substeps).
     pub solver_iterations: usize,
+    /// Substeps per step for the jar, its lid and whatever touches them (a hand turning the
+    /// lid): fingertip friction on a lid needs a converged contact solver, the rest of the cell
+    /// does not (see `docs/sim.md`). At least `solver_iterations`.
+    pub object_solver_iterations: usize,
     pub gravity_mps2: [f64; 3],
 }
 
 impl Default for PhysicsSpec {
     fn default() -> Self {
-        PhysicsSpec { rate_hz: 500.0, solver_iterations: 4, gravity_mps2: [0.0, 0.0, -9.81] }
+        PhysicsSpec {
+            rate_hz: 500.0,
+            solver_iterations: 4,
+            object_solver_iterations: 12,
+            gravity_mps2: [0.0, 0.0, -9.81],
+        }
     }
 }
 
@@ -330,6 +339,14 @@ impl Scenario {
         range("physics.rate_hz", self.physics.rate_hz, 100.0, 10_000.0)?;
         if self.physics.solver_iterations == 0 || self.physics.solver_iterations > 50 {
             return Err(SimError::invalid(path, "physics.solver_iterations", "expected 1..=50"));
+        }
+        let base = self.physics.solver_iterations;
+        if self.physics.object_solver_iterations < base || self.physics.object_solver_iterations > 50 {
+            return Err(SimError::invalid(
+                path,
+                "physics.object_solver_iterations",
+                format!("expected {base}..=50 (at least physics.solver_iterations)"),
+            ));
         }
         let j = &self.jar;
         range("jar.lid_radius_m", j.lid_radius_m, 0.015, 0.035)?;

@@ -113,10 +113,21 @@ impl Thread {
     }
 
     /// Torque the thread transmitted about the axis in the last step (N m).
-    fn reaction_nm(&self, world: &PhysicsWorld, dt_s: f64) -> f64 {
+    ///
+    /// rapier runs `n` substeps of `dt / n` per step (`num_solver_iterations` plus the lid's
+    /// additional ones, see `PhysicsSpec::object_solver_iterations`) and writes back the
+    /// impulse of a joint's last substep only (contacts write back the sum); the impulse of an
+    /// angular row is measured against the rotation's quaternion vector, whose rate is half
+    /// the angular velocity, so it is twice the torque impulse. Hence torque = impulse /
+    /// (2 dt / n), measured against applied torques at 1, 4 and 12 substeps. (Reading it as
+    /// impulse / dt had put the static torque at n / 2 times the spec's.)
+    fn reaction_nm(&self, world: &PhysicsWorld) -> f64 {
+        let p = &world.integration_parameters;
+        let extra = world.bodies.get(self.lid).map_or(0, |b| b.additional_solver_iterations());
+        let substep_s = p.dt as f64 / (p.num_solver_iterations + extra).max(1) as f64;
         self.joint
             .and_then(|h| world.impulse_joints.get(h))
-            .map(|j| j.impulses[5] as f64 / dt_s)
+            .map(|j| j.impulses[5] as f64 / (2.0 * substep_s))
             .unwrap_or(0.0)
     }
 
@@ -129,9 +140,8 @@ impl Thread {
         let (raw, spin) = self.measure(world);
         let prev_wrapped = wrap(self.angle_rad);
         self.angle_rad += wrap(raw - prev_wrapped);
-        let dt_s = world.integration_parameters.dt as f64;
         if self.sticking {
-            if self.reaction_nm(world, dt_s).abs() > self.spec.static_torque_nm * self.friction_scale {
+            if self.reaction_nm(world).abs() > self.spec.static_torque_nm * self.friction_scale {
                 self.sticking = false;
             }
         } else if spin.abs() < STICK_SPEED_RAD_S {

@@ -129,7 +129,8 @@ impl World {
             (Some(f), true) => super::objects::load_jar_markers(&repo_root.join(f))?,
             _ => scenario.jar.markers_or_default(),
         };
-        let jar = Jar::build(&mut phys, &scenario.jar, &markers, world_from_jar);
+        let extra_substeps = scenario.physics.object_solver_iterations - scenario.physics.solver_iterations;
+        let jar = Jar::build(&mut phys, &scenario.jar, &markers, world_from_jar, extra_substeps);
         let person =
             Person::new(&mut phys, &scenario.person, jar.body, world_from_jar, scenario.jar.body_height_m);
         let (groups, safety) = if scenario.robot.enabled {
