@@ -22,9 +22,9 @@ prototypes:
     palm_from_object: {xyz_m: [0.0, -0.055, 0.035], rpy_rad: [0.0, 0.0, 0.0]}
     force_threshold_n: 1.0
     min_touching_fingers: 3
-    # Once the fingers touch, close 15 degrees further: the grip that carries the jar
-    # (30 pushes the base up and tips the jar; docs/hand.md).
-    squeeze_deg: 15
+    # Once the fingers touch, close 5 degrees further: the grip that carries the jar
+    # (15 lifts it 1.2 cm and tilts it 10-21 deg, 30 tips it over; docs/hand.md).
+    squeeze_deg: 5
     object: {cylinder: {radius_m: 0.032, half_length_m: 0.045}}
   pinch:
     description: thumb against index fingertip, for small objects

@@ -11,6 +11,7 @@ use ambidex::hand::ukr::UkrManifold;
 use ambidex::hand::{HandBackend, HandModel};
 use ambidex::kinematics::chain::SerialChain;
 use ambidex::kinematics::urdf_loader::load_urdf_file;
+use ambidex::sim::scenario::JarSpec;
 use ambidex::sim::{Scenario, World};
 use nalgebra as na;
 
@@ -23,10 +24,19 @@ fn root() -> PathBuf {
 /// A world with a jar of lid radius `radius_m` held by the person, and the right hand on a
 /// stand above it, palm down, placed so that the demonstrations' lid circle
 /// (`demos::LidGeometry::default`) lies on the lid's rim at mid-height.
+///
+/// The thread is the default jar's, closed with the same preload: a thread's friction torque
+/// is the preload times the thread radius (times the friction and lead terms), so on a lid of
+/// radius r it is the default's torques (0.04 N m to start turning, 0.025 N m while turning,
+/// on the 3.4 cm lid) scaled by r / 3.4 cm. Either way the fingertips must push the same
+/// tangential force at the rim (1.2 N to start it).
 fn world_with_hand_over_lid(radius_m: f64) -> World {
-    // The default thread: 0.04 N m to start turning, 0.025 N m while turning.
+    let default_jar = JarSpec::default();
+    let scale = radius_m / default_jar.lid_radius_m;
+    let (static_nm, dynamic_nm) =
+        (default_jar.thread.static_torque_nm * scale, default_jar.thread.dynamic_torque_nm * scale);
     let yaml = format!(
-        "robot: {{enabled: false}}\ncamera: {{noise_sigma: 0}}\njar: {{lid_radius_m: {radius_m}, thread: {{pitch_m: 0.002, turns_to_release: 3.0}}}}\n"
+        "robot: {{enabled: false}}\ncamera: {{noise_sigma: 0}}\njar: {{lid_radius_m: {radius_m}, thread: {{pitch_m: 0.002, turns_to_release: 3.0, static_torque_nm: {static_nm}, dynamic_torque_nm: {dynamic_nm}}}}}\n"
     );
     let s = Scenario::parse(&yaml, Path::new("t.yaml")).unwrap();
     let mut w = World::from_scenario(&s, &root()).unwrap();
@@ -81,11 +91,9 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
     Turned { turns_per_cycle_deg: lid_turns * 360.0 / cycles as f64, lid_turns, max_force_n }
 }
 
-/// The manifold turns the 3.5 cm lid by 30 degrees or more per cycle (the figure) and
-/// the 2.5 cm lid by 20 or more: 2.5 cm turns 20-33 deg depending on the squeeze, 3.5 cm
-/// 37-40 (docs/hand.md). The unseen 2.2 cm lid turns 19-33 deg and the 1.5 cm lid does not
-/// turn against the default thread: the test prints their figures and checks only that
-/// nothing breaks.
+/// The manifold turns every lid, the demonstrated 1.5, 2.5 and 3.5 cm and the unseen 2.2 cm,
+/// by 30 degrees or more per cycle, with the default 5 mm squeeze at 0.25 Hz (over squeezes
+/// of 3-6 mm and at 0.2 Hz they turn 31-44 deg, docs/hand.md).
 #[test]
 fn ukr_cycle_turns_lids_in_the_simulated_world() {
     let mut per_cycle = Vec::new();
@@ -103,7 +111,7 @@ fn ukr_cycle_turns_lids_in_the_simulated_world() {
         assert!(t.lid_turns >= -1e-6, "radius {radius_m}: {} turns", t.lid_turns);
         per_cycle.push((radius_m, t.turns_per_cycle_deg));
     }
-    for ((radius_m, deg), goal) in per_cycle[..2].iter().zip([20.0, 30.0]) {
-        assert!(*deg >= goal, "radius {radius_m}: {deg:.1} deg per cycle, expected >= {goal}");
+    for (radius_m, deg) in &per_cycle {
+        assert!(*deg >= 30.0, "radius {radius_m}: {deg:.1} deg per cycle, expected >= 30");
     }
 }
