@@ -2,7 +2,7 @@
 # fingers press it with 5 N in total for 0.5 s.
 name: handover
 seed: 1
-physics: {rate_hz: 500, solver_iterations: 4}
+physics: {rate_hz: 500, solver_iterations: 4, object_solver_iterations: 12}
 jar:
   lid_radius_m: 0.03
   thread: {pitch_m: 0.003, turns_to_release: 1.5, static_torque_nm: 0.04, dynamic_torque_nm: 0.025}
