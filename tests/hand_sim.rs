@@ -6,14 +6,11 @@ use std::sync::atomic::AtomicBool;
 
 use ambidex::hand::cycle::{ukr_cycle, CycleParams};
 use ambidex::hand::grasp::RoutineConfig;
-use ambidex::hand::sim_backend::SimHand;
+use ambidex::hand::sim_backend::{cap_turning_world, SimHand, CAP_TURNING_HAND};
 use ambidex::hand::ukr::UkrManifold;
 use ambidex::hand::{HandBackend, HandModel};
-use ambidex::kinematics::chain::SerialChain;
-use ambidex::kinematics::urdf_loader::load_urdf_file;
-use ambidex::sim::scenario::JarSpec;
-use ambidex::sim::{Scenario, World};
-use nalgebra as na;
+use ambidex::sim::scenario::{JarSpec, ThreadSpec};
+use ambidex::sim::World;
 
 const HAND: &str = "config/robots/shadow_hand_right.urdf";
 
@@ -21,43 +18,19 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// A world with a jar of lid radius `radius_m` held by the person, and the right hand on a
-/// stand above it, palm down, placed so that the demonstrations' lid circle
-/// (`demos::LidGeometry::default`) lies on the lid's rim at mid-height.
+/// The cap-turning world (`hand::sim_backend::cap_turning_world`) for a lid of `radius_m`:
+/// the hand on a stand over the lid of a jar the person holds.
 ///
-/// The thread is the default jar's, closed with the same preload: a thread's friction torque
-/// is the preload times the thread radius (times the friction and lead terms), so on a lid of
-/// radius r it is the default's torques (0.04 N m to start turning, 0.025 N m while turning,
-/// on the 3.4 cm lid) scaled by r / 3.4 cm. Either way the fingertips must push the same
-/// tangential force at the rim (1.2 N to start it).
+/// The thread is the default jar's closed with the same preload
+/// (`JarSpec::thread_for_lid_radius`): the default's torques (0.04 N m to start turning,
+/// 0.025 N m while turning, on the 3.4 cm lid) scaled by r / 3.4 cm, so that the fingertips must
+/// push the same tangential force at every rim (1.2 N to start it).
 fn world_with_hand_over_lid(radius_m: f64) -> World {
     let default_jar = JarSpec::default();
-    let scale = radius_m / default_jar.lid_radius_m;
-    let (static_nm, dynamic_nm) =
-        (default_jar.thread.static_torque_nm * scale, default_jar.thread.dynamic_torque_nm * scale);
-    let yaml = format!(
-        "robot: {{enabled: false}}\ncamera: {{noise_sigma: 0}}\njar: {{lid_radius_m: {radius_m}, thread: {{pitch_m: 0.002, turns_to_release: 3.0, static_torque_nm: {static_nm}, dynamic_torque_nm: {dynamic_nm}}}}}\n"
-    );
-    let s = Scenario::parse(&yaml, Path::new("t.yaml")).unwrap();
-    let mut w = World::from_scenario(&s, &root()).unwrap();
-    let lid = w.ground_truth().world_from_lid;
-    let centre_world = lid * na::Point3::new(0.0, 0.0, 0.5 * s.jar.lid_height_m);
-    // Palm frame: y up (the palm faces down, -y), fingers along world +x.
-    let rot = na::Rotation3::from_matrix_unchecked(na::Matrix3::from_columns(&[
-        na::Vector3::y(),
-        na::Vector3::z(),
-        na::Vector3::x(),
-    ]));
-    let rot = na::UnitQuaternion::from_rotation_matrix(&rot);
-    let c_palm = ambidex::hand::demos::LidGeometry::default().centre_palm_m;
-    let world_from_palm =
-        na::Isometry3::from_parts(na::Translation3::from(centre_world.coords - (rot * c_palm)), rot);
-    let model = load_urdf_file(root().join(HAND)).unwrap();
-    let chain = SerialChain::new(&model, "forearm", "palm").unwrap();
-    let root_from_palm = chain.fk(&vec![0.0; chain.dof()]);
-    let world_from_root = world_from_palm * root_from_palm.inverse();
-    w.add_hand_on_stand("right_hand", Path::new(HAND), &world_from_root).unwrap();
-    w
+    let thread =
+        ThreadSpec { pitch_m: 0.002, turns_to_release: 3.0, ..default_jar.thread_for_lid_radius(radius_m) };
+    let jar = JarSpec { lid_radius_m: radius_m, thread, ..default_jar };
+    cap_turning_world(&root(), Path::new(HAND), jar).unwrap()
 }
 
 struct Turned {
@@ -82,7 +55,7 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
         println!("cycle {}: max forces {:?}", f.cycle, f.max_forces_n);
     };
     {
-        let mut hand = SimHand::new(&mut w, "right_hand").unwrap();
+        let mut hand = SimHand::new(&mut w, CAP_TURNING_HAND).unwrap();
         ukr_cycle(&mut hand, &ukr, &params, &cfg, &cancel, &mut feedback).unwrap();
         assert!(hand.last_error.is_none(), "{:?}", hand.last_error);
         let _ = hand.measured();
@@ -114,4 +87,43 @@ fn ukr_cycle_turns_lids_in_the_simulated_world() {
     for (radius_m, deg) in &per_cycle {
         assert!(*deg >= 30.0, "radius {radius_m}: {deg:.1} deg per cycle, expected >= 30");
     }
+}
+
+/// `ambidex hand cycle --sim` runs the same world from the command line and reports the lid's
+/// turn; a lid radius the jar cannot have is an error naming the field.
+#[test]
+fn hand_cycle_sim_reports_the_lid_turn() {
+    let exe = env!("CARGO_BIN_EXE_ambidex");
+    let out = std::process::Command::new(exe)
+        .args([
+            "hand",
+            "cycle",
+            "skills/cap_turn/manifold.ukr",
+            "--radius-m",
+            "0.015",
+            "--cycles",
+            "1",
+            "--sim",
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let last: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let deg = last["lid_turned_per_cycle_deg"].as_f64().unwrap();
+    println!("{last}");
+    assert!(deg >= 30.0, "{last}");
+    assert!(
+        (last["thread_static_torque_nm"].as_f64().unwrap() - 0.04 * 0.015 / 0.034).abs() < 1e-9,
+        "{last}"
+    );
+    let out = std::process::Command::new(exe)
+        .args(["hand", "cycle", "skills/cap_turn/manifold.ukr", "--radius-m", "0.05", "--sim"])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("jar.lid_radius_m") && stderr.contains("0.05"), "{stderr}");
 }

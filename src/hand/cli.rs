@@ -14,8 +14,10 @@ use super::demos::{self, SynthConfig, DEMOS_FILE};
 use super::grasp::{grasp, GraspSet, RoutineConfig, GRASPS_FILE};
 use super::model::{HandModel, RIGHT_HAND_URDF};
 use super::plot::{plot_latent_grid, GridSpec};
+use super::sim_backend::{cap_turning_world, SimHand, CAP_TURNING_HAND};
 use super::ukr::{UkrConfig, UkrManifold};
 use super::ukr_eval;
+use crate::sim::scenario::JarSpec;
 
 /// Subcommands of the hand module.
 #[derive(Debug, clap::Subcommand)]
@@ -125,9 +127,10 @@ pub enum HandCommand {
         #[arg(long)]
         json: bool,
     },
-    /// Run cap-turning cycles of a manifold on the kinematic hand.
+    /// Run cap-turning cycles of a manifold on the kinematic hand, or with --sim on the
+    /// simulated Shadow hand over a jar's lid.
     #[command(
-        after_help = "Example:\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.025 --speed 0.25 --cycles 3"
+        after_help = "Examples:\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.025 --speed 0.25 --cycles 3\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.015 --cycles 2 --sim"
     )]
     Cycle {
         manifold: PathBuf,
@@ -143,6 +146,17 @@ pub enum HandCommand {
         /// lid centre) in the hand, so that the fingertips report contact forces.
         #[arg(long)]
         lid: bool,
+        /// Run in the simulated world instead: the hand on a stand over the lid of a jar the
+        /// person holds (lid radius --radius-m), the lid's thread the default jar's at the same
+        /// preload (torques scaled by the lid radius); prints how far the lid turned.
+        #[arg(long, conflicts_with = "lid")]
+        sim: bool,
+        /// With --sim: the default jar's thread torques unscaled (0.04 / 0.025 N m).
+        #[arg(long, requires = "sim")]
+        fixed_thread: bool,
+        /// Squeeze: the latent radius is this much smaller than the lid's (m).
+        #[arg(long)]
+        squeeze_m: Option<f64>,
         #[arg(long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
     },
@@ -306,10 +320,60 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             }
             Ok(if outcome.success { 0 } else { 1 })
         }
-        Command::Hand(HandCommand::Cycle { manifold, radius_m, speed, cycles, lid, urdf }) => {
+        Command::Hand(HandCommand::Cycle {
+            manifold,
+            radius_m,
+            speed,
+            cycles,
+            lid,
+            sim,
+            fixed_thread,
+            squeeze_m,
+            urdf,
+        }) => {
             let ukr = UkrManifold::load(&manifold)?;
             let model = HandModel::load(&urdf)?;
             let cfg = RoutineConfig::new(model.max_speed_rad_s);
+            let mut params = CycleParams::new(radius_m, speed, cycles);
+            if let Some(sq) = squeeze_m {
+                params.squeeze_m = sq;
+            }
+            if sim {
+                let default_jar = JarSpec::default();
+                let thread = if fixed_thread {
+                    default_jar.thread.clone()
+                } else {
+                    default_jar.thread_for_lid_radius(radius_m)
+                };
+                let jar = JarSpec { lid_radius_m: radius_m, thread: thread.clone(), ..default_jar };
+                let mut world = cap_turning_world(&crate::sim::cli::repo_root(), &urdf, jar)?;
+                world.run_until(0.1);
+                let before = world.ground_truth().lid_turns;
+                let outcome = {
+                    let mut hand = SimHand::new(&mut world, CAP_TURNING_HAND).map_err(anyhow::Error::msg)?;
+                    let o = ukr_cycle(&mut hand, &ukr, &params, &cfg, &AtomicBool::new(false), &mut |f| {
+                        println!("{}", serde_json::to_string(f).unwrap_or_default());
+                    })?;
+                    if let Some(e) = hand.last_error.take() {
+                        anyhow::bail!("the simulated hand refused a command: {e}");
+                    }
+                    o
+                };
+                println!("{}", serde_json::to_string(&outcome)?);
+                let turned_deg = (world.ground_truth().lid_turns - before) * 360.0;
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "lid_radius_m": radius_m,
+                        "lid_turned_deg": turned_deg,
+                        "lid_turned_per_cycle_deg": turned_deg / cycles.max(1) as f64,
+                        "thread_static_torque_nm": thread.static_torque_nm,
+                        "thread_dynamic_torque_nm": thread.dynamic_torque_nm,
+                        "simulated_s": world.time_s(),
+                    })
+                );
+                return Ok(0);
+            }
             let mut hand = KinematicHand::new(model, super::posture::HandPosture::ZERO);
             if lid {
                 // The lid's axis is the palm normal: the cylinder's z axis along palm -y. The
@@ -329,7 +393,6 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                     stiffness_n_per_m: DEFAULT_CONTACT_STIFFNESS_N_PER_M,
                 });
             }
-            let params = CycleParams::new(radius_m, speed, cycles);
             let o = ukr_cycle(&mut hand, &ukr, &params, &cfg, &AtomicBool::new(false), &mut |f| {
                 println!("{}", serde_json::to_string(f).unwrap_or_default());
             })?;

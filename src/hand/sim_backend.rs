@@ -2,10 +2,55 @@
 //! [`crate::sim::World`], commanded by posture, stepped with the physics, its fingertip forces
 //! read from the contact graph.
 
+use std::path::Path;
+
+use nalgebra as na;
+
 use super::backend::HandBackend;
+use super::demos::LidGeometry;
+use super::error::HandError;
 use super::model::Finger;
 use super::posture::{HandPosture, N_JOINTS};
-use crate::sim::World;
+use crate::kinematics::chain::SerialChain;
+use crate::kinematics::urdf_loader::load_urdf_file;
+use crate::sim::scenario::JarSpec;
+use crate::sim::{Scenario, World};
+
+/// Joint group of the hand in [`cap_turning_world`].
+pub const CAP_TURNING_HAND: &str = "right_hand";
+
+/// A world for turning a lid: the jar of `jar` held by the person (no robot, a noise-free
+/// camera), and the Shadow hand of `hand_urdf` (relative to `repo_root`) as joint group
+/// [`CAP_TURNING_HAND`] on a stand above it, palm down, placed so that the demonstrations' lid
+/// circle ([`LidGeometry::default`]) lies on the lid's rim at mid-height, fingers along the
+/// world's +x. `tests/hand_sim.rs` and `ambidex hand cycle --sim` run the cap-turning skill in
+/// it.
+pub fn cap_turning_world(repo_root: &Path, hand_urdf: &Path, jar: JarSpec) -> Result<World, HandError> {
+    let mut s = Scenario { name: "cap_turning".into(), jar, ..Scenario::default() };
+    s.robot.enabled = false;
+    s.camera.noise_sigma = 0.0;
+    let sim_err = |e: crate::sim::SimError| HandError::Invalid(e.to_string());
+    s.validate(Path::new("the cap-turning world")).map_err(sim_err)?;
+    let mut w = World::from_scenario(&s, repo_root).map_err(sim_err)?;
+    let lid = w.ground_truth().world_from_lid;
+    let centre_world = lid * na::Point3::new(0.0, 0.0, 0.5 * s.jar.lid_height_m);
+    // Palm frame: y up (the palm faces down, -y), fingers along world +x.
+    let rot = na::Rotation3::from_matrix_unchecked(na::Matrix3::from_columns(&[
+        na::Vector3::y(),
+        na::Vector3::z(),
+        na::Vector3::x(),
+    ]));
+    let rot = na::UnitQuaternion::from_rotation_matrix(&rot);
+    let c_palm = LidGeometry::default().centre_palm_m;
+    let world_from_palm =
+        na::Isometry3::from_parts(na::Translation3::from(centre_world.coords - (rot * c_palm)), rot);
+    let model = load_urdf_file(repo_root.join(hand_urdf))?;
+    let chain = SerialChain::new(&model, "forearm", "palm")?;
+    let root_from_palm = chain.fk(&vec![0.0; chain.dof()]);
+    let world_from_root = world_from_palm * root_from_palm.inverse();
+    w.add_hand_on_stand(CAP_TURNING_HAND, hand_urdf, &world_from_root).map_err(sim_err)?;
+    Ok(w)
+}
 
 /// A Shadow hand of `world`, joint group `group` (canonical 24-joint order).
 pub struct SimHand<'w> {

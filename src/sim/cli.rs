@@ -67,7 +67,7 @@ pub enum Command {
     },
 }
 
-fn repo_root() -> PathBuf {
+pub(crate) fn repo_root() -> PathBuf {
     // Scenario paths (URDFs, camera.yaml) are relative to the repository root: the working
     // directory when it has `config/`, else the crate's manifest directory.
     let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));

@@ -136,6 +136,19 @@ impl Default for JarSpec {
 }
 
 impl JarSpec {
+    /// This jar's thread closed with the same preload on a lid of `lid_radius_m`: a thread's
+    /// friction torque is the preload times the thread radius (times friction and lead
+    /// terms), so both torques scale with the lid radius, and the fingertips must push the same
+    /// tangential force at any rim to turn it.
+    pub fn thread_for_lid_radius(&self, lid_radius_m: f64) -> ThreadSpec {
+        let scale = lid_radius_m / self.lid_radius_m;
+        ThreadSpec {
+            static_torque_nm: self.thread.static_torque_nm * scale,
+            dynamic_torque_nm: self.thread.dynamic_torque_nm * scale,
+            ..self.thread.clone()
+        }
+    }
+
     /// The markers to put on the jar: the scenario's, or the default set.
     pub fn markers_or_default(&self) -> Vec<MarkerSpec> {
         if !self.markers.is_empty() {
@@ -328,7 +341,9 @@ impl Scenario {
         Ok(s)
     }
 
-    fn validate(&self, path: &Path) -> Result<(), SimError> {
+    /// Checks every field's range (what [`Scenario::parse`] checks); `path` names the source
+    /// in errors.
+    pub fn validate(&self, path: &Path) -> Result<(), SimError> {
         let range = |field: &str, v: f64, lo: f64, hi: f64| {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
