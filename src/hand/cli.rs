@@ -338,6 +338,9 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             if let Some(sq) = squeeze_m {
                 params.squeeze_m = sq;
             }
+            let mut print_feedback = |f: &super::cycle::CycleFeedback| {
+                println!("{}", serde_json::to_string(f).unwrap_or_default())
+            };
             if sim {
                 let default_jar = JarSpec::default();
                 let thread = if fixed_thread {
@@ -351,9 +354,14 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 let before = world.ground_truth().lid_turns;
                 let outcome = {
                     let mut hand = SimHand::new(&mut world, CAP_TURNING_HAND).map_err(anyhow::Error::msg)?;
-                    let o = ukr_cycle(&mut hand, &ukr, &params, &cfg, &AtomicBool::new(false), &mut |f| {
-                        println!("{}", serde_json::to_string(f).unwrap_or_default());
-                    })?;
+                    let o = ukr_cycle(
+                        &mut hand,
+                        &ukr,
+                        &params,
+                        &cfg,
+                        &AtomicBool::new(false),
+                        &mut print_feedback,
+                    )?;
                     if let Some(e) = hand.last_error.take() {
                         anyhow::bail!("the simulated hand refused a command: {e}");
                     }
@@ -393,9 +401,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                     stiffness_n_per_m: DEFAULT_CONTACT_STIFFNESS_N_PER_M,
                 });
             }
-            let o = ukr_cycle(&mut hand, &ukr, &params, &cfg, &AtomicBool::new(false), &mut |f| {
-                println!("{}", serde_json::to_string(f).unwrap_or_default());
-            })?;
+            let o = ukr_cycle(&mut hand, &ukr, &params, &cfg, &AtomicBool::new(false), &mut print_feedback)?;
             println!("{}", serde_json::to_string(&o)?);
             Ok(0)
         }

@@ -129,7 +129,9 @@ impl World {
             (Some(f), true) => super::objects::load_jar_markers(&repo_root.join(f))?,
             _ => scenario.jar.markers_or_default(),
         };
-        let extra_substeps = scenario.physics.object_solver_iterations - scenario.physics.solver_iterations;
+        // (A scenario built in code may skip `Scenario::validate`: never underflow.)
+        let extra_substeps =
+            scenario.physics.object_solver_iterations.saturating_sub(scenario.physics.solver_iterations);
         let jar = Jar::build(&mut phys, &scenario.jar, &markers, world_from_jar, extra_substeps);
         let person =
             Person::new(&mut phys, &scenario.person, jar.body, world_from_jar, scenario.jar.body_height_m);
