@@ -2,12 +2,10 @@
 //! the jar body holds it against gravity when the person lets go, an open hand does not, and
 //! a posture commanded deep inside the object gives bounded forces.
 
+use ambidex::hand::sim_backend::add_hand_at_palm;
 use ambidex::sim::{Scenario, World};
 use nalgebra as na;
 use std::path::Path;
-
-/// Palm origin above the wrist root link (WRJ2 0.213 m + WRJ1 0.034 m).
-const FOREARM_TO_PALM_M: f64 = 0.247;
 
 fn world_with_hand() -> World {
     let s =
@@ -31,8 +29,7 @@ fn world_with_hand() -> World {
         na::Translation3::from(palm_centre),
         na::UnitQuaternion::from_rotation_matrix(&rot),
     );
-    let world_from_root = world_from_palm * na::Translation3::new(0.0, 0.0, -FOREARM_TO_PALM_M);
-    w.add_hand_on_stand("test_hand", Path::new(HAND), &world_from_root).unwrap();
+    add_hand_at_palm(&mut w, "test_hand", Path::new(HAND), &world_from_palm).unwrap();
     w
 }
 

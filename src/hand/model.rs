@@ -96,7 +96,7 @@ pub struct HandModel {
 /// Default repository path of the right hand's URDF.
 pub const RIGHT_HAND_URDF: &str = "config/robots/shadow_hand_right.urdf";
 
-fn matches_name(candidate: &str, name: &str) -> bool {
+pub(crate) fn matches_name(candidate: &str, name: &str) -> bool {
     candidate == name || candidate.strip_suffix(name).is_some_and(|p| p.ends_with('_'))
 }
 

@@ -9,7 +9,7 @@ use nalgebra as na;
 use super::backend::HandBackend;
 use super::demos::LidGeometry;
 use super::error::HandError;
-use super::model::Finger;
+use super::model::{matches_name, Finger};
 use super::posture::{HandPosture, N_JOINTS};
 use crate::kinematics::chain::SerialChain;
 use crate::kinematics::urdf_loader::load_urdf_file;
@@ -44,12 +44,31 @@ pub fn cap_turning_world(repo_root: &Path, hand_urdf: &Path, jar: JarSpec) -> Re
     let c_palm = LidGeometry::default().centre_palm_m;
     let world_from_palm =
         na::Isometry3::from_parts(na::Translation3::from(centre_world.coords - (rot * c_palm)), rot);
-    let model = load_urdf_file(repo_root.join(hand_urdf))?;
-    let chain = SerialChain::new(&model, "forearm", "palm")?;
+    add_hand_at_palm(&mut w, CAP_TURNING_HAND, hand_urdf, &world_from_palm)?;
+    Ok(w)
+}
+
+/// Puts the Shadow hand of `hand_urdf` (relative to the world's repository root) on a stand
+/// as joint group `group`, with its palm frame at `world_from_palm` when the wrist is at zero
+/// (the stand holds the URDF's root, `forearm` or `*_forearm`; the palm's offset, to `palm` or
+/// `*_palm`, comes from the URDF).
+pub fn add_hand_at_palm(
+    world: &mut World,
+    group: &str,
+    hand_urdf: &Path,
+    world_from_palm: &na::Isometry3<f64>,
+) -> Result<(), HandError> {
+    let path = world.repo_root().join(hand_urdf);
+    let model = load_urdf_file(&path)?;
+    let link = |name: &str| {
+        model.links.iter().find(|l| matches_name(&l.name, name)).map(|l| l.name.clone()).ok_or_else(|| {
+            HandError::Model { path: path.clone(), reason: format!("link `{name}` not found") }
+        })
+    };
+    let chain = SerialChain::new(&model, &link("forearm")?, &link("palm")?)?;
     let root_from_palm = chain.fk(&vec![0.0; chain.dof()]);
     let world_from_root = world_from_palm * root_from_palm.inverse();
-    w.add_hand_on_stand(CAP_TURNING_HAND, hand_urdf, &world_from_root).map_err(sim_err)?;
-    Ok(w)
+    world.add_hand_on_stand(group, hand_urdf, &world_from_root).map_err(|e| HandError::Invalid(e.to_string()))
 }
 
 /// A Shadow hand of `world`, joint group `group` (canonical 24-joint order).
