@@ -46,7 +46,7 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
     let model = HandModel::load(root().join(HAND)).unwrap();
     let cfg = RoutineConfig::new(model.max_speed_rad_s);
     // The default squeeze, 5 mm.
-    let params = CycleParams::new(radius_m, 0.25, cycles);
+    let params = CycleParams::new(radius_m, 0.2, cycles);
     let cancel = AtomicBool::new(false);
     let before = w.ground_truth().lid_turns;
     let mut max_force_n = 0.0f64;
@@ -65,8 +65,8 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
 }
 
 /// The manifold turns every lid, the demonstrated 1.5, 2.5 and 3.5 cm and the unseen 2.2 cm,
-/// by 30 degrees or more per cycle, with the default 5 mm squeeze at 0.25 Hz (over squeezes
-/// of 3-6 mm and at 0.2 Hz they turn 31-44 deg, docs/hand.md).
+/// by 30 degrees or more per cycle, with the default 5 mm squeeze at 0.2 Hz (34.8-40.1 deg on
+/// 2026-12-17, docs/hand.md).
 #[test]
 fn ukr_cycle_turns_lids_in_the_simulated_world() {
     let mut per_cycle = Vec::new();

@@ -24,9 +24,19 @@ fn small_cfg(iterations: usize) -> UkrConfig {
 fn training_reduces_leave_one_out_error_and_inverse_recovers_latents() {
     let set = small_set();
     let mut costs = Vec::new();
-    let ukr = UkrManifold::train(&set, &small_cfg(30), &mut |_, _, c| costs.push(c)).unwrap();
+    // The optimiser from equally spaced latent times, with a weak pull to them.
+    let cfg = UkrConfig { register_times: false, lambda_spacing: 0.02, ..small_cfg(30) };
+    let ukr = UkrManifold::train(&set, &cfg, &mut |_, _, c| costs.push(c)).unwrap();
     assert_eq!(costs.len(), 30);
     assert!(ukr.loo_final < 0.8 * ukr.loo_initial, "LOO {} -> {}", ukr.loo_initial, ukr.loo_final);
+    // Registering the sequences in time starts lower than equal spacing does.
+    let registered = UkrManifold::train(&set, &small_cfg(0), &mut |_, _, _| {}).unwrap();
+    assert!(
+        registered.loo_initial < 0.9 * ukr.loo_initial,
+        "LOO at the start: registered {} vs equally spaced {}",
+        registered.loo_initial,
+        ukr.loo_initial
+    );
     assert!(costs.last().unwrap() < &costs[0]);
     // Latent radii stay ordered like the real ones.
     let table = &ukr.radius_table;

@@ -75,9 +75,17 @@ pub enum UkrCommand {
         /// Rprop iterations.
         #[arg(long, default_value_t = UkrConfig::default().iterations)]
         iterations: usize,
-        /// Keep each latent radius at its sequence's real radius (optimise latent time only).
+        /// Let the latent radius of every posture move too, as in the seed (by default it stays
+        /// at its sequence's real radius and only the latent times are learnt: that generalises
+        /// better to unseen radii, see docs/hand.md).
         #[arg(long)]
-        fix_radius: bool,
+        free_radius: bool,
+        /// Start from equally spaced latent times instead of registering the sequences in time.
+        #[arg(long)]
+        no_registration: bool,
+        /// Weight every posture 1 instead of by the latent time it spans in its sequence.
+        #[arg(long)]
+        no_balance: bool,
         /// Print the training summary as JSON.
         #[arg(long)]
         json: bool,
@@ -138,7 +146,7 @@ pub enum HandCommand {
         radius_m: f64,
         /// Cycles per second (a speed beyond a joint's velocity limit is refused with the
         /// highest feasible one; about 0.28 Hz at 2.5 cm).
-        #[arg(long, default_value_t = 0.25)]
+        #[arg(long, default_value_t = 0.2)]
         speed: f64,
         #[arg(long, default_value_t = 1)]
         cycles: u32,
@@ -215,9 +223,23 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             );
             Ok(0)
         }
-        Command::Ukr(UkrCommand::Train { demos: path, out, iterations, fix_radius, json }) => {
+        Command::Ukr(UkrCommand::Train {
+            demos: path,
+            out,
+            iterations,
+            free_radius,
+            no_registration,
+            no_balance,
+            json,
+        }) => {
             let set = demos::load(&path)?;
-            let cfg = UkrConfig { iterations, fix_radius, ..UkrConfig::default() };
+            let cfg = UkrConfig {
+                iterations,
+                fix_radius: !free_radius,
+                register_times: !no_registration,
+                balance_sequences: !no_balance,
+                ..UkrConfig::default()
+            };
             let pb = bar(iterations as u64, "training UKR");
             let start = std::time::Instant::now();
             let ukr = UkrManifold::train(&set, &cfg, &mut |i, _, cost| {

@@ -22,6 +22,7 @@ pub mod model;
 pub mod node;
 pub mod plot;
 pub mod posture;
+pub mod registration;
 pub mod sim_backend;
 pub mod skills;
 pub mod trajectory;

@@ -1,36 +1,45 @@
 //! Structured Unsupervised Kernel Regression (UKR) manifolds of hand postures (Meinicke et
 //! al. 2005; Klanke & Ritter 2007; Steffen et al., structured UKR for periodic motions).
 //!
-//! The manifold is a Nadaraya-Watson regression `f(x) = sum_i y_i K(x, x_i) / sum_j K(x, x_j)`
-//! over free latents `x_i = (t_i, r_i)`: `t` a periodic latent time (rad, one cycle = 2 pi)
-//! and `r` a latent cap radius (m, initialised at the sequence's real radius). The kernel is
-//! a Gaussian on `(cos t, sin t)` times a Gaussian on `r`:
-//! `K = exp(-(1 - cos(t - t_i)) / h_t^2 - (r - r_i)^2 / (2 h_r^2))`.
+//! The manifold is a weighted Nadaraya-Watson regression `f(x) = sum_i w_i y_i K(x, x_i) /
+//! sum_j w_j K(x, x_j)` over free latents `x_i = (t_i, r_i)`: `t` a periodic latent time (rad,
+//! one cycle = 2 pi) and `r` a latent cap radius (m, initialised at the sequence's real
+//! radius). The kernel is a Gaussian on `(cos t, sin t)` times a Gaussian on `r`:
+//! `K = exp(-(1 - cos(t - t_i)) / h_t^2 - (r - r_i)^2 / (2 h_r^2))`. The weight `w_i` of a
+//! posture is the latent time it spans in its sequence (half the steps to its neighbours), so
+//! that every sequence counts the same wherever it was sampled densely or sparsely
+//! ([`UkrConfig::balance_sequences`]; otherwise 1).
+//!
+//! Latents start per sequence: radius = the sequence's real radius (metres), times by a time
+//! registration of all sequences against each other ([`super::registration`]: DTW on joint
+//! velocities, averaged over the other sequences, smoothed), so that like postures of
+//! different demonstrators start at like latent times ([`UkrConfig::register_times`];
+//! otherwise equally spaced over one period).
 //!
 //! Training minimises the leave-one-out (LOO) reconstruction error `R(X) = 1/N sum_i ||y_i -
 //! f_{-i}(x_i)||^2` plus structure terms: each sequence's radius coordinates are pulled to
 //! their mean; each sequence's latent times stay ordered (every step, the wrap-around one
-//! included, at least half a nominal step `2 pi / n`) and near the nominal step (a weak
-//! quadratic term, so that one sequence spans one period); neighbouring radius groups keep
-//! their order at least half their real spacing apart. Latents start per sequence (times
-//! equally spaced over one period, radius = the sequence's real radius, in metres).
+//! included, at least half its initial step) and near their initial steps (a quadratic term,
+//! so that one sequence spans one period and keeps its registered timing); neighbouring
+//! radius groups keep their order at least half their real spacing apart.
 //!
 //! Bandwidths come from a grid at the initial latents: plain LOO always prefers the narrowest
-//! radius kernel (the other sequences of the same radius explain each posture), so `h_r` is the
-//! one that best reconstructs the interior radii from the other radii alone, and `h_t` the best
-//! LOO for it; `h_t` is chosen again halfway, when the aligned latents may support a narrower
-//! one. The first half runs with a wider radius kernel (coarse to fine) so that the radius
-//! groups align their latent times with each other. The radius coordinate's mean and spread
-//! are held at their initial values after every step (LOO alone would spread the groups apart
-//! without bound). The optimiser is iRprop- with the analytic gradient (checked against finite
-//! differences in the tests): Rprop rather than L-BFGS (argmin) because the gradient scales of
-//! the latents differ by orders of magnitude and change abruptly with the hinge terms, Rprop
-//! only uses signs, needs no line search, is what the UKR literature uses, and adds no
-//! dependency.
+//! radius kernel (the other sequences of the same radius explain each posture) and a time
+//! kernel that smooths the training postures' noise, so `(h_t, h_r)` is the pair that best
+//! reconstructs the interior radii from the other radii alone (by LOO if there are fewer than
+//! three radii); `h_t` is chosen again halfway, by the same criterion. The first half runs with
+//! a wider radius kernel (coarse to fine) so that the radius groups align their latent times
+//! with each other. With a free radius coordinate, its mean and spread are held at their
+//! initial values after every step (LOO alone would spread the groups apart without bound).
+//! The optimiser is iRprop- with the analytic gradient (checked against finite differences in
+//! the tests): Rprop rather than L-BFGS (argmin) because the gradient scales of the latents
+//! differ by orders of magnitude and change abruptly with the hinge terms, Rprop only uses
+//! signs, needs no line search, is what the UKR literature uses, and adds no dependency.
 //!
-//! With [`UkrConfig::fix_radius`] the radius coordinates stay at the real radii and only the
-//! latent times are learnt (it generalises better to unseen radii on the synthetic data, see
-//! `docs/hand.md`); the default keeps them free, as in the seed.
+//! By default ([`UkrConfig::fix_radius`]) the radius coordinates stay at the real radii and
+//! only the latent times are learnt: free radius coordinates (the seed's choice) use the radius
+//! to tell the demonstrators apart, spread each radius's sequences over millimetres of latent
+//! radius, and generalise worse to unseen radii (`docs/hand.md`).
 //!
 //! After training, latent time 0 is put at the sequences' mean start, and a phase table maps
 //! the demonstrations' own timing (phase = sample index over one cycle) to latent time, so
@@ -53,6 +62,7 @@ use serde::{Deserialize, Serialize};
 use super::demos::DemoSet;
 use super::error::HandError;
 use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
+use super::registration;
 
 /// Training settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -72,8 +82,16 @@ pub struct UkrConfig {
     pub fix_radius: bool,
     /// Radius bandwidth of the first half of training, as a multiple of the chosen one.
     pub coarse_radius_factor: f64,
-    /// Weight of the soft "latent time steps stay near one period / length" term.
+    /// Weight of the soft "latent time steps stay near their initial values" term.
     pub lambda_spacing: f64,
+    /// Initial latent times by time registration of the sequences ([`super::registration`]);
+    /// otherwise equally spaced over one period.
+    pub register_times: bool,
+    /// Smoothing of the registered phase deviation (standard deviation, fraction of a cycle).
+    pub registration_smoothing_cycles: f64,
+    /// Weight every posture by the latent time it spans in its sequence, so that each sequence
+    /// counts the same wherever it was sampled densely or sparsely (otherwise weight 1).
+    pub balance_sequences: bool,
 }
 
 impl Default for UkrConfig {
@@ -84,9 +102,12 @@ impl Default for UkrConfig {
             iterations: 300,
             lambda_radius: 0.01,
             lambda_order: 0.01,
-            lambda_spacing: 0.02,
+            lambda_spacing: 2.0,
             coarse_radius_factor: 4.0,
-            fix_radius: false,
+            fix_radius: true,
+            register_times: true,
+            registration_smoothing_cycles: 0.1,
+            balance_sequences: true,
         }
     }
 }
@@ -100,6 +121,8 @@ pub struct UkrManifold {
     pub h_r_m: f64,
     /// (latent time rad, latent radius m) per training posture.
     pub latents: Vec<[f64; 2]>,
+    /// Kernel weight of each training posture (mean 1): `f(x) = sum_i w_i y_i K_i / sum_j w_j K_j`.
+    pub weights: Vec<f64>,
     pub y: Vec<f64>,
     /// Sequence id and real radius (m) of each training posture.
     pub point_seq: Vec<u32>,
@@ -128,10 +151,13 @@ struct Sequences {
     members: Vec<Vec<usize>>,
     /// Point indices of each distinct real radius, by increasing radius, with that radius.
     radius_groups: Vec<(f64, Vec<usize>)>,
+    /// Per sequence, the initial latent time step from each member to the next (the last one
+    /// wraps around to the first): what the spacing and order terms keep.
+    nominal_steps: Vec<Vec<f64>>,
 }
 
 impl Sequences {
-    fn new(members: Vec<Vec<usize>>, radius_m: &[f64]) -> Self {
+    fn new(members: Vec<Vec<usize>>, radius_m: &[f64], x0: &[[f64; 2]]) -> Self {
         let mut radius_groups: Vec<(f64, Vec<usize>)> = Vec::new();
         for (i, &r) in radius_m.iter().enumerate() {
             match radius_groups.iter_mut().find(|g| (g.0 - r).abs() < 1e-9) {
@@ -140,7 +166,16 @@ impl Sequences {
             }
         }
         radius_groups.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Self { members, radius_groups }
+        let nominal_steps = members
+            .iter()
+            .map(|m| {
+                let len = m.len();
+                (0..len)
+                    .map(|k| x0[m[(k + 1) % len]][0] - x0[m[k]][0] + if k + 1 == len { TAU } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        Self { members, radius_groups, nominal_steps }
     }
 }
 
@@ -152,6 +187,8 @@ struct Objective<'a> {
     h_t: f64,
     h_r: f64,
     seqs: &'a Sequences,
+    /// Kernel weight of each posture as a contributor.
+    w: &'a [f64],
     lambda_radius: f64,
     lambda_order: f64,
     lambda_spacing: f64,
@@ -161,7 +198,16 @@ struct Objective<'a> {
 }
 
 impl<'a> Objective<'a> {
-    fn new(y: &'a [f64], dim: usize, h_t: f64, h_r: f64, seqs: &'a Sequences, cfg: &UkrConfig) -> Self {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        y: &'a [f64],
+        dim: usize,
+        h_t: f64,
+        h_r: f64,
+        seqs: &'a Sequences,
+        w: &'a [f64],
+        cfg: &UkrConfig,
+    ) -> Self {
         let n = y.len() / dim;
         Self {
             y,
@@ -170,6 +216,7 @@ impl<'a> Objective<'a> {
             h_t,
             h_r,
             seqs,
+            w,
             lambda_radius: cfg.lambda_radius,
             lambda_order: cfg.lambda_order,
             lambda_spacing: cfg.lambda_spacing,
@@ -195,8 +242,9 @@ impl<'a> Objective<'a> {
                 let dr = x[i][1] - x[j][1];
                 let a = (1.0 - (cs[i].0 * cs[j].0 + cs[i].1 * cs[j].1)) * it2 + dr * dr * ir2;
                 let k = (-a).exp();
-                self.k[i * n + j] = k;
-                self.k[j * n + i] = k;
+                // Row i reconstructs posture i: contributor j enters with its weight.
+                self.k[i * n + j] = k * self.w[j];
+                self.k[j * n + i] = k * self.w[i];
             }
         }
     }
@@ -280,8 +328,8 @@ impl<'a> Objective<'a> {
         for i in 0..n {
             let ei = &self.e[i * d..(i + 1) * d];
             for j in (i + 1)..n {
-                let kij = self.k[i * n + j];
-                if kij < 1e-14 {
+                let (kij, kji) = (self.k[i * n + j], self.k[j * n + i]);
+                if kij < 1e-14 && kji < 1e-14 {
                     continue;
                 }
                 let yj = &self.y[j * d..(j + 1) * d];
@@ -293,7 +341,7 @@ impl<'a> Objective<'a> {
                     pij += ei[c] * yj[c];
                     pji += ej[c] * yi[c];
                 }
-                let w = kij * (g[i] * (pij - q[i]) + g[j] * (pji - q[j]));
+                let w = kij * g[i] * (pij - q[i]) + kji * g[j] * (pji - q[j]);
                 let sin_ij = cs[i].1 * cs[j].0 - cs[i].0 * cs[j].1;
                 let dt = w * sin_ij * it2;
                 let dr = w * (x[i][1] - x[j][1]) * ir2;
@@ -305,7 +353,7 @@ impl<'a> Objective<'a> {
         }
         let nf = n as f64;
         let mut structure = 0.0;
-        for m in &self.seqs.members {
+        for (m, steps) in self.seqs.members.iter().zip(&self.seqs.nominal_steps) {
             let mean_r = m.iter().map(|&i| x[i][1]).sum::<f64>() / m.len() as f64;
             for &i in m {
                 let dr = (x[i][1] - mean_r) * ir2.sqrt();
@@ -313,11 +361,11 @@ impl<'a> Objective<'a> {
                 grad[i][1] += 2.0 * self.lambda_radius / nf * (x[i][1] - mean_r) * ir2;
             }
             let len = m.len();
-            let delta = 0.5 * TAU / len as f64;
             for k in 0..len {
                 let (a, b) = (m[k], m[(k + 1) % len]);
                 let step = x[b][0] - x[a][0] + if k + 1 == len { TAU } else { 0.0 };
-                let nominal = 2.0 * delta;
+                let nominal = steps[k];
+                let delta = 0.5 * nominal;
                 let dev = (step - nominal) / nominal;
                 structure += self.lambda_spacing / nf * dev * dev;
                 let dspace = 2.0 * self.lambda_spacing / nf * dev / nominal;
@@ -361,26 +409,46 @@ impl<'a> Objective<'a> {
 /// Training postures, initial latents, sequence ids, radii and sequence structure.
 type Flat = (Vec<f64>, Vec<[f64; 2]>, Vec<u32>, Vec<f64>, Sequences);
 
-fn flatten(set: &DemoSet) -> Flat {
+fn flatten(set: &DemoSet, cfg: &UkrConfig) -> Flat {
+    let registered =
+        cfg.register_times.then(|| registration::register(set, cfg.registration_smoothing_cycles));
     let mut y = Vec::with_capacity(set.len() * N_JOINTS);
     let mut x = Vec::new();
     let mut seq = Vec::new();
     let mut rad = Vec::new();
     let mut members = Vec::new();
-    for s in &set.sequences {
+    for (si, s) in set.sequences.iter().enumerate() {
         let n = s.postures.len();
         let mut m = Vec::with_capacity(n);
         for (k, p) in s.postures.iter().enumerate() {
             m.push(x.len());
             y.extend_from_slice(&p.q_rad);
-            x.push([TAU * k as f64 / n as f64, s.radius_m]);
+            let t = registered.as_ref().map_or(TAU * k as f64 / n as f64, |r| r[si][k]);
+            x.push([t, s.radius_m]);
             seq.push(s.seq);
             rad.push(s.radius_m);
         }
         members.push(m);
     }
-    let seqs = Sequences::new(members, &rad);
+    let seqs = Sequences::new(members, &rad, &x);
     (y, x, seq, rad, seqs)
+}
+
+/// Kernel weights (mean 1): with `balance`, each posture's share of its sequence's initial
+/// latent period (half the steps to its neighbours), scaled so that every sequence weighs the
+/// same in total; otherwise 1.
+fn posture_weights(seqs: &Sequences, n: usize, balance: bool) -> Vec<f64> {
+    let mut w = vec![1.0; n];
+    if balance && !seqs.members.is_empty() {
+        let per_sequence = n as f64 / seqs.members.len() as f64;
+        for (m, steps) in seqs.members.iter().zip(&seqs.nominal_steps) {
+            let len = m.len();
+            for k in 0..len {
+                w[m[k]] = 0.5 * (steps[k] + steps[(k + len - 1) % len]) / TAU * per_sequence;
+            }
+        }
+    }
+    w
 }
 
 impl UkrManifold {
@@ -395,7 +463,8 @@ impl UkrManifold {
         {
             return Err(HandError::Invalid("UKR bandwidths must be positive and non-empty".into()));
         }
-        let (y, mut x, point_seq, point_radius_m, seqs) = flatten(set);
+        let (y, mut x, point_seq, point_radius_m, seqs) = flatten(set, cfg);
+        let weights = posture_weights(&seqs, x.len(), cfg.balance_sequences);
         let unstructured =
             UkrConfig { lambda_radius: 0.0, lambda_order: 0.0, lambda_spacing: 0.0, ..cfg.clone() };
         let mut radii: Vec<f64> = point_radius_m.clone();
@@ -407,24 +476,21 @@ impl UkrManifold {
         let mut grid = Vec::new();
         for &h_t in &cfg.time_bandwidths_rad {
             for &h_r in &cfg.radius_bandwidths_m {
-                let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &unstructured);
+                let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &weights, &unstructured);
                 let l = obj.loo(&x);
                 let c = obj.cross_radius_error(&point_radius_m, &interior);
                 grid.push((h_t, h_r, l, c));
             }
         }
         // Plain LOO always prefers the narrowest radius bandwidth (other sequences of the same
-        // radius explain each posture), so h_r is chosen by how well the interior radii are
-        // reconstructed from the other radii alone; h_t then by LOO.
-        let h_r = if interior.is_empty() {
-            grid.iter().min_by(|a, b| a.2.total_cmp(&b.2)).map(|g| g.1).unwrap_or(cfg.radius_bandwidths_m[0])
-        } else {
-            grid.iter().min_by(|a, b| a.3.total_cmp(&b.3)).map(|g| g.1).unwrap_or(cfg.radius_bandwidths_m[0])
-        };
+        // radius explain each posture) and a time bandwidth that smooths the noise of the
+        // training postures, so both are chosen by how well the interior radii are
+        // reconstructed from the other radii alone: a manifold is for radii it has not seen.
+        // Without interior radii, by LOO.
+        let by_cross = !interior.is_empty();
         let best = grid
             .iter()
-            .filter(|g| g.1 == h_r)
-            .min_by(|a, b| a.2.total_cmp(&b.2))
+            .min_by(|a, b| if by_cross { a.3.total_cmp(&b.3) } else { a.2.total_cmp(&b.2) })
             .map(|g| (g.2, g.0, g.1))
             .expect("non-empty grid");
         let (loo_initial, h_t, h_r) = best;
@@ -433,7 +499,7 @@ impl UkrManifold {
         // groups align their latent times with each other (with the narrow one they barely
         // interact, and a time offset between neighbouring radii blurs every radius between).
         let h_r_coarse = cfg.coarse_radius_factor.max(1.0) * h_r;
-        let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r_coarse, &seqs, cfg);
+        let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r_coarse, &seqs, &weights, cfg);
         let n = x.len();
         let mut grad = vec![[0.0; 2]; n];
         let mut prev = vec![[0.0; 2]; n];
@@ -450,17 +516,19 @@ impl UkrManifold {
         let reselect_at = cfg.iterations / 2;
         for it in 0..cfg.iterations {
             if it == reselect_at && it > 0 {
-                // Aligned latents support a narrower time kernel: choose h_t again by LOO.
+                // Aligned latents support a narrower time kernel: choose h_t again (same
+                // criterion as at the start).
                 let mut best_t = (f64::INFINITY, h_t);
                 for &cand in cfg.time_bandwidths_rad.iter().filter(|&&c| c <= h_t) {
-                    let mut o = Objective::new(&y, N_JOINTS, cand, h_r, &seqs, &unstructured);
+                    let mut o = Objective::new(&y, N_JOINTS, cand, h_r, &seqs, &weights, &unstructured);
                     let l = o.loo(&x);
+                    let l = if by_cross { o.cross_radius_error(&point_radius_m, &interior) } else { l };
                     if l < best_t.0 {
                         best_t = (l, cand);
                     }
                 }
                 h_t = best_t.1;
-                obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, cfg);
+                obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &weights, cfg);
                 prev.iter_mut().for_each(|p| *p = [0.0; 2]);
                 step.iter_mut().for_each(|s| *s = step0);
             }
@@ -488,7 +556,7 @@ impl UkrManifold {
                 }
             }
         }
-        let loo_final = obj.loo(&x);
+        let loo_final = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &weights, cfg).loo(&x);
         // Latent time 0 at the (circular) mean of the sequences' first postures.
         let (sc, ss) =
             seqs.members.iter().fold((0.0, 0.0), |(a, b), m| (a + x[m[0]][0].cos(), b + x[m[0]][0].sin()));
@@ -502,6 +570,7 @@ impl UkrManifold {
             h_t_rad: h_t,
             h_r_m: h_r,
             latents: x,
+            weights,
             y,
             point_seq,
             point_radius_m,
@@ -519,7 +588,8 @@ impl UkrManifold {
     }
 
     fn build_cache(&mut self) {
-        self.cache = self.latents.iter().map(|x| [x[0].cos(), x[0].sin(), x[1], 0.0]).collect();
+        self.cache =
+            self.latents.iter().zip(&self.weights).map(|(x, w)| [x[0].cos(), x[0].sin(), x[1], *w]).collect();
     }
 
     /// Per training sequence: (real radius m, mean latent radius m), in sequence order.
@@ -611,7 +681,7 @@ impl UkrManifold {
             if a > 30.0 {
                 continue;
             }
-            let k = (-a).exp();
+            let k = (-a).exp() * p[3];
             sum += k;
             let yi = &self.y[i * self.dim..(i + 1) * self.dim];
             for (o, v) in out.iter_mut().zip(yi) {
@@ -647,7 +717,7 @@ impl UkrManifold {
         for p in &self.cache {
             let dr = r_m - p[2];
             let a = (1.0 - (c * p[0] + s * p[1])) * it2 + 0.5 * dr * dr * ir2;
-            let k = (-a).exp();
+            let k = (-a).exp() * p[3];
             ks.push(k);
             sum += k;
         }
@@ -750,7 +820,7 @@ impl UkrManifold {
                     }
                     let dr = self.cache[i][2] - p[2];
                     let a = (1.0 - (self.cache[i][0] * p[0] + self.cache[i][1] * p[1])) * it2 + dr * dr * ir2;
-                    let k = (-a).exp();
+                    let k = (-a).exp() * p[3];
                     sum += k;
                     for q in 0..d {
                         f[q] += k * self.y[j * d + q];
@@ -825,6 +895,9 @@ impl UkrManifold {
                 m.dim,
                 m.y.len()
             )));
+        }
+        if m.weights.len() != n || m.weights.iter().any(|w| !w.is_finite() || *w <= 0.0) {
+            return Err(bad("the posture weights are missing, negative or not finite".into()));
         }
         if m.point_seq.len() != n || m.point_radius_m.len() != n || n == 0 {
             return Err(bad("inconsistent per-posture tables".into()));
@@ -901,7 +974,7 @@ fn phase_table(x: &[[f64; 2]], seqs: &Sequences, bins: usize) -> Vec<f64> {
 
 const MAGIC: &[u8] = b"AMBIDEX-UKR\n";
 /// Version of the `.ukr` format this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3))
@@ -916,6 +989,7 @@ mod tests {
         let d = 3;
         let mut y = Vec::new();
         let mut x = Vec::new();
+        let mut x0 = Vec::new();
         let mut members = vec![Vec::new(), Vec::new()];
         let mut true_r = Vec::new();
         for s in 0..2 {
@@ -929,14 +1003,17 @@ mod tests {
                     t + if k == 3 { 0.5 } else { 0.0 },
                     0.02 + 0.001 * s as f64 + 0.001 * (k as f64).sin(),
                 ]);
+                x0.push([t, r]);
                 true_r.push(r);
                 y.extend_from_slice(&[t.cos(), t.sin() * r * 30.0, (2.0 * t).sin() * 0.3]);
             }
         }
-        let seqs = Sequences::new(members, &true_r);
+        let seqs = Sequences::new(members, &true_r, &x0);
+        // Uneven weights, so that the weighted kernel's gradient is checked too.
+        let w: Vec<f64> = (0..x.len()).map(|i| 0.5 + (i % 5) as f64 * 0.3).collect();
         let cfg =
             UkrConfig { lambda_radius: 0.5, lambda_order: 0.5, lambda_spacing: 0.3, ..UkrConfig::default() };
-        let mut obj = Objective::new(&y, d, 0.4, 0.004, &seqs, &cfg);
+        let mut obj = Objective::new(&y, d, 0.4, 0.004, &seqs, &w, &cfg);
         let mut g = vec![[0.0; 2]; x.len()];
         obj.cost_grad(&x, &mut g);
         let mut grad_scratch = vec![[0.0; 2]; x.len()];
