@@ -38,6 +38,13 @@ fn training_reduces_leave_one_out_error_and_inverse_recovers_latents() {
         ukr.loo_initial
     );
     assert!(costs.last().unwrap() < &costs[0]);
+    // One latent radius per real radius (the default): its sequences share it, and it moved.
+    let per_seq = ukr.sequence_radii();
+    for (_, r, lat) in &per_seq {
+        let same = per_seq.iter().filter(|p| (p.1 - r).abs() < 1e-9);
+        assert!(same.clone().all(|p| (p.2 - lat).abs() < 1e-12), "radius {r}: {per_seq:?}");
+    }
+    assert!(per_seq.iter().any(|p| (p.2 - p.1).abs() > 1e-6), "{per_seq:?}");
     // Latent radii stay ordered like the real ones.
     let table = &ukr.radius_table;
     assert_eq!(table.len(), 5);

@@ -15,7 +15,7 @@ use super::grasp::{grasp, GraspSet, RoutineConfig, GRASPS_FILE};
 use super::model::{HandModel, RIGHT_HAND_URDF};
 use super::plot::{plot_latent_grid, GridSpec};
 use super::sim_backend::{cap_turning_world, SimHand, CAP_TURNING_HAND};
-use super::ukr::{UkrConfig, UkrManifold};
+use super::ukr::{RadiusLatents, UkrConfig, UkrManifold};
 use super::ukr_eval;
 use crate::sim::scenario::JarSpec;
 
@@ -75,11 +75,11 @@ pub enum UkrCommand {
         /// Rprop iterations.
         #[arg(long, default_value_t = UkrConfig::default().iterations)]
         iterations: usize,
-        /// Let the latent radius of every posture move too, as in the seed (by default it stays
-        /// at its sequence's real radius and only the latent times are learnt: that generalises
-        /// better to unseen radii, see docs/hand.md).
-        #[arg(long)]
-        free_radius: bool,
+        /// The latent radius: one free value per real radius (shared), each sequence's real
+        /// radius (fixed), or a free value per posture as in the seed (free; it generalises
+        /// worse to unseen radii, docs/hand.md).
+        #[arg(long, value_enum, default_value = "shared")]
+        radius_latents: RadiusLatents,
         /// Start from equally spaced latent times instead of registering the sequences in time.
         #[arg(long)]
         no_registration: bool,
@@ -227,7 +227,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             demos: path,
             out,
             iterations,
-            free_radius,
+            radius_latents,
             no_registration,
             no_balance,
             json,
@@ -235,7 +235,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             let set = demos::load(&path)?;
             let cfg = UkrConfig {
                 iterations,
-                fix_radius: !free_radius,
+                radius_latents,
                 register_times: !no_registration,
                 balance_sequences: !no_balance,
                 ..UkrConfig::default()

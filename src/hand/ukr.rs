@@ -36,10 +36,12 @@
 //! differ by orders of magnitude and change abruptly with the hinge terms, Rprop only uses
 //! signs, needs no line search, is what the UKR literature uses, and adds no dependency.
 //!
-//! By default ([`UkrConfig::fix_radius`]) the radius coordinates stay at the real radii and
-//! only the latent times are learnt: free radius coordinates (the seed's choice) use the radius
-//! to tell the demonstrators apart, spread each radius's sequences over millimetres of latent
-//! radius, and generalise worse to unseen radii (`docs/hand.md`).
+//! The latent radius ([`UkrConfig::radius_latents`]) is by default one free coordinate per
+//! real radius, shared by all its sequences: they stay together in radius exactly, and the
+//! radii may move relative to each other. Free per-posture radii (the seed's choice) let LOO
+//! use the radius to tell the demonstrators apart: each radius's sequences spread over
+//! millimetres of latent radius, and the manifold generalises worse to unseen radii
+//! (`docs/hand.md`). `Fixed` keeps the real radii and learns the latent times only.
 //!
 //! After training, latent time 0 is put at the sequences' mean start, and a phase table maps
 //! the demonstrations' own timing (phase = sample index over one cycle) to latent time, so
@@ -77,9 +79,8 @@ pub struct UkrConfig {
     pub lambda_radius: f64,
     /// Weight of the "latent times stay ordered" term.
     pub lambda_order: f64,
-    /// Keep every latent radius at its sequence's real radius (optimise latent time only).
-    #[serde(default)]
-    pub fix_radius: bool,
+    /// What the latent radius coordinates may do.
+    pub radius_latents: RadiusLatents,
     /// Radius bandwidth of the first half of training, as a multiple of the chosen one.
     pub coarse_radius_factor: f64,
     /// Weight of the soft "latent time steps stay near their initial values" term.
@@ -104,12 +105,26 @@ impl Default for UkrConfig {
             lambda_order: 0.01,
             lambda_spacing: 2.0,
             coarse_radius_factor: 4.0,
-            fix_radius: true,
+            radius_latents: RadiusLatents::Shared,
             register_times: true,
             registration_smoothing_cycles: 0.1,
             balance_sequences: true,
         }
     }
+}
+
+/// How the latent radius coordinates are learnt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+pub enum RadiusLatents {
+    /// One free latent radius per real radius, shared by all its postures (its sequences stay
+    /// together in radius exactly).
+    Shared,
+    /// Every posture's latent radius stays at its sequence's real radius; only the latent
+    /// times are learnt.
+    Fixed,
+    /// Every posture has its own free latent radius, as in the seed (held together by the
+    /// "sequence keeps its radius" term).
+    Free,
 }
 
 /// A trained manifold. `y` holds the training postures row by row (rad).
@@ -534,8 +549,19 @@ impl UkrManifold {
             }
             let cost = obj.cost_grad(&x, &mut grad);
             progress(it + 1, cfg.iterations, cost);
+            if cfg.radius_latents == RadiusLatents::Shared {
+                // The gradient of a group's one latent radius, on each of its postures: they
+                // then take the same Rprop steps and stay tied.
+                for (_, g) in &seqs.radius_groups {
+                    let sum: f64 = g.iter().map(|&i| grad[i][1]).sum();
+                    for &i in g {
+                        grad[i][1] = sum;
+                    }
+                }
+            }
+            let coords = if cfg.radius_latents == RadiusLatents::Fixed { 1 } else { 2 };
             for i in 0..n {
-                for c in 0..if cfg.fix_radius { 1 } else { 2 } {
+                for c in 0..coords {
                     let prod = grad[i][c] * prev[i][c];
                     if prod > 0.0 {
                         step[i][c] = (step[i][c] * 1.2).min(max_step[c]);
