@@ -2,6 +2,9 @@
 
 use ambidex::adaptive::cli::{run, Command};
 use clap::Parser;
+#[path = "support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 #[derive(Parser)]
 struct Cli {
@@ -17,8 +20,7 @@ fn go(args: &[&str]) -> anyhow::Result<i32> {
 
 #[test]
 fn explore_collect_primitives_eval_plot() {
-    let dir = std::env::temp_dir().join(format!("ambidex_adaptive_cli_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("adaptive-cli");
     let db = dir.join("t.sqlite");
     let db = db.to_str().unwrap();
     let common = ["--hand", "t42_pp", "--db", db, "--diameter-mm", "30"];
@@ -43,12 +45,12 @@ fn explore_collect_primitives_eval_plot() {
     assert_eq!(call("plot", &["--out", png.to_str().unwrap()]).unwrap(), 0);
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     assert_eq!(call("eval", &["--folds", "3", "--trees", "5", "--json"]).unwrap(), 0);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn unknown_hand_and_planar_only_commands_are_errors() {
-    let db = std::env::temp_dir().join(format!("ambidex_adaptive_cli_err_{}.sqlite", std::process::id()));
+    let dir = TempDir::new("adaptive-cli-err");
+    let db = dir.join("t.sqlite");
     let db = db.to_str().unwrap();
     let e = go(&["explore", "--hand", "t43", "--db", db, "--trials", "1"]).unwrap_err();
     assert!(format!("{e:#}").contains("t42_pp"), "{e:#}");
@@ -58,15 +60,13 @@ fn unknown_hand_and_planar_only_commands_are_errors() {
     let e =
         go(&["explore", "--hand", "model_o", "--db", db, "--trials", "1", "--lock-motors", "9"]).unwrap_err();
     assert!(format!("{e:#}").contains("4 motors"), "{e:#}");
-    std::fs::remove_file(db).ok();
 }
 
 /// Model O through the CLI: explore (abduction locked, as the seed's test), collect, eval, and
 /// primitives with 4-D synergy vectors.
 #[test]
 fn model_o_explore_collect_eval_primitives() {
-    let dir = std::env::temp_dir().join(format!("ambidex_adaptive_cli_o_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("adaptive-cli-o");
     let db = dir.join("o.sqlite");
     let db = db.to_str().unwrap();
     let c = ["--hand", "model_o", "--db", db, "--diameter-mm", "40"];
@@ -87,5 +87,4 @@ fn model_o_explore_collect_eval_primitives() {
     assert!(f.synergy_sets[0].ranges.is_empty());
     assert_eq!(f.object_shape, "sphere");
     assert_eq!(f.synergy_sets[0].components[0].len(), 4);
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -3,14 +3,15 @@
 use ambidex::hsm::cli::{run, Command, RenderFormat};
 use std::path::{Path, PathBuf};
 use std::process::Command as Proc;
+#[path = "support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
-fn tmp(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ambidex-hsm-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+fn tmp(dir: &TempDir, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
@@ -31,12 +32,14 @@ fn check_accepts_the_shipped_examples_with_the_catalogue() {
 
 #[test]
 fn check_fails_on_a_bad_chart() {
-    let p = tmp("bad.yaml", "states:\n  a: { on: { go: nowhere } }\n");
+    let dir = TempDir::new("chart-cli");
+    let p = tmp(&dir, "bad.yaml", "states:\n  a: { on: { go: nowhere } }\n");
     assert_eq!(run(Command::Check { files: vec![p], skills: None, json: true }).unwrap(), 1);
 }
 
 #[test]
 fn run_exit_codes_final_not_final_and_load_error() {
+    let dir = TempDir::new("chart-cli");
     let ok = run(Command::Run {
         file: repo("statecharts/examples/pick_and_place.yaml"),
         events: Some(repo("statecharts/examples/pick_and_place.events")),
@@ -44,12 +47,12 @@ fn run_exit_codes_final_not_final_and_load_error() {
         json: true,
     });
     assert_eq!(ok.unwrap(), 0);
-    let stuck = tmp("stuck.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
+    let stuck = tmp(&dir, "stuck.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
     assert_eq!(
         run(Command::Run { file: stuck, events: None, max_time: "10s".into(), json: false }).unwrap(),
         1
     );
-    let broken = tmp("broken.yaml", "states:\n  a: { on: { go: c } }\n");
+    let broken = tmp(&dir, "broken.yaml", "states:\n  a: { on: { go: c } }\n");
     assert_eq!(
         run(Command::Run { file: broken, events: None, max_time: "10s".into(), json: false }).unwrap(),
         2
@@ -58,8 +61,9 @@ fn run_exit_codes_final_not_final_and_load_error() {
 
 #[test]
 fn max_time_stops_a_run_before_a_late_event() {
-    let chart = tmp("late.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
-    let ev = tmp("late.events", "at 2m go\n");
+    let dir = TempDir::new("chart-cli");
+    let chart = tmp(&dir, "late.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
+    let ev = tmp(&dir, "late.events", "at 2m go\n");
     assert_eq!(
         run(Command::Run {
             file: chart.clone(),
@@ -98,6 +102,7 @@ fn binary_json_summary_is_the_last_line() {
 
 #[test]
 fn render_dot_and_mermaid() {
+    let dir = TempDir::new("chart-cli");
     let chart = ambidex::hsm::load::load_file(&repo("statecharts/examples/bimanual_handover.yaml"), None)
         .unwrap()
         .chart;
@@ -112,7 +117,7 @@ fn render_dot_and_mermaid() {
         mm.contains("  right_reach --> right_ready : right.reached [In('left_hold') || In('left_done')]"),
         "{mm}"
     );
-    let out = tmp("r.dot", "");
+    let out = tmp(&dir, "r.dot", "");
     assert_eq!(
         run(Command::Render {
             file: repo("statecharts/examples/bimanual_handover.yaml"),
@@ -140,8 +145,9 @@ fn render_svg_when_graphviz_is_installed() {
 
 #[test]
 fn import_and_export_commands_round_trip() {
-    let xml = tmp("t.scxml", "");
-    let yaml = tmp("t.yaml", "");
+    let dir = TempDir::new("chart-cli");
+    let xml = tmp(&dir, "t.scxml", "");
+    let yaml = tmp(&dir, "t.yaml", "");
     assert_eq!(
         run(Command::Export { file: repo("statecharts/examples/traffic_light.yaml"), output: xml.clone() })
             .unwrap(),

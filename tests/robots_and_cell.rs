@@ -7,6 +7,9 @@ use ambidex::kinematics::cell::{Cell, Infeasible, Side};
 use ambidex::kinematics::reach_map::{self, ReachMapConfig};
 use ambidex::kinematics::symmetry::Strategy;
 use ambidex::kinematics::{load_urdf_file, IkConfig, IkSolver, IkStatus, IkTarget, JointKind, SerialChain};
+#[path = "support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -128,10 +131,10 @@ fn reach_map_search_picks_whatever_eq1_picks_and_draws() {
     assert!(search.pick_ok > 0, "{search:?}");
     let json = serde_json::to_value(&search).unwrap();
     assert!(json["poses"].is_array() && json["pick_ok"].is_u64() && json["handover_ok"].is_u64());
-    let png = std::env::temp_dir().join(format!("ambidex_reach_{}.png", std::process::id()));
+    let dir = TempDir::new("reach");
+    let png = dir.join("reach.png");
     reach_map::draw_png(&search, &cfg, [(0.0, -0.4), (0.0, 0.4)], &png).unwrap();
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
-    let _ = std::fs::remove_file(&png);
 }
 
 #[test]

@@ -3,6 +3,9 @@
 use ambidex::sim::cli::{bench, run, Command};
 use ambidex::sim::Scenario;
 use std::path::{Path, PathBuf};
+#[path = "support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -32,8 +35,7 @@ fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
     })
     .unwrap();
     assert_eq!(code, 0);
-    let dir = std::env::temp_dir().join(format!("ambidex-sim-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("sim-cli");
     let bad = dir.join("bad_script.yaml");
     std::fs::write(&bad, "duration_s: 1\ncommands:\n  - {at_s: 0, group: right_hand, q_rad: [0.1]}\n")
         .unwrap();
@@ -49,7 +51,6 @@ fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
     let e = run_handover(unsafe_arm).unwrap_err().to_string();
     assert!(e.contains("commands[0]: group `right_arm`") && e.contains("refused"), "{e}");
     assert!(e.contains("security box") || e.contains("clearance"), "{e}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -2,6 +2,9 @@
 
 use ambidex::sim::{Scenario, SimError, World};
 use std::path::Path;
+#[path = "support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 #[test]
 fn shipped_scenarios_build() {
@@ -24,8 +27,7 @@ fn shipped_scenarios_build() {
 
 #[test]
 fn bad_scenario_file_is_a_located_error() {
-    let dir = std::env::temp_dir().join(format!("ambidex-sim-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("sim-test");
     let p = dir.join("bad.yaml");
     std::fs::write(&p, "name: bad\njar:\n  lid_radius_m: 0.02\n  thread: {pich_m: 0.003}\n").unwrap();
     let e = Scenario::load(&p).unwrap_err();
@@ -68,5 +70,4 @@ fn bad_scenario_file_is_a_located_error() {
     let s = Scenario::parse(&format!("robot: {{cell: {}}}", cell.display()), &p).unwrap();
     let msg = World::from_scenario(&s, repo).err().unwrap().to_string();
     assert!(msg.contains("arms.right.flange_link") && msg.contains("right_flang"), "{msg}");
-    std::fs::remove_dir_all(&dir).ok();
 }

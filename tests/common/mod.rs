@@ -126,16 +126,7 @@ pub async fn wait_skill(bus: &Bus, skill: &str) {
 }
 
 /// A temporary directory removed at the end of the test.
-pub struct TempDir(pub PathBuf);
-impl TempDir {
-    pub fn new(tag: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!("ambidex-test-{tag}-{}-{}", std::process::id(), port()));
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-}
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+#[path = "../support/tempdir.rs"]
+mod tempdir;
+#[allow(unused_imports)]
+pub use tempdir::TempDir;

@@ -2,7 +2,7 @@
 //! model, and a scratch directory.
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use ambidex::hand::HandModel;
 use clap::Parser;
@@ -25,10 +25,11 @@ pub fn model() -> HandModel {
         .unwrap()
 }
 
-/// An empty directory under the system's temp dir, unique to this test process.
-pub fn scratch_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ambidex-hand-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// An empty directory under the system's temp dir, removed when the returned guard drops.
+pub fn scratch_dir(name: &str) -> TempDir {
+    TempDir::new(&format!("hand-{name}"))
 }
+
+#[path = "../support/tempdir.rs"]
+mod tempdir;
+pub use tempdir::TempDir;

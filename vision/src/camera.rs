@@ -259,10 +259,9 @@ pub fn repo_path(rel: impl AsRef<Path>) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tempdir::TempDir;
 
-    fn tmp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("ambidex-vision-camera-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+    fn tmp(dir: &TempDir, name: &str) -> PathBuf {
         dir.join(name)
     }
 
@@ -274,8 +273,9 @@ mod tests {
 
     #[test]
     fn yaml_and_xml_round_trip() {
+        let dir = TempDir::new("vision-camera");
         for ext in ["yaml", "xml"] {
-            let p = tmp(&format!("cam.{ext}"));
+            let p = tmp(&dir, &format!("cam.{ext}"));
             let c = sample();
             c.save(&p, &[("rms_px", 0.25)]).unwrap();
             let back = CameraModel::load(&p).unwrap();
@@ -292,20 +292,21 @@ mod tests {
 
     #[test]
     fn bad_files_give_clear_errors() {
-        let missing = CameraModel::load(tmp("nope.yaml")).unwrap_err().to_string();
+        let dir = TempDir::new("vision-camera");
+        let missing = CameraModel::load(tmp(&dir, "nope.yaml")).unwrap_err().to_string();
         assert!(missing.contains("nope.yaml") && missing.contains("no such file"), "{missing}");
 
-        let garbage = tmp("garbage.yaml");
+        let garbage = tmp(&dir, "garbage.yaml");
         std::fs::write(&garbage, "%YAML:1.0\n---\ncamera_matrix: [1, 2\n").unwrap();
         let e = CameraModel::load(&garbage).unwrap_err().to_string();
         assert!(e.contains("garbage.yaml"), "{e}");
 
-        let no_k = tmp("nok.yaml");
+        let no_k = tmp(&dir, "nok.yaml");
         std::fs::write(&no_k, "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n").unwrap();
         let e = CameraModel::load(&no_k).unwrap_err().to_string();
         assert!(e.contains("camera_matrix"), "{e}");
 
-        let bad_k = tmp("badk.yaml");
+        let bad_k = tmp(&dir, "badk.yaml");
         std::fs::write(
             &bad_k,
             "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [1, 0, 0, 1]\ndistortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0, 0, 0, 0, 0]\n",

@@ -56,8 +56,7 @@ mod tests {
 
     #[test]
     fn bad_parameter_names_line_and_field() {
-        let dir = std::env::temp_dir().join(format!("ambidex-vision-cfg-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::tempdir::TempDir::new("vision-cfg");
         let p = dir.join("v.yaml");
         std::fs::write(&p, "detector:\n  corner_refinement: subpixel\n").unwrap();
         let e = VisionConfig::load(&p).unwrap_err().to_string();

@@ -9,6 +9,11 @@
 //! [`tracker::ObjectTracker`] (filtered poses, events). [`tracker::Tracker`] bundles them per
 //! frame; [`source`] yields frames. [`synth`] renders test images with known poses.
 
+/// A temporary directory removed when the test ends (shared with the test crates).
+#[cfg(test)]
+#[path = "../../tests/support/tempdir.rs"]
+mod tempdir;
+
 pub mod bench;
 pub mod calibrate;
 pub mod camera;

@@ -5,6 +5,9 @@ use ambidex_vision::calibrate::{calibrate_folder, Chessboard};
 use ambidex_vision::camera::CameraModel;
 use ambidex_vision::synth::{self, facing_pose, Patch, RenderOptions, Texture};
 use rand::{Rng, SeedableRng};
+#[path = "../../tests/support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 #[test]
 fn recovers_rendered_intrinsics() {
@@ -13,9 +16,7 @@ fn recovers_rendered_intrinsics() {
     // 9 x 6 inner corners: 10 x 7 squares of 25 mm.
     let board = Chessboard { cols: 9, rows: 6, square_m: 0.025 };
     let texture = Texture::Chessboard { cols: 10, rows: 7, square_m: 0.025, margin_m: 0.02 };
-    let dir = std::env::temp_dir().join(format!("ambidex-vision-calib-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("vision-calib");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     for k in 0..10 {
         let pose = facing_pose(

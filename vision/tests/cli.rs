@@ -5,11 +5,12 @@ use ambidex_vision::camera::{repo_path, CameraModel};
 use ambidex_vision::cli::{detect_report, run, Command, DetectArgs};
 use ambidex_vision::synth::{self, facing_pose, Patch, RenderOptions, Texture};
 use std::path::PathBuf;
+#[path = "../../tests/support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
-fn tmp() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ambidex-vision-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp() -> TempDir {
+    TempDir::new("vision-cli")
 }
 
 fn args(image: PathBuf) -> DetectArgs {

@@ -12,6 +12,9 @@ use ambidex_vision::VisionError;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use opencv::prelude::*;
 use rand::{Rng, SeedableRng};
+#[path = "../../tests/support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 const LENGTH_M: f64 = 0.04;
 
@@ -185,8 +188,7 @@ fn jar_and_lid_poses_fuse_several_markers() {
 
 #[test]
 fn bad_images_give_clear_errors() {
-    let dir = std::env::temp_dir().join(format!("ambidex-vision-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("vision-bad");
     let empty = dir.join("empty.png");
     std::fs::write(&empty, b"").unwrap();
     assert!(matches!(read_gray(&empty), Err(VisionError::EmptyFile { .. })));

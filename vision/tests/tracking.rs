@@ -9,6 +9,9 @@ use ambidex_vision::synth::{self, RenderOptions};
 use ambidex_vision::tracker::{TrackEvent, Tracker};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use opencv::prelude::*;
+#[path = "../../tests/support/tempdir.rs"]
+mod tempdir;
+use tempdir::TempDir;
 
 fn setup() -> (CameraModel, ObjectSet, VisionConfig) {
     let mut cfg = VisionConfig::load(repo_path("config/vision.yaml")).unwrap();
@@ -138,9 +141,7 @@ fn update_gray_takes_bus_buffers_directly() {
 #[test]
 fn image_folder_and_video_file_sources() {
     let (cam, set, cfg) = setup();
-    let dir = std::env::temp_dir().join(format!("ambidex-vision-seq-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("vision-seq");
     let (w, h) = (cam.width_px as i32, cam.height_px as i32);
     let video = dir.join("seq.avi");
     let fourcc = opencv::videoio::VideoWriter::fourcc('M', 'J', 'P', 'G').unwrap();
