@@ -65,7 +65,7 @@ fn turn_lid(radius_m: f64, cycles: u32) -> Turned {
 }
 
 /// The manifold turns every lid, the demonstrated 1.5, 2.5 and 3.5 cm and the unseen 2.2 cm,
-/// by 30 degrees or more per cycle, with the default 5 mm squeeze at 0.2 Hz (36.0-41.1 deg on
+/// by 30 degrees or more per cycle, with the default 5 mm squeeze at 0.2 Hz (34.6-41.2 deg on
 /// 2026-12-17, docs/hand.md).
 #[test]
 fn ukr_cycle_turns_lids_in_the_simulated_world() {

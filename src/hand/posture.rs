@@ -109,6 +109,19 @@ impl HandPosture {
         Self { q_rad: q }
     }
 
+    /// A cyclic sequence of postures resampled at `m` equally spaced phases of its own sample
+    /// index (periodic linear interpolation: the last posture runs into the first).
+    pub fn resample_cycle(postures: &[Self], m: usize) -> Vec<Self> {
+        let n = postures.len();
+        (0..m)
+            .map(|k| {
+                let u = k as f64 / m as f64 * n as f64;
+                let i = u.floor() as usize % n;
+                postures[i].lerp(&postures[(i + 1) % n], u - u.floor())
+            })
+            .collect()
+    }
+
     /// Largest absolute joint difference (rad).
     pub fn max_abs_diff(&self, other: &Self) -> f64 {
         self.q_rad.iter().zip(&other.q_rad).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)

@@ -29,7 +29,8 @@
 use std::f64::consts::TAU;
 
 use super::demos::DemoSet;
-use super::posture::N_JOINTS;
+use super::posture::{HandPosture, N_JOINTS};
+use super::ukr::wrap_pi;
 
 /// Phases per resampled sequence.
 const M: usize = 100;
@@ -42,17 +43,10 @@ pub fn register(set: &DemoSet, smoothing_cycles: f64) -> Vec<Vec<f64>> {
         .sequences
         .iter()
         .map(|s| {
-            let n = s.postures.len();
-            let q: Vec<[f64; N_JOINTS]> = (0..M)
-                .map(|k| {
-                    let u = k as f64 / M as f64 * n as f64;
-                    let i = u.floor() as usize % n;
-                    let w = u - u.floor();
-                    let (a, b) = (&s.postures[i].q_rad, &s.postures[(i + 1) % n].q_rad);
-                    std::array::from_fn(|j| a[j] * (1.0 - w) + b[j] * w)
-                })
-                .collect();
-            (0..M).map(|k| std::array::from_fn(|j| q[(k + 1) % M][j] - q[(k + M - 1) % M][j])).collect()
+            let q = HandPosture::resample_cycle(&s.postures, M);
+            (0..M)
+                .map(|k| std::array::from_fn(|j| q[(k + 1) % M].q_rad[j] - q[(k + M - 1) % M].q_rad[j]))
+                .collect()
         })
         .collect();
     let mut dtw = Dtw::new();
@@ -177,15 +171,10 @@ fn smooth_periodic(v: &[f64], sigma: f64) -> Vec<f64> {
         .collect()
 }
 
-fn wrap_pi(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::hand::demos::DemoSequence;
-    use crate::hand::HandPosture;
 
     /// A smooth cyclic motion with a sharp event, sampled at warped phases.
     fn cycle(phases: &[f64]) -> Vec<HandPosture> {

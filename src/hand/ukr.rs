@@ -946,7 +946,8 @@ impl UkrManifold {
 /// Bins of [`UkrManifold::phase_table`].
 const PHASE_BINS: usize = 48;
 
-fn wrap_pi(a: f64) -> f64 {
+/// An angle wrapped to [-pi, pi).
+pub(super) fn wrap_pi(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI
 }
 

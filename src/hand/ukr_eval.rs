@@ -91,24 +91,12 @@ pub fn align(a: &[HandPosture], b: &[HandPosture]) -> (Vec<HandPosture>, f64) {
     ((0..n).map(|k| b[(k + best.1) % n]).collect(), best.0)
 }
 
-/// A sequence resampled at `m` phases of its own sample index (periodic linear interpolation).
-fn resample(postures: &[HandPosture], m: usize) -> Vec<HandPosture> {
-    let n = postures.len();
-    (0..m)
-        .map(|k| {
-            let u = k as f64 / m as f64 * n as f64;
-            let i = u.floor() as usize % n;
-            postures[i].lerp(&postures[(i + 1) % n], u - u.floor())
-        })
-        .collect()
-}
-
 fn mean_cycle(set: &DemoSet, radius_m: f64, m: usize) -> Vec<HandPosture> {
     let mut cycles = set
         .sequences
         .iter()
         .filter(|s| (s.radius_m - radius_m).abs() < 1e-9)
-        .map(|s| resample(&s.postures, m));
+        .map(|s| HandPosture::resample_cycle(&s.postures, m));
     let Some(first) = cycles.next() else { return Vec::new() };
     let mut sum: Vec<[f64; N_JOINTS]> = first.iter().map(|p| p.q_rad).collect();
     let mut count = 1.0;
