@@ -488,27 +488,26 @@ impl UkrManifold {
         let interior: Vec<f64> =
             if radii.len() >= 3 { radii[1..radii.len() - 1].to_vec() } else { Vec::new() };
         // (h_t, h_r, LOO, cross-radius error)
-        let mut grid = Vec::new();
-        for &h_t in &cfg.time_bandwidths_rad {
-            for &h_r in &cfg.radius_bandwidths_m {
-                let mut obj = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &weights, &unstructured);
-                let l = obj.loo(&x);
-                let c = obj.cross_radius_error(&point_radius_m, &interior);
-                grid.push((h_t, h_r, l, c));
-            }
-        }
         // Plain LOO always prefers the narrowest radius bandwidth (other sequences of the same
         // radius explain each posture) and a time bandwidth that smooths the noise of the
         // training postures, so both are chosen by how well the interior radii are
         // reconstructed from the other radii alone: a manifold is for radii it has not seen.
-        // Without interior radii, by LOO.
+        // Without interior radii, by LOO. `score` gives (LOO, that criterion).
         let by_cross = !interior.is_empty();
-        let best = grid
-            .iter()
-            .min_by(|a, b| if by_cross { a.3.total_cmp(&b.3) } else { a.2.total_cmp(&b.2) })
-            .map(|g| (g.2, g.0, g.1))
-            .expect("non-empty grid");
-        let (loo_initial, h_t, h_r) = best;
+        let score = |h_t: f64, h_r: f64, x: &[[f64; 2]]| {
+            let mut o = Objective::new(&y, N_JOINTS, h_t, h_r, &seqs, &weights, &unstructured);
+            let loo = o.loo(x);
+            (loo, if by_cross { o.cross_radius_error(&point_radius_m, &interior) } else { loo })
+        };
+        let mut grid = Vec::new();
+        for &h_t in &cfg.time_bandwidths_rad {
+            for &h_r in &cfg.radius_bandwidths_m {
+                let (loo, criterion) = score(h_t, h_r, &x);
+                grid.push((h_t, h_r, loo, criterion));
+            }
+        }
+        let (loo_initial, h_t, h_r) =
+            grid.iter().min_by(|a, b| a.3.total_cmp(&b.3)).map(|g| (g.2, g.0, g.1)).expect("non-empty grid");
         let mut h_t = h_t;
         // Coarse to fine: the first half runs with a wide radius kernel so that the radius
         // groups align their latent times with each other (with the narrow one they barely
@@ -535,11 +534,9 @@ impl UkrManifold {
                 // criterion as at the start).
                 let mut best_t = (f64::INFINITY, h_t);
                 for &cand in cfg.time_bandwidths_rad.iter().filter(|&&c| c <= h_t) {
-                    let mut o = Objective::new(&y, N_JOINTS, cand, h_r, &seqs, &weights, &unstructured);
-                    let l = o.loo(&x);
-                    let l = if by_cross { o.cross_radius_error(&point_radius_m, &interior) } else { l };
-                    if l < best_t.0 {
-                        best_t = (l, cand);
+                    let (_, criterion) = score(cand, h_r, &x);
+                    if criterion < best_t.0 {
+                        best_t = (criterion, cand);
                     }
                 }
                 h_t = best_t.1;
