@@ -45,6 +45,9 @@ fn explore_collect_primitives_eval_plot() {
     assert_eq!(call("plot", &["--out", png.to_str().unwrap()]).unwrap(), 0);
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     assert_eq!(call("eval", &["--folds", "3", "--trees", "5", "--json"]).unwrap(), 0);
+    // The seed's protocol: a few paths executed repeatedly, evaluated per task too.
+    assert_eq!(call("collect", &["--limit", "3", "--repeats", "10"]).unwrap(), 0);
+    assert_eq!(call("eval", &["--folds", "3", "--trees", "5", "--json"]).unwrap(), 0);
 }
 
 #[test]

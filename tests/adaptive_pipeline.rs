@@ -9,7 +9,9 @@ use ambidex::adaptive::pca::angle_up_to_sign_deg;
 use ambidex::adaptive::planar::{Disc, PlanarHand};
 use ambidex::adaptive::primitives::{extract_synergies, SynergyFile};
 use ambidex::adaptive::store::{TrialSource, TrialStore};
-use ambidex::adaptive::task_model::{cross_validate, ForestParams};
+use ambidex::adaptive::task_model::{
+    cross_validate, cross_validate_per_task, trial_similarity, ForestParams, TaskModels,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -58,4 +60,52 @@ fn statechart_invokes_the_adaptive_skills() {
         assert!(states.contains_key(s), "missing state {s}");
     }
     assert!(text.contains("skill: adaptive.primitive") && text.contains("skill: adaptive.move_object"));
+}
+
+/// The seed's Table I protocol: each task's models are trained on the other executions of that
+/// task. A task's model must reproduce its own held-out executions better than another task's.
+#[test]
+fn per_task_cross_validation() {
+    let model = HandModel::load_named(&HandModel::default_dir(), "t42_pp").unwrap();
+    let hand = PlanarHand::new(&model).unwrap();
+    let disc = Disc { radius_m: 0.015 };
+    let start = grasp_start(&hand, &disc, model.grasp_preload_n).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (explored, _) =
+        explore(&model, &hand, &disc, &start, &ExploreParams::default(), 4, 200, &mut rng, |_, _| {});
+    assert_eq!(explored.len(), 4);
+    let params = ExperimentParams { samples_per_step: 2, ..Default::default() };
+    let mut trials = Vec::new();
+    for (p, path) in explored.iter().enumerate() {
+        for _ in 0..8 {
+            let mut t = replay(&model, &hand, &disc, &start, path, &params, &mut rng);
+            t.path = Some(p as u32);
+            trials.push(t);
+        }
+    }
+    let fp = ForestParams { n_trees: 8, ..Default::default() }.for_one_task();
+    let r = cross_validate_per_task(&model, &trials, 4, &fp, &mut rng).unwrap();
+    let usable = trials.iter().filter(|t| t.samples.len() >= 2).count();
+    assert_eq!(r.trials, usable, "{r:?}");
+    assert!(r.tasks >= 3, "{r:?}");
+    assert!(r.similarity_pct > 95.0 && r.similarity_pct <= 100.0, "{r:?}");
+    assert!(r.playback_similarity_pct > 95.0 && r.playback_similarity_pct <= 100.0, "{r:?}");
+
+    // A model of task 0 on the executions of the other tasks: clearly worse.
+    let of = |p: u32| -> Vec<_> {
+        trials.iter().filter(|t| t.path == Some(p) && t.samples.len() >= 2).cloned().collect()
+    };
+    let task0 = of(0);
+    let models = TaskModels::train(&model, &task0[1..], &fp, &mut rng).unwrap();
+    let own = trial_similarity(&model, &models, &task0[0]).unwrap();
+    let others: Vec<f64> =
+        (1..4).flat_map(of).map(|t| trial_similarity(&model, &models, &t).unwrap()).collect();
+    let other = others.iter().sum::<f64>() / others.len() as f64;
+    assert!(own > other + 2.0, "own task {own:.2} %, other tasks {other:.2} %");
+
+    // Distinct paths only (no task executed twice): nothing to evaluate, said so.
+    let distinct: Vec<_> =
+        trials.iter().map(|t| ambidex::adaptive::explore::Trial { path: None, ..t.clone() }).collect();
+    let e = cross_validate_per_task(&model, &distinct, 4, &fp, &mut rng).unwrap_err();
+    assert!(e.to_string().contains("need at least"), "{e}");
 }

@@ -14,7 +14,7 @@ use super::planar::{Disc, PlanarHand};
 use super::primitives::{extract_synergies, primitive_range, primitive_range_spatial, SynergyLibrary};
 use super::spatial::{SpatialHand, Sphere};
 use super::store::{TrialSource, TrialStore};
-use super::task_model::{cross_validate, unseen_slip, ForestParams};
+use super::task_model::{cross_validate, cross_validate_per_task, unseen_slip, ForestParams, TaskModelError};
 use anyhow::Context;
 use clap::{Args, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -189,8 +189,9 @@ Example: ambidex adaptive run --hand t42_pp --diameter-mm 30 --set S1 --componen
     /// 10-fold cross-validated similarity of the random-forest task models, and unseen slip.
     #[command(long_about = "Evaluate the task-specific models: S = 100 (1 - RMS(pa-pe)/RMS(pa)) %, \
 10-fold cross-validated over experiment trials (when `collect --repeats` executed paths more than \
-once, also with all executions of a path in one fold: paths never seen), and trained without \
-slipping trials, tested on them.\n\n\
+once, also with all executions of a path in one fold: paths never seen, and per task as the seed's \
+Table I did: each task's model trained on the other executions of that task, beside a playback of \
+the task's mean motor trajectory), and trained without slipping trials, tested on them.\n\n\
 Example: ambidex adaptive eval --hand t42_pp --diameter-mm 50 --db trials.sqlite --json")]
     Eval {
         #[command(flatten)]
@@ -591,6 +592,18 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             } else {
                 None
             };
+            // The seed's Table I protocol, when paths were executed repeatedly: the models of
+            // one task, trained on the other executions of that task.
+            // Tasks executed fewer times than there are folds are skipped; none left is no figure.
+            let per_task = if repeated {
+                match cross_validate_per_task(&s.model, &trials, folds, &params.for_one_task(), &mut rng) {
+                    Ok(r) => Some(r),
+                    Err(TaskModelError::TooFewTrials { .. }) => None,
+                    Err(e) => return Err(e.into()),
+                }
+            } else {
+                None
+            };
             let slip = unseen_slip(&s.model, &trials, &params, &mut rng).ok();
             let out = serde_json::json!({
                 "hand": s.model.hand,
@@ -603,6 +616,13 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 "similarity_sd_over_trials_pct": cv.similarity_sd_over_trials_pct,
                 "similarity_new_paths_pct": cv_new.map(|c| c.similarity_pct),
                 "similarity_new_paths_sd_pct": cv_new.map(|c| c.similarity_sd_pct),
+                "similarity_per_task_pct": per_task.map(|p| p.similarity_pct),
+                "similarity_per_task_sd_pct": per_task.map(|p| p.similarity_sd_over_tasks_pct),
+                "similarity_per_task_playback_pct": per_task.map(|p| p.playback_similarity_pct),
+                "tasks": per_task.map(|p| p.tasks),
+                "similarity_per_task_unseen_slip_pct": per_task.and_then(|p| p.unseen_slip).map(|s| s.0),
+                "similarity_per_task_unseen_slip_sd_pct": per_task.and_then(|p| p.unseen_slip).map(|s| s.1),
+                "per_task_slipping_trials": per_task.and_then(|p| p.unseen_slip).map(|s| s.2),
                 "similarity_unseen_slip_pct": slip.map(|s| s.0),
                 "similarity_unseen_slip_sd_pct": slip.map(|s| s.1),
                 "slipping_trials": slip.map(|s| s.2),
@@ -611,19 +631,32 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             if json {
                 println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
+                println!("{} / {diameter_mm} mm, {} experiment trials:", s.model.hand, cv.trials);
                 println!(
-                    "{}: S = {:.2} % (SD {:.2} %, {}-fold CV over {} trials){}; unseen slip S = {}",
-                    s.model.hand,
-                    cv.similarity_pct,
-                    cv.similarity_sd_pct,
-                    cv.folds,
-                    cv.trials,
-                    cv_new.map_or(String::new(), |c| format!(
-                        "; paths never seen: S = {:.2} % (SD {:.2} %)",
+                    "  S = {:.2} % (SD {:.2} %), {}-fold CV over trials",
+                    cv.similarity_pct, cv.similarity_sd_pct, cv.folds
+                );
+                if let Some(c) = cv_new {
+                    println!(
+                        "  paths never seen: S = {:.2} % (SD {:.2} %)",
                         c.similarity_pct, c.similarity_sd_pct
-                    )),
+                    );
+                }
+                if let Some(p) = per_task {
+                    println!(
+                        "  per task (the seed's protocol, {} tasks): S = {:.2} % (SD {:.2} %); playback of each \
+                         task's mean motor trajectory: {:.2} %",
+                        p.tasks, p.similarity_pct, p.similarity_sd_over_tasks_pct, p.playback_similarity_pct
+                    );
+                }
+                println!(
+                    "  unseen slip: S = {}{}",
                     slip.map_or("n/a (no slipping trials)".into(), |s| format!(
                         "{:.2} % (SD {:.2} %, {} trials)",
+                        s.0, s.1, s.2
+                    )),
+                    per_task.and_then(|p| p.unseen_slip).map_or(String::new(), |s| format!(
+                        "; per task {:.2} % (SD {:.2} %, {} trials)",
                         s.0, s.1, s.2
                     ))
                 );

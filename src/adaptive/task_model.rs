@@ -78,6 +78,10 @@ pub struct ForestParams {
     /// Motors that the similarity S scores (bit m = motor m); 0 scores all. A motor locked
     /// during the trials (Model O's abduction in the seed's test) would only inflate S.
     pub scored_motors_mask: u32,
+    /// The trials are executions of one task: one model is trained on all of them, without
+    /// clustering or classifier (the seed's Table I protocol: the models of one task, trained
+    /// on the other executions of that task).
+    pub one_task: bool,
 }
 
 impl Default for ForestParams {
@@ -91,7 +95,19 @@ impl Default for ForestParams {
             smoothing_half_window: 8,
             sample_period_s: 0.0125,
             scored_motors_mask: 0,
+            one_task: false,
         }
+    }
+}
+
+impl ForestParams {
+    /// The parameters of a one-task model ([`ForestParams::one_task`]): absolute motor
+    /// positions from the pose and the time. The executions of one task trace one path in
+    /// pose space, which does not determine the quadratic hand-object map of
+    /// [`Target::Displacement`] off that path (on a separate data set, T42 PP and PF at 30 mm,
+    /// seed 2: S 99.37 / 99.37 with it, 99.69 / 99.65 without).
+    pub fn for_one_task(self) -> Self {
+        Self { one_task: true, target: Target::Absolute, inputs: Inputs::PoseTime, ..self }
     }
 }
 
@@ -256,6 +272,9 @@ impl Polynomial {
     }
 }
 
+/// Fewest trials [`TaskModels::train`] accepts.
+pub const MIN_TRAINING_TRIALS: usize = 6;
+
 /// The trained set of task-specific models and the classifier that picks one.
 pub struct TaskModels {
     n_motors: usize,
@@ -284,11 +303,16 @@ impl TaskModels {
         rng: &mut ChaCha8Rng,
     ) -> Result<Self, TaskModelError> {
         let trials: Vec<&Trial> = trials.iter().filter(|t| t.samples.len() >= 2).collect();
-        if trials.len() < 6 {
-            return Err(TaskModelError::TooFewTrials { need: 6, have: trials.len() });
+        if trials.len() < MIN_TRAINING_TRIALS {
+            return Err(TaskModelError::TooFewTrials { need: MIN_TRAINING_TRIALS, have: trials.len() });
         }
-        let feats: Vec<Vec<f64>> = trials.iter().filter_map(|t| trial_features(model, t)).collect();
-        let (k, clustering, _) = choose_k(&standardise(&feats), 2..=6, 4, rng);
+        let (k, labels) = if params.one_task {
+            (1, vec![0; trials.len()])
+        } else {
+            let feats: Vec<Vec<f64>> = trials.iter().filter_map(|t| trial_features(model, t)).collect();
+            let (k, clustering, _) = choose_k(&standardise(&feats), 2..=6, 4, rng);
+            (k, clustering.labels)
+        };
         let n_motors = model.motors.len();
         let displacement = params.target == Target::Displacement;
         // Motor targets of a trial: normalised positions, or their displacement from the start.
@@ -335,7 +359,7 @@ impl TaskModels {
         let mut models = Vec::with_capacity(k);
         for c in 0..k {
             let members: Vec<&Trial> =
-                trials.iter().zip(&clustering.labels).filter(|(_, &l)| l == c).map(|(t, _)| *t).collect();
+                trials.iter().zip(&labels).filter(|(_, &l)| l == c).map(|(t, _)| *t).collect();
             let x: Vec<Vec<f64>> =
                 members.iter().flat_map(|t| trajectory_features(&trial_poses(t), params)).collect();
             if x.len() < 4 {
@@ -363,7 +387,7 @@ impl TaskModels {
         let classifier = if usable.len() >= 2 {
             let (x, y): (Vec<Vec<f64>>, Vec<u32>) = trials
                 .iter()
-                .zip(&clustering.labels)
+                .zip(&labels)
                 .filter(|(_, l)| models[**l].is_some())
                 .map(|(t, l)| {
                     let s = t.samples[0].pose_features();
@@ -457,31 +481,38 @@ pub fn similarity_pct(actual: &[Vec<f64>], estimated: &[Vec<f64>]) -> f64 {
     100.0 * (1.0 - (num / n as f64).sqrt() / (den / n as f64).sqrt())
 }
 
+/// [`similarity_pct`] over the motors of a [`ForestParams::scored_motors_mask`] (0: all).
+fn scored_similarity(actual: &[Vec<f64>], estimated: &[Vec<f64>], mask: u32) -> f64 {
+    let keep = |m: usize| mask == 0 || (m < 32 && mask & (1 << m) != 0);
+    let pick = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        rows.iter()
+            .map(|r| r.iter().enumerate().filter(|(m, _)| keep(*m)).map(|(_, v)| *v).collect())
+            .collect()
+    };
+    similarity_pct(&pick(actual), &pick(estimated))
+}
+
+/// At every sample index, the mean of the trajectories that are that long (rows: samples).
+fn mean_motor_trajectory(trajectories: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
+    let len = trajectories.iter().map(Vec::len).max().unwrap_or(0);
+    (0..len)
+        .map(|i| {
+            let rows: Vec<&Vec<f64>> = trajectories.iter().filter_map(|t| t.get(i)).collect();
+            (0..rows[0].len()).map(|m| rows.iter().map(|r| r[m]).sum::<f64>() / rows.len() as f64).collect()
+        })
+        .collect()
+}
+
 /// S of one trial under trained models (over the motors of
 /// [`ForestParams::scored_motors_mask`]).
 pub fn trial_similarity(model: &HandModel, models: &TaskModels, t: &Trial) -> Result<f64, TaskModelError> {
-    let start: Vec<f64> =
-        t.samples[0].motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect();
-    let est = models.motor_trajectory_features(&trial_poses(t), &start)?;
-    let mask = models.params.scored_motors_mask;
-    let keep = |m: usize| mask == 0 || (m < 32 && mask & (1 << m) != 0);
-    let act: Vec<Vec<f64>> = t
+    let actual: Vec<Vec<f64>> = t
         .samples
         .iter()
-        .map(|s| {
-            s.motors_rad
-                .iter()
-                .enumerate()
-                .filter(|(m, _)| keep(*m))
-                .map(|(m, v)| model.normalise(m, *v))
-                .collect()
-        })
+        .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
         .collect();
-    let est: Vec<Vec<f64>> = est
-        .iter()
-        .map(|r| r.iter().enumerate().filter(|(m, _)| keep(*m)).map(|(_, v)| *v).collect())
-        .collect();
-    Ok(similarity_pct(&act, &est))
+    let est = models.motor_trajectory_features(&trial_poses(t), &actual[0])?;
+    Ok(scored_similarity(&actual, &est, models.params.scored_motors_mask))
 }
 
 /// Result of a cross-validation.
@@ -567,6 +598,109 @@ pub fn cross_validate(
         similarity_sd_over_trials_pct: mean_sd(&all).1,
         folds,
         trials: usable.len(),
+    })
+}
+
+/// Result of the per-task evaluation ([`cross_validate_per_task`]).
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct PerTaskResult {
+    /// Mean S over all test executions.
+    pub similarity_pct: f64,
+    /// Standard deviation of the per-task means.
+    pub similarity_sd_over_tasks_pct: f64,
+    /// Standard deviation of S over the test executions.
+    pub similarity_sd_over_trials_pct: f64,
+    /// The same folds scored against a playback of the task: at every sample index, the mean
+    /// normalised motor positions of the task's training executions (no object information).
+    pub playback_similarity_pct: f64,
+    /// Tasks (paths) with enough executions to be evaluated.
+    pub tasks: usize,
+    pub trials: usize,
+    /// Unseen slip per task: every task that has both slipping and enough non-slipping
+    /// executions is trained on the latter and tested on the former (mean S, SD over trials,
+    /// count).
+    pub unseen_slip: Option<(f64, f64, usize)>,
+}
+
+/// The seed's Table I protocol: the executions of one task (one explored path,
+/// [`Trial::path`]) are split into `folds` folds; the task's model ([`ForestParams::one_task`])
+/// is trained on the other folds of that task and tested on the held-out executions (with
+/// `params` as given; the CLI uses [`ForestParams::for_one_task`]). Tasks with fewer usable
+/// executions than `folds`, or than a training set needs ([`MIN_TRAINING_TRIALS`] besides the
+/// largest fold), are skipped. Also the seed's unseen-slip test per task (its Fig. 12).
+pub fn cross_validate_per_task(
+    model: &HandModel,
+    trials: &[Trial],
+    folds: usize,
+    params: &ForestParams,
+    rng: &mut ChaCha8Rng,
+) -> Result<PerTaskResult, TaskModelError> {
+    let params = ForestParams { one_task: true, ..*params };
+    let normalised = |t: &Trial| -> Vec<Vec<f64>> {
+        t.samples
+            .iter()
+            .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
+            .collect()
+    };
+    let folds = folds.max(2);
+    let mut tasks: std::collections::BTreeMap<u32, Vec<&Trial>> = std::collections::BTreeMap::new();
+    for t in trials.iter().filter(|t| t.samples.len() >= 2) {
+        if let Some(p) = t.path {
+            tasks.entry(p).or_default().push(t);
+        }
+    }
+    let mut task_means = Vec::new();
+    let mut all = Vec::new();
+    let mut playback = Vec::new();
+    let mut slip = Vec::new();
+    let enough = |n: usize| n >= folds && n - n.div_ceil(folds) >= MIN_TRAINING_TRIALS;
+    for executions in tasks.values().filter(|e| enough(e.len())) {
+        let mut order: Vec<&Trial> = executions.clone();
+        order.shuffle(rng);
+        let mut s_task = Vec::new();
+        for f in 0..folds {
+            let train: Vec<Trial> = order
+                .iter()
+                .enumerate()
+                .filter(|(pos, _)| pos % folds != f)
+                .map(|(_, t)| (*t).clone())
+                .collect();
+            let models = TaskModels::train(model, &train, &params, rng)?;
+            let mean = mean_motor_trajectory(&train.iter().map(normalised).collect::<Vec<_>>());
+            for (_, t) in order.iter().enumerate().filter(|(pos, _)| pos % folds == f) {
+                s_task.push(trial_similarity(model, &models, t)?);
+                let actual = normalised(t);
+                let est: Vec<Vec<f64>> =
+                    (0..actual.len()).map(|i| mean[i.min(mean.len() - 1)].clone()).collect();
+                playback.push(scored_similarity(&actual, &est, params.scored_motors_mask));
+            }
+        }
+        task_means.push(mean_sd(&s_task).0);
+        all.extend(s_task);
+        let (slipping, kept): (Vec<&Trial>, Vec<&Trial>) = executions.iter().partition(|t| t.slipped);
+        if !slipping.is_empty() && kept.len() >= MIN_TRAINING_TRIALS {
+            let train: Vec<Trial> = kept.into_iter().cloned().collect();
+            let models = TaskModels::train(model, &train, &params, rng)?;
+            for t in slipping {
+                slip.push(trial_similarity(model, &models, t)?);
+            }
+        }
+    }
+    if all.is_empty() {
+        return Err(TaskModelError::TooFewTrials { need: folds, have: 0 });
+    }
+    let (m, sd_trials) = mean_sd(&all);
+    Ok(PerTaskResult {
+        similarity_pct: m,
+        similarity_sd_over_tasks_pct: mean_sd(&task_means).1,
+        similarity_sd_over_trials_pct: sd_trials,
+        playback_similarity_pct: mean_sd(&playback).0,
+        tasks: task_means.len(),
+        trials: all.len(),
+        unseen_slip: (!slip.is_empty()).then(|| {
+            let (m, sd) = mean_sd(&slip);
+            (m, sd, slip.len())
+        }),
     })
 }
 
