@@ -107,5 +107,9 @@ fn per_task_cross_validation() {
     let distinct: Vec<_> =
         trials.iter().map(|t| ambidex::adaptive::explore::Trial { path: None, ..t.clone() }).collect();
     let e = cross_validate_per_task(&model, &distinct, 4, &fp, &mut rng).unwrap_err();
-    assert!(e.to_string().contains("need at least"), "{e}");
+    assert!(
+        e.to_string().contains("no task (explored path) was executed often enough for a 4-fold CV"),
+        "{e}"
+    );
+    assert!(e.to_string().contains("needs 8 usable executions"), "{e}");
 }

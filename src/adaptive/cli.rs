@@ -598,7 +598,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             let per_task = if repeated {
                 match cross_validate_per_task(&s.model, &trials, folds, &params.for_one_task(), &mut rng) {
                     Ok(r) => Some(r),
-                    Err(TaskModelError::TooFewTrials { .. }) => None,
+                    Err(TaskModelError::NoRepeatedTask { .. }) => None,
                     Err(e) => return Err(e.into()),
                 }
             } else {

@@ -99,7 +99,7 @@ pub struct SimBackend {
 impl SimBackend {
     /// A simulated hand holding a disc at its grasp start.
     pub fn new(model: HandModel, hand: PlanarHand, disc: Disc, start: &GraspStart) -> Self {
-        let positions = start.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect();
+        let positions = model.normalise_all(&start.motors_rad);
         Self {
             model,
             hand,

@@ -376,6 +376,11 @@ impl HandModel {
         (angle_rad - lo) / (hi - lo)
     }
 
+    /// All motors' angles (rad, motor order) to normalised commands ([`HandModel::normalise`]).
+    pub fn normalise_all(&self, angles_rad: &[f64]) -> Vec<f64> {
+        angles_rad.iter().enumerate().map(|(m, v)| self.normalise(m, *v)).collect()
+    }
+
     /// Normalised command in [0, 1] back to a motor angle (rad).
     pub fn denormalise(&self, motor: usize, fraction: f64) -> f64 {
         let [lo, hi] = self.motors[motor].range_rad;

@@ -230,13 +230,9 @@ pub fn extract_synergies(
     let owned: Vec<Trial> = trials.iter().map(|t| (*t).clone()).collect();
     let (k, clustering, scores) = cluster_trials(model, &owned, rng)?;
     let norm_rows = |members: &[&Trial]| -> Vec<Vec<f64>> {
-        members
-            .iter()
-            .flat_map(|t| t.samples.iter())
-            .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
-            .collect()
+        members.iter().flat_map(|t| t.samples.iter()).map(|s| model.normalise_all(&s.motors_rad)).collect()
     };
-    let grasp: Vec<f64> = grasp_motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect();
+    let grasp: Vec<f64> = model.normalise_all(grasp_motors_rad);
     let cluster_rows: Vec<Vec<Vec<f64>>> = (0..k)
         .map(|c| {
             let members: Vec<&Trial> =
@@ -274,7 +270,7 @@ pub fn extract_synergies(
         k,
         k_selection: "k-means++ (8 restarts) on standardised seed features; k in 2..=6 with the largest mean silhouette; clusters that are one primitive driven both ways pooled (PC1 lines within 30 deg, opposite mean motions)".into(),
         k_scores: scores,
-        grasp_motors: grasp_motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect(),
+        grasp_motors: model.normalise_all(grasp_motors_rad),
         synergy_sets: sets,
     })
 }

@@ -32,6 +32,8 @@ type Classifier = RandomForestClassifier<f64, u32, DenseMatrix<f64>, Vec<u32>>;
 pub enum TaskModelError {
     #[error("need at least {need} trials, have {have}")]
     TooFewTrials { need: usize, have: usize },
+    #[error("no task (explored path) was executed often enough for a {folds}-fold CV per task: a task needs {need} usable executions")]
+    NoRepeatedTask { folds: usize, need: usize },
     #[error("random forest: {0}")]
     Forest(String),
 }
@@ -492,6 +494,11 @@ fn scored_similarity(actual: &[Vec<f64>], estimated: &[Vec<f64>], mask: u32) -> 
     similarity_pct(&pick(actual), &pick(estimated))
 }
 
+/// The normalised motor positions of a trial (rows: samples).
+pub fn normalised_motors(model: &HandModel, t: &Trial) -> Vec<Vec<f64>> {
+    t.samples.iter().map(|s| model.normalise_all(&s.motors_rad)).collect()
+}
+
 /// At every sample index, the mean of the trajectories that are that long (rows: samples).
 fn mean_motor_trajectory(trajectories: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
     let len = trajectories.iter().map(Vec::len).max().unwrap_or(0);
@@ -506,11 +513,7 @@ fn mean_motor_trajectory(trajectories: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
 /// S of one trial under trained models (over the motors of
 /// [`ForestParams::scored_motors_mask`]).
 pub fn trial_similarity(model: &HandModel, models: &TaskModels, t: &Trial) -> Result<f64, TaskModelError> {
-    let actual: Vec<Vec<f64>> = t
-        .samples
-        .iter()
-        .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
-        .collect();
+    let actual = normalised_motors(model, t);
     let est = models.motor_trajectory_features(&trial_poses(t), &actual[0])?;
     Ok(scored_similarity(&actual, &est, models.params.scored_motors_mask))
 }
@@ -636,12 +639,7 @@ pub fn cross_validate_per_task(
     rng: &mut ChaCha8Rng,
 ) -> Result<PerTaskResult, TaskModelError> {
     let params = ForestParams { one_task: true, ..*params };
-    let normalised = |t: &Trial| -> Vec<Vec<f64>> {
-        t.samples
-            .iter()
-            .map(|s| s.motors_rad.iter().enumerate().map(|(m, v)| model.normalise(m, *v)).collect())
-            .collect()
-    };
+    let normalised = |t: &Trial| normalised_motors(model, t);
     let folds = folds.max(2);
     let mut tasks: std::collections::BTreeMap<u32, Vec<&Trial>> = std::collections::BTreeMap::new();
     for t in trials.iter().filter(|t| t.samples.len() >= 2) {
@@ -687,7 +685,8 @@ pub fn cross_validate_per_task(
         }
     }
     if all.is_empty() {
-        return Err(TaskModelError::TooFewTrials { need: folds, have: 0 });
+        let need = (folds..).find(|n| enough(*n)).unwrap_or(folds);
+        return Err(TaskModelError::NoRepeatedTask { folds, need });
     }
     let (m, sd_trials) = mean_sd(&all);
     Ok(PerTaskResult {
