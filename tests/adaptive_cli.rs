@@ -48,6 +48,12 @@ fn explore_collect_primitives_eval_plot() {
     // The seed's protocol: a few paths executed repeatedly, evaluated per task too.
     assert_eq!(call("collect", &["--limit", "3", "--repeats", "10"]).unwrap(), 0);
     assert_eq!(call("eval", &["--folds", "3", "--trees", "5", "--json"]).unwrap(), 0);
+    // An exploration of nothing is refused, and the stored paths are still there to replay.
+    for (cmd, opt) in [("explore", "--trials"), ("collect", "--repeats"), ("collect", "--limit")] {
+        let e = call(cmd, &[opt, "0"]).unwrap_err();
+        assert!(format!("{e:#}").contains("must be at least 1"), "{cmd} {opt} 0: {e:#}");
+    }
+    assert_eq!(call("collect", &["--limit", "5"]).unwrap(), 0);
 }
 
 #[test]
@@ -63,6 +69,12 @@ fn unknown_hand_and_planar_only_commands_are_errors() {
     let e =
         go(&["explore", "--hand", "model_o", "--db", db, "--trials", "1", "--lock-motors", "9"]).unwrap_err();
     assert!(format!("{e:#}").contains("4 motors"), "{e:#}");
+    // Cross-validation and forest sizes that cannot work are refused before anything runs.
+    for (opt, v) in [("--folds", "0"), ("--folds", "1"), ("--trees", "0"), ("--min-leaf", "0")] {
+        let e = go(&["eval", "--hand", "t42_pp", "--db", db, opt, v]).unwrap_err();
+        let msg = format!("{e:#}");
+        assert!(msg.contains(opt) && msg.contains(&format!("'{v}'")), "{opt} {v}: {msg}");
+    }
 }
 
 /// Model O through the CLI: explore (abduction locked, as the seed's test), collect, eval, and

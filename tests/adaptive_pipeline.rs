@@ -48,6 +48,15 @@ fn pipeline_small() {
     let fp = ForestParams { n_trees: 10, ..Default::default() };
     let cv = cross_validate(&model, &back, 5, &fp, false, &mut rng).unwrap();
     assert!(cv.similarity_pct > 80.0 && cv.similarity_pct <= 100.0, "{cv:?}");
+    // Settings that cannot work are errors that say why, not a panic or NaN figures.
+    for folds in [0, 1] {
+        let e = cross_validate(&model, &back, folds, &fp, false, &mut rng).unwrap_err();
+        assert_eq!(e.to_string(), format!("a cross-validation needs at least 2 folds, got {folds}"));
+        assert!(cross_validate_per_task(&model, &back, folds, &fp, &mut rng).is_err());
+    }
+    let no_trees = ForestParams { n_trees: 0, ..fp };
+    let e = TaskModels::train(&model, &back, &no_trees, &mut rng).err().unwrap();
+    assert!(e.to_string().contains("at least one tree"), "{e}");
 }
 
 #[test]

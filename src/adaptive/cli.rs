@@ -69,8 +69,9 @@ Example: ambidex adaptive explore --hand t42_pp --diameter-mm 50 --trials 1000 -
         /// Cylinder diameters (mm), one exploration each.
         #[arg(long, value_delimiter = ',', default_value = "50")]
         diameter_mm: Vec<f64>,
-        /// Feasible trials to keep per diameter.
-        #[arg(long, default_value_t = 1000)]
+        /// Feasible trials to keep per diameter (at least 1; they replace the explored trials
+        /// stored for that hand and diameter).
+        #[arg(long, default_value_t = 1000, value_parser = at_least::<1>)]
         trials: usize,
         #[arg(long, default_value_t = 0.05)]
         stability_threshold: f64,
@@ -90,12 +91,12 @@ Example: ambidex adaptive collect --hand t42_pp --diameter-mm 50 --db trials.sql
         common: Common,
         #[arg(long, value_delimiter = ',', default_value = "50")]
         diameter_mm: Vec<f64>,
-        /// Replay at most this many explored trials per diameter.
-        #[arg(long)]
+        /// Replay at most this many explored trials per diameter (at least 1).
+        #[arg(long, value_parser = at_least::<1>)]
         limit: Option<usize>,
         /// Executions of every explored path (the seed's setup runs each feasible task "a
-        /// predefined number of times"); repeats share the path id.
-        #[arg(long, default_value_t = 1)]
+        /// predefined number of times"); repeats share the path id. At least 1.
+        #[arg(long, default_value_t = 1, value_parser = at_least::<1>)]
         repeats: usize,
         /// Relative standard deviation of the per-trial friction coefficient.
         #[arg(long, default_value_t = 0.25)]
@@ -198,16 +199,17 @@ Example: ambidex adaptive eval --hand t42_pp --diameter-mm 50 --db trials.sqlite
         common: Common,
         #[arg(long, default_value_t = 50.0)]
         diameter_mm: f64,
-        /// Use at most this many trials.
-        #[arg(long)]
+        /// Use at most this many trials (at least 1).
+        #[arg(long, value_parser = at_least::<1>)]
         limit: Option<usize>,
-        #[arg(long, default_value_t = 10)]
+        /// Folds of the cross-validations (at least 2).
+        #[arg(long, default_value_t = 10, value_parser = at_least::<2>)]
         folds: usize,
-        /// Trees per forest.
-        #[arg(long, default_value_t = 40)]
+        /// Trees per forest (at least 1).
+        #[arg(long, default_value_t = 40, value_parser = at_least::<1>)]
         trees: usize,
-        /// Minimum samples per leaf of the regression trees.
-        #[arg(long, default_value_t = 2)]
+        /// Minimum samples per leaf of the regression trees (at least 1).
+        #[arg(long, default_value_t = 2, value_parser = at_least::<1>)]
         min_leaf: usize,
         /// Motors scored by S (indices; default all), e.g. 0,1,2 for Model O with its abduction
         /// locked.
@@ -216,6 +218,15 @@ Example: ambidex adaptive eval --hand t42_pp --diameter-mm 50 --db trials.sqlite
         #[arg(long)]
         json: bool,
     },
+}
+
+/// A count option that must be at least `MIN`.
+fn at_least<const MIN: usize>(s: &str) -> Result<usize, String> {
+    let n: usize = s.parse().map_err(|e| format!("{e}"))?;
+    if n < MIN {
+        return Err(format!("must be at least {MIN}"));
+    }
+    Ok(n)
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -396,8 +407,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 let secs = t0.elapsed().as_secs_f64();
                 pb.finish_and_clear();
                 let oid = store.object_id(s.shape(), d * 1e-3)?;
-                store.clear(hid, oid, TrialSource::Explore)?;
-                store.insert_trials(hid, oid, TrialSource::Explore, Some(common.seed), &kept)?;
+                store.replace_trials(hid, oid, TrialSource::Explore, Some(common.seed), &kept)?;
                 let samples: usize = kept.iter().map(|t| t.samples.len()).sum();
                 println!(
                     "  kept {} of {attempts} attempts ({samples} equilibria) in {secs:.2} s ({:.0} trials/s)",
@@ -467,8 +477,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                     pb.inc(1);
                 }
                 pb.finish_and_clear();
-                store.clear(hid, oid, TrialSource::Experiment)?;
-                store.insert_trials(hid, oid, TrialSource::Experiment, Some(common.seed), &out)?;
+                store.replace_trials(hid, oid, TrialSource::Experiment, Some(common.seed), &out)?;
                 println!(
                     "{} / {d} mm: {} experiment trials, {} slipped, {} dropped the object",
                     s.model.hand,

@@ -132,12 +132,25 @@ impl TrialStore {
         )?)
     }
 
-    /// Removes the trials of one hand, object and source (before a fresh run).
-    pub fn clear(&self, hand_id: i64, object_id: i64, source: TrialSource) -> Result<usize, StoreError> {
-        Ok(self.conn.execute(
+    /// Replaces the trials of one hand, object and source by `trials` (a fresh exploration or
+    /// collection), in one transaction: when any of them cannot be stored, the stored trials
+    /// stay as they were. Returns how many trials were removed.
+    pub fn replace_trials(
+        &mut self,
+        hand_id: i64,
+        object_id: i64,
+        source: TrialSource,
+        seed: Option<u64>,
+        trials: &[Trial],
+    ) -> Result<usize, StoreError> {
+        let tx = self.conn.transaction()?;
+        let removed = tx.execute(
             "DELETE FROM trials WHERE hand_id = ?1 AND object_id = ?2 AND source = ?3",
             params![hand_id, object_id, source.as_str()],
-        )?)
+        )?;
+        write_trials(&tx, hand_id, object_id, source, seed, trials)?;
+        tx.commit()?;
+        Ok(removed)
     }
 
     /// Stores trials in one transaction.
@@ -150,47 +163,7 @@ impl TrialStore {
         trials: &[Trial],
     ) -> Result<(), StoreError> {
         let tx = self.conn.transaction()?;
-        {
-            let mut ins_t = tx.prepare(
-                "INSERT INTO trials (hand_id, object_id, source, seed, slipped, dropped, path)
-                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
-            )?;
-            let mut ins_s = tx.prepare(
-                "INSERT INTO samples (trial_id, idx, m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability,
-                 z_m, rx_rad, ry_rad) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
-            )?;
-            for t in trials {
-                ins_t.execute(params![
-                    hand_id,
-                    object_id,
-                    source.as_str(),
-                    seed.map(|s| s as i64),
-                    t.slipped,
-                    t.dropped,
-                    t.path
-                ])?;
-                let id = tx.last_insert_rowid();
-                for (i, s) in t.samples.iter().enumerate() {
-                    let m = |k: usize| s.motors_rad.get(k).copied();
-                    let stab = s.stability.is_finite().then_some(s.stability);
-                    ins_s.execute(params![
-                        id,
-                        i as i64,
-                        m(0),
-                        m(1),
-                        m(2),
-                        m(3),
-                        s.object.x_m,
-                        s.object.y_m,
-                        s.object.theta_rad,
-                        stab,
-                        s.out_of_plane.map_or(0.0, |o| o.z_m),
-                        s.out_of_plane.map_or(0.0, |o| o.rx_rad),
-                        s.out_of_plane.map_or(0.0, |o| o.ry_rad)
-                    ])?;
-                }
-            }
-        }
+        write_trials(&tx, hand_id, object_id, source, seed, trials)?;
         tx.commit()?;
         Ok(())
     }
@@ -267,6 +240,57 @@ impl TrialStore {
     }
 }
 
+/// Writes trials and their samples inside a transaction.
+fn write_trials(
+    tx: &rusqlite::Transaction<'_>,
+    hand_id: i64,
+    object_id: i64,
+    source: TrialSource,
+    seed: Option<u64>,
+    trials: &[Trial],
+) -> Result<(), StoreError> {
+    let mut ins_t = tx.prepare(
+        "INSERT INTO trials (hand_id, object_id, source, seed, slipped, dropped, path)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+    )?;
+    let mut ins_s = tx.prepare(
+        "INSERT INTO samples (trial_id, idx, m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability,
+         z_m, rx_rad, ry_rad) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+    )?;
+    for t in trials {
+        ins_t.execute(params![
+            hand_id,
+            object_id,
+            source.as_str(),
+            seed.map(|s| s as i64),
+            t.slipped,
+            t.dropped,
+            t.path
+        ])?;
+        let id = tx.last_insert_rowid();
+        for (i, s) in t.samples.iter().enumerate() {
+            let m = |k: usize| s.motors_rad.get(k).copied();
+            let stab = s.stability.is_finite().then_some(s.stability);
+            ins_s.execute(params![
+                id,
+                i as i64,
+                m(0),
+                m(1),
+                m(2),
+                m(3),
+                s.object.x_m,
+                s.object.y_m,
+                s.object.theta_rad,
+                stab,
+                s.out_of_plane.map_or(0.0, |o| o.z_m),
+                s.out_of_plane.map_or(0.0, |o| o.rx_rad),
+                s.out_of_plane.map_or(0.0, |o| o.ry_rad)
+            ])?;
+        }
+    }
+    Ok(())
+}
+
 /// Parses the CSV format of [`TrialStore::import_csv`].
 pub fn parse_csv(text: &str, path: &str, n_motors: usize) -> Result<Vec<Trial>, StoreError> {
     let err = |line: usize, message: String| StoreError::Csv { path: path.to_string(), line, message };
@@ -341,6 +365,30 @@ mod tests {
         }
     }
 
+    /// A fresh run replaces the stored trials, and a run that cannot be stored loses nothing.
+    #[test]
+    fn replace_is_all_or_nothing() {
+        let mut s = TrialStore::in_memory().unwrap();
+        let h = s.upsert_hand("t42_pp", 2, "hand: t42_pp").unwrap();
+        let o = s.object_id("cylinder", 0.05).unwrap();
+        let first = vec![trial(2), trial(4)];
+        assert_eq!(s.replace_trials(h, o, TrialSource::Explore, Some(1), &first).unwrap(), 0);
+        // SQLite stores a NaN as NULL, which the pose columns refuse: the second trial fails
+        // after the delete and the first insert have run.
+        let mut bad = trial(5);
+        bad.samples[3].object.x_m = f64::NAN;
+        let e = s.replace_trials(h, o, TrialSource::Explore, Some(2), &[trial(6), bad]).unwrap_err();
+        assert!(e.to_string().contains("NOT NULL"), "{e}");
+        assert_eq!(s.load_trials(h, o, Some(TrialSource::Explore), 2).unwrap(), first);
+        let second = vec![trial(6)];
+        assert_eq!(s.replace_trials(h, o, TrialSource::Explore, Some(2), &second).unwrap(), 2);
+        assert_eq!(s.load_trials(h, o, Some(TrialSource::Explore), 2).unwrap(), second);
+        // Other sources are untouched.
+        s.insert_trials(h, o, TrialSource::Import, None, &first).unwrap();
+        s.replace_trials(h, o, TrialSource::Explore, Some(3), &first).unwrap();
+        assert_eq!(s.load_trials(h, o, Some(TrialSource::Import), 2).unwrap(), first);
+    }
+
     #[test]
     fn round_trip() {
         let mut s = TrialStore::in_memory().unwrap();
@@ -356,7 +404,8 @@ mod tests {
         let back = s.load_trials(h, sphere, Some(TrialSource::Explore), 2).unwrap();
         assert_eq!(back, vec![trial(3)]);
         assert!(s.load_trials(h, o, Some(TrialSource::Experiment), 2).unwrap().is_empty());
-        assert_eq!(s.clear(h, o, TrialSource::Explore).unwrap(), 2);
+        assert_eq!(s.replace_trials(h, o, TrialSource::Explore, None, &[]).unwrap(), 2);
+        assert!(s.load_trials(h, o, Some(TrialSource::Explore), 2).unwrap().is_empty());
     }
 
     #[test]

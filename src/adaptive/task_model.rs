@@ -34,6 +34,10 @@ pub enum TaskModelError {
     TooFewTrials { need: usize, have: usize },
     #[error("no task (explored path) was executed often enough for a {folds}-fold CV per task: a task needs {need} usable executions")]
     NoRepeatedTask { folds: usize, need: usize },
+    #[error("a cross-validation needs at least 2 folds, got {0}")]
+    TooFewFolds(usize),
+    #[error("a random forest needs at least one tree and one sample per leaf (got {trees} trees, {min_leaf} per leaf)")]
+    EmptyForest { trees: usize, min_leaf: usize },
     #[error("random forest: {0}")]
     Forest(String),
 }
@@ -304,6 +308,12 @@ impl TaskModels {
         params: &ForestParams,
         rng: &mut ChaCha8Rng,
     ) -> Result<Self, TaskModelError> {
+        if params.n_trees == 0 || params.min_samples_leaf == 0 {
+            return Err(TaskModelError::EmptyForest {
+                trees: params.n_trees,
+                min_leaf: params.min_samples_leaf,
+            });
+        }
         let trials: Vec<&Trial> = trials.iter().filter(|t| t.samples.len() >= 2).collect();
         if trials.len() < MIN_TRAINING_TRIALS {
             return Err(TaskModelError::TooFewTrials { need: MIN_TRAINING_TRIALS, have: trials.len() });
@@ -551,8 +561,11 @@ pub fn cross_validate(
     rng: &mut ChaCha8Rng,
 ) -> Result<CvResult, TaskModelError> {
     let usable: Vec<&Trial> = trials.iter().filter(|t| t.samples.len() >= 2).collect();
-    if usable.len() < folds.max(2) * 2 {
-        return Err(TaskModelError::TooFewTrials { need: folds.max(2) * 2, have: usable.len() });
+    if folds < 2 {
+        return Err(TaskModelError::TooFewFolds(folds));
+    }
+    if usable.len() < folds * 2 {
+        return Err(TaskModelError::TooFewTrials { need: folds * 2, have: usable.len() });
     }
     // Groups of trial indices that must share a fold.
     let mut groups: Vec<Vec<usize>> = Vec::new();
@@ -640,7 +653,9 @@ pub fn cross_validate_per_task(
 ) -> Result<PerTaskResult, TaskModelError> {
     let params = ForestParams { one_task: true, ..*params };
     let normalised = |t: &Trial| normalised_motors(model, t);
-    let folds = folds.max(2);
+    if folds < 2 {
+        return Err(TaskModelError::TooFewFolds(folds));
+    }
     let mut tasks: std::collections::BTreeMap<u32, Vec<&Trial>> = std::collections::BTreeMap::new();
     for t in trials.iter().filter(|t| t.samples.len() >= 2) {
         if let Some(p) = t.path {
