@@ -3,7 +3,7 @@
 
 use ambidex::adaptive::experiment::{replay, ExperimentParams};
 use ambidex::adaptive::explore::{explore, ExploreParams};
-use ambidex::adaptive::grasp::grasp_start;
+use ambidex::adaptive::grasp::{grasp_start, GraspStart};
 use ambidex::adaptive::hand_model::HandModel;
 use ambidex::adaptive::pca::angle_up_to_sign_deg;
 use ambidex::adaptive::planar::{Disc, PlanarHand};
@@ -15,12 +15,18 @@ use ambidex::adaptive::task_model::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-#[test]
-fn pipeline_small() {
+/// T42 PP holding a 30 mm cylinder at its grasp start.
+fn t42_pp_30mm() -> (HandModel, PlanarHand, Disc, GraspStart) {
     let model = HandModel::load_named(&HandModel::default_dir(), "t42_pp").unwrap();
     let hand = PlanarHand::new(&model).unwrap();
     let disc = Disc { radius_m: 0.015 };
     let start = grasp_start(&hand, &disc, model.grasp_preload_n).unwrap();
+    (model, hand, disc, start)
+}
+
+#[test]
+fn pipeline_small() {
+    let (model, hand, disc, start) = t42_pp_30mm();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (explored, _) =
         explore(&model, &hand, &disc, &start, &ExploreParams::default(), 60, 600, &mut rng, |_, _| {});
@@ -75,10 +81,7 @@ fn statechart_invokes_the_adaptive_skills() {
 /// task. A task's model must reproduce its own held-out executions better than another task's.
 #[test]
 fn per_task_cross_validation() {
-    let model = HandModel::load_named(&HandModel::default_dir(), "t42_pp").unwrap();
-    let hand = PlanarHand::new(&model).unwrap();
-    let disc = Disc { radius_m: 0.015 };
-    let start = grasp_start(&hand, &disc, model.grasp_preload_n).unwrap();
+    let (model, hand, disc, start) = t42_pp_30mm();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let (explored, _) =
         explore(&model, &hand, &disc, &start, &ExploreParams::default(), 4, 200, &mut rng, |_, _| {});

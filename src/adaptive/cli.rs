@@ -602,8 +602,8 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 None
             };
             // The seed's Table I protocol, when paths were executed repeatedly: the models of
-            // one task, trained on the other executions of that task.
-            // Tasks executed fewer times than there are folds are skipped; none left is no figure.
+            // one task, trained on the other executions of that task. Tasks executed too few
+            // times are skipped; with none left there is no per-task figure.
             let per_task = if repeated {
                 match cross_validate_per_task(&s.model, &trials, folds, &params.for_one_task(), &mut rng) {
                     Ok(r) => Some(r),
@@ -613,6 +613,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             } else {
                 None
             };
+            let per_task_slip = per_task.and_then(|p| p.unseen_slip);
             let slip = unseen_slip(&s.model, &trials, &params, &mut rng).ok();
             let out = serde_json::json!({
                 "hand": s.model.hand,
@@ -629,9 +630,9 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 "similarity_per_task_sd_pct": per_task.map(|p| p.similarity_sd_over_tasks_pct),
                 "similarity_per_task_playback_pct": per_task.map(|p| p.playback_similarity_pct),
                 "tasks": per_task.map(|p| p.tasks),
-                "similarity_per_task_unseen_slip_pct": per_task.and_then(|p| p.unseen_slip).map(|s| s.0),
-                "similarity_per_task_unseen_slip_sd_pct": per_task.and_then(|p| p.unseen_slip).map(|s| s.1),
-                "per_task_slipping_trials": per_task.and_then(|p| p.unseen_slip).map(|s| s.2),
+                "similarity_per_task_unseen_slip_pct": per_task_slip.map(|s| s.0),
+                "similarity_per_task_unseen_slip_sd_pct": per_task_slip.map(|s| s.1),
+                "per_task_slipping_trials": per_task_slip.map(|s| s.2),
                 "similarity_unseen_slip_pct": slip.map(|s| s.0),
                 "similarity_unseen_slip_sd_pct": slip.map(|s| s.1),
                 "slipping_trials": slip.map(|s| s.2),
@@ -664,7 +665,7 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                         "{:.2} % (SD {:.2} %, {} trials)",
                         s.0, s.1, s.2
                     )),
-                    per_task.and_then(|p| p.unseen_slip).map_or(String::new(), |s| format!(
+                    per_task_slip.map_or(String::new(), |s| format!(
                         "; per task {:.2} % (SD {:.2} %, {} trials)",
                         s.0, s.1, s.2
                     ))

@@ -143,14 +143,7 @@ impl TrialStore {
         seed: Option<u64>,
         trials: &[Trial],
     ) -> Result<usize, StoreError> {
-        let tx = self.conn.transaction()?;
-        let removed = tx.execute(
-            "DELETE FROM trials WHERE hand_id = ?1 AND object_id = ?2 AND source = ?3",
-            params![hand_id, object_id, source.as_str()],
-        )?;
-        write_trials(&tx, hand_id, object_id, source, seed, trials)?;
-        tx.commit()?;
-        Ok(removed)
+        self.write(true, hand_id, object_id, source, seed, trials)
     }
 
     /// Stores trials in one transaction.
@@ -162,10 +155,72 @@ impl TrialStore {
         seed: Option<u64>,
         trials: &[Trial],
     ) -> Result<(), StoreError> {
+        self.write(false, hand_id, object_id, source, seed, trials).map(|_| ())
+    }
+
+    /// Stores trials and their samples in one transaction, first removing (with `replace`) the
+    /// trials of the same hand, object and source; returns how many were removed.
+    fn write(
+        &mut self,
+        replace: bool,
+        hand_id: i64,
+        object_id: i64,
+        source: TrialSource,
+        seed: Option<u64>,
+        trials: &[Trial],
+    ) -> Result<usize, StoreError> {
         let tx = self.conn.transaction()?;
-        write_trials(&tx, hand_id, object_id, source, seed, trials)?;
+        let removed = if replace {
+            tx.execute(
+                "DELETE FROM trials WHERE hand_id = ?1 AND object_id = ?2 AND source = ?3",
+                params![hand_id, object_id, source.as_str()],
+            )?
+        } else {
+            0
+        };
+        {
+            let mut ins_t = tx.prepare(
+                "INSERT INTO trials (hand_id, object_id, source, seed, slipped, dropped, path)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+            )?;
+            let mut ins_s = tx.prepare(
+                "INSERT INTO samples (trial_id, idx, m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability,
+                 z_m, rx_rad, ry_rad) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+            )?;
+            for t in trials {
+                ins_t.execute(params![
+                    hand_id,
+                    object_id,
+                    source.as_str(),
+                    seed.map(|s| s as i64),
+                    t.slipped,
+                    t.dropped,
+                    t.path
+                ])?;
+                let id = tx.last_insert_rowid();
+                for (i, s) in t.samples.iter().enumerate() {
+                    let m = |k: usize| s.motors_rad.get(k).copied();
+                    let stab = s.stability.is_finite().then_some(s.stability);
+                    ins_s.execute(params![
+                        id,
+                        i as i64,
+                        m(0),
+                        m(1),
+                        m(2),
+                        m(3),
+                        s.object.x_m,
+                        s.object.y_m,
+                        s.object.theta_rad,
+                        stab,
+                        s.out_of_plane.map_or(0.0, |o| o.z_m),
+                        s.out_of_plane.map_or(0.0, |o| o.rx_rad),
+                        s.out_of_plane.map_or(0.0, |o| o.ry_rad)
+                    ])?;
+                }
+            }
+        }
         tx.commit()?;
-        Ok(())
+        Ok(removed)
     }
 
     /// Loads trials of a hand and object, optionally of one source, in insertion order. Samples
@@ -238,57 +293,6 @@ impl TrialStore {
         self.insert_trials(hand_id, object_id, TrialSource::Import, None, &trials)?;
         Ok(n)
     }
-}
-
-/// Writes trials and their samples inside a transaction.
-fn write_trials(
-    tx: &rusqlite::Transaction<'_>,
-    hand_id: i64,
-    object_id: i64,
-    source: TrialSource,
-    seed: Option<u64>,
-    trials: &[Trial],
-) -> Result<(), StoreError> {
-    let mut ins_t = tx.prepare(
-        "INSERT INTO trials (hand_id, object_id, source, seed, slipped, dropped, path)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
-    )?;
-    let mut ins_s = tx.prepare(
-        "INSERT INTO samples (trial_id, idx, m0_rad, m1_rad, m2_rad, m3_rad, x_m, y_m, rz_rad, stability,
-         z_m, rx_rad, ry_rad) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
-    )?;
-    for t in trials {
-        ins_t.execute(params![
-            hand_id,
-            object_id,
-            source.as_str(),
-            seed.map(|s| s as i64),
-            t.slipped,
-            t.dropped,
-            t.path
-        ])?;
-        let id = tx.last_insert_rowid();
-        for (i, s) in t.samples.iter().enumerate() {
-            let m = |k: usize| s.motors_rad.get(k).copied();
-            let stab = s.stability.is_finite().then_some(s.stability);
-            ins_s.execute(params![
-                id,
-                i as i64,
-                m(0),
-                m(1),
-                m(2),
-                m(3),
-                s.object.x_m,
-                s.object.y_m,
-                s.object.theta_rad,
-                stab,
-                s.out_of_plane.map_or(0.0, |o| o.z_m),
-                s.out_of_plane.map_or(0.0, |o| o.rx_rad),
-                s.out_of_plane.map_or(0.0, |o| o.ry_rad)
-            ])?;
-        }
-    }
-    Ok(())
 }
 
 /// Parses the CSV format of [`TrialStore::import_csv`].
