@@ -523,9 +523,13 @@ fn mean_motor_trajectory(trajectories: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
 /// S of one trial under trained models (over the motors of
 /// [`ForestParams::scored_motors_mask`]).
 pub fn trial_similarity(model: &HandModel, models: &TaskModels, t: &Trial) -> Result<f64, TaskModelError> {
-    let actual = normalised_motors(model, t);
+    similarity_against(models, t, &normalised_motors(model, t))
+}
+
+/// [`trial_similarity`] with the trial's normalised motor positions already at hand.
+fn similarity_against(models: &TaskModels, t: &Trial, actual: &[Vec<f64>]) -> Result<f64, TaskModelError> {
     let est = models.motor_trajectory_features(&trial_poses(t), &actual[0])?;
-    Ok(scored_similarity(&actual, &est, models.params.scored_motors_mask))
+    Ok(scored_similarity(actual, &est, models.params.scored_motors_mask))
 }
 
 /// Result of a cross-validation.
@@ -652,7 +656,6 @@ pub fn cross_validate_per_task(
     rng: &mut ChaCha8Rng,
 ) -> Result<PerTaskResult, TaskModelError> {
     let params = ForestParams { one_task: true, ..*params };
-    let normalised = |t: &Trial| normalised_motors(model, t);
     if folds < 2 {
         return Err(TaskModelError::TooFewFolds(folds));
     }
@@ -679,10 +682,11 @@ pub fn cross_validate_per_task(
                 .map(|(_, t)| (*t).clone())
                 .collect();
             let models = TaskModels::train(model, &train, &params, rng)?;
-            let mean = mean_motor_trajectory(&train.iter().map(normalised).collect::<Vec<_>>());
+            let mean =
+                mean_motor_trajectory(&train.iter().map(|t| normalised_motors(model, t)).collect::<Vec<_>>());
             for (_, t) in order.iter().enumerate().filter(|(pos, _)| pos % folds == f) {
-                s_task.push(trial_similarity(model, &models, t)?);
-                let actual = normalised(t);
+                let actual = normalised_motors(model, t);
+                s_task.push(similarity_against(&models, t, &actual)?);
                 let est: Vec<Vec<f64>> =
                     (0..actual.len()).map(|i| mean[i.min(mean.len() - 1)].clone()).collect();
                 playback.push(scored_similarity(&actual, &est, params.scored_motors_mask));
