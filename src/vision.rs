@@ -10,55 +10,138 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use ambidex_vision::camera::{repo_path, CameraModel};
+use ambidex_vision::camera::CameraModel;
 use ambidex_vision::config::VisionConfig;
 use ambidex_vision::objects::ObjectSet;
 use ambidex_vision::source::{self, ChannelSource, FrameSource, RawFrame};
 use ambidex_vision::tracker::{TrackEvent, Tracker};
 use tokio::sync::mpsc;
 
-use crate::bus::messages::{BusEvent, GrayFrame, ObjectPoseMsg};
-use crate::bus::Node;
+use serde::Deserialize;
 
-/// How to run the vision node.
-#[derive(Debug, Clone)]
-pub struct VisionOptions {
-    /// `bus`, a video file, an image folder, `v4l2:N` or `/dev/videoN`.
+use crate::bus::Node;
+use crate::cell::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
+use crate::wire::topics;
+use crate::wire::vision::ObjectPose;
+
+/// The vision node kind.
+pub struct VisionNode;
+
+/// Settings of the vision node (its `settings:` in the cell file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VisionSettings {
+    /// `bus` (the simulated camera), a video file, an image folder, `v4l2:N` or `/dev/videoN`.
     pub source: String,
-    /// `config/vision.yaml`: camera, objects, detector and tracker settings.
+    /// Camera, objects, detector and tracker settings, relative to the asset root.
     pub config: PathBuf,
     /// Frame rate assumed for folders and files without timestamps.
     pub fps: f64,
 }
 
+impl Default for VisionSettings {
+    fn default() -> Self {
+        VisionSettings { source: "bus".into(), config: PathBuf::from("config/vision.yaml"), fps: 30.0 }
+    }
+}
+
+/// `ambidex node vision` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct VisionArgs {
+    /// Where frames come from: `bus` (the simulated camera), a video file, an image folder,
+    /// `v4l2:N` or `/dev/videoN` (default: bus).
+    #[arg(long)]
+    pub source: Option<String>,
+    /// Camera, objects, detector and tracker settings (default: config/vision.yaml).
+    #[arg(long)]
+    pub vision_config: Option<PathBuf>,
+    /// Frame rate assumed for files and folders (default: 30).
+    #[arg(long)]
+    pub fps: Option<f64>,
+}
+
+/// What the vision node loaded: checked configuration, camera and objects.
+pub struct LoadedVision {
+    source: String,
+    fps: f64,
+    cfg: VisionConfig,
+    camera: CameraModel,
+    objects: ObjectSet,
+}
+
+impl NodeKind for VisionNode {
+    const KIND: &'static str = "vision";
+    const ABOUT: &'static str =
+        "Marker vision: tracks objects, publishes their poses and visible/lost/moved events.";
+    type Settings = VisionSettings;
+    type Args = VisionArgs;
+    type Loaded = LoadedVision;
+
+    fn apply_args(a: VisionArgs, s: &mut VisionSettings) {
+        if let Some(v) = a.source {
+            s.source = v;
+        }
+        if let Some(v) = a.vision_config {
+            s.config = v;
+        }
+        if let Some(v) = a.fps {
+            s.fps = v;
+        }
+    }
+
+    fn load(s: &VisionSettings, env: &NodeEnv) -> anyhow::Result<LoadedVision> {
+        if !(s.fps > 0.0 && s.fps.is_finite()) {
+            anyhow::bail!("vision: fps must be a positive number, got {}", s.fps);
+        }
+        let cfg = VisionConfig::load(env.resolve(&s.config))?;
+        let camera = CameraModel::load(env.resolve(&cfg.camera))?;
+        let objects = ObjectSet::load(env.resolve(&cfg.objects))?;
+        // Fail here, before joining, on a bad configuration (the tracker lives on its thread).
+        drop(Tracker::new(cfg.detector.clone(), camera.clone(), objects.clone(), cfg.tracker.clone())?);
+        Ok(LoadedVision { source: s.source.clone(), fps: s.fps, cfg, camera, objects })
+    }
+
+    async fn start(node: Arc<Node>, loaded: LoadedVision, stop: StopSignal) -> anyhow::Result<Running> {
+        let run = prepare(&node, loaded).await?;
+        Ok(Running::task(async move {
+            let frames = run.run(node, stop.wait()).await?;
+            eprintln!("vision: {frames} frame(s)");
+            Ok(NodeExit::Finished { code: 0, summary: None })
+        }))
+    }
+}
+
 enum Out {
     Event(TrackEvent),
-    Pose(ObjectPoseMsg),
+    Pose(ObjectPose),
     Ended(Result<u64, String>),
 }
 
-/// Runs the node until the source ends (files, folders) or `shutdown` resolves.
-pub async fn run(
-    node: Arc<Node>,
-    options: &VisionOptions,
-    shutdown: impl std::future::Future<Output = ()>,
-) -> anyhow::Result<u64> {
-    let cfg = VisionConfig::load(repo_path(&options.config))?;
-    let camera = CameraModel::load(repo_path(&cfg.camera))?;
-    let objects = ObjectSet::load(repo_path(&cfg.objects))?;
-    let names: Vec<String> = objects.objects.iter().map(|o| o.name.clone()).collect();
-    // Fail here, before joining, on a bad configuration (the tracker itself lives on its thread).
-    drop(Tracker::new(cfg.detector.clone(), camera.clone(), objects.clone(), cfg.tracker.clone())?);
+/// The vision node with its topics and subscriptions declared.
+pub struct PreparedVision {
+    loaded: LoadedVision,
+    names: Vec<String>,
+    pose_pubs: std::collections::HashMap<String, crate::bus::pubsub::Publisher<ObjectPose>>,
+    from_bus: Option<ChannelSource>,
+    frame_sub: Option<tokio::task::JoinHandle<()>>,
+    reach_rx: std::sync::mpsc::Receiver<(String, bool)>,
+}
+
+/// Declares the node's pose topics and its subscriptions (camera frames, its inbox).
+pub async fn prepare(node: &Arc<Node>, loaded: LoadedVision) -> anyhow::Result<PreparedVision> {
+    let names: Vec<String> = loaded.objects.objects.iter().map(|o| o.name.clone()).collect();
     let mut pose_pubs = std::collections::HashMap::new();
     for name in &names {
-        pose_pubs.insert(name.clone(), node.publisher::<ObjectPoseMsg>(&format!("objects/{name}")).await?);
+        let topic = topics::vision_object(name);
+        pose_pubs.insert(name.clone(), node.publisher_on(&topic, Default::default()).await?);
     }
 
     // Frames from the bus go through a bounded channel: the tracker skips what it cannot keep up with.
     let mut frame_sub = None;
-    let from_bus = if options.source == "bus" {
-        let (tx, src) = ChannelSource::new(format!("ambidex/{}/sim/camera", node.cell()), 2);
-        let sub = node.subscribe::<GrayFrame>(&format!("ambidex/{}/sim/camera", node.cell())).await?;
+    let from_bus = if loaded.source == "bus" {
+        let camera = topics::sim_camera();
+        let (tx, src) = ChannelSource::new(camera.key(node.cell()), 2);
+        let sub = node.subscribe(&camera).await?;
         frame_sub = Some(tokio::spawn(async move {
             while let Some(r) = sub.recv().await {
                 let f = r.msg;
@@ -83,11 +166,9 @@ pub async fn run(
     } else {
         None
     };
-    let (spec, fps) = (options.source.clone(), options.fps);
-
     // The chart says when the robot reaches for an object.
     let (reach_tx, reach_rx) = std::sync::mpsc::channel::<(String, bool)>();
-    let inbox = node.subscribe::<BusEvent>(&format!("ambidex/{}/{}/inbox", node.cell(), node.name())).await?;
+    let inbox = node.subscribe(&topics::inbox(node.name())).await?;
     tokio::spawn(async move {
         while let Some(r) = inbox.recv().await {
             if r.msg.name != "reaching" {
@@ -100,94 +181,107 @@ pub async fn run(
         }
     });
 
-    node.announce().await?;
-    node.bus().settle(std::time::Duration::from_secs(1)).await;
-    let (out_tx, mut out_rx) = mpsc::unbounded_channel::<Out>();
-    let shown = names.join(", ");
-    // OpenCV works on a thread of its own; the async side only publishes.
-    std::thread::spawn(move || {
-        let opened = match from_bus {
-            Some(src) => Ok(Box::new(src) as Box<dyn FrameSource>),
-            None => source::open(&spec, fps),
-        };
-        let built = Tracker::new(cfg.detector, camera, objects, cfg.tracker);
-        let (mut src, mut tracker) = match (opened, built) {
-            (Ok(s), Ok(t)) => (s, t),
-            (Err(e), _) | (_, Err(e)) => {
-                let _ = out_tx.send(Out::Ended(Err(e.to_string())));
-                return;
-            }
-        };
-        eprintln!("vision: tracking {shown} from {}", src.describe());
-        let mut frames = 0u64;
-        let result = loop {
-            while let Ok((object, reaching)) = reach_rx.try_recv() {
-                if let Err(e) = tracker.set_reaching(&object, reaching) {
-                    tracing::warn!(error = %e, "reaching: unknown object");
-                }
-            }
-            let frame = match src.next_frame() {
-                Ok(Some(f)) => f,
-                Ok(None) => break Ok(frames),
-                Err(e) => break Err(e.to_string()),
+    Ok(PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, reach_rx })
+}
+
+impl PreparedVision {
+    /// Tracks until the source ends (files, folders) or `shutdown` resolves; returns the
+    /// number of frames processed.
+    pub async fn run(
+        self,
+        node: Arc<Node>,
+        shutdown: impl std::future::Future<Output = ()>,
+    ) -> anyhow::Result<u64> {
+        let PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, reach_rx } = self;
+        let LoadedVision { source: spec, fps, cfg, camera, objects } = loaded;
+        node.bus().settle(std::time::Duration::from_secs(1)).await;
+        let (out_tx, mut out_rx) = mpsc::unbounded_channel::<Out>();
+        let shown = names.join(", ");
+        // OpenCV works on a thread of its own; the async side only publishes.
+        std::thread::spawn(move || {
+            let opened = match from_bus {
+                Some(src) => Ok(Box::new(src) as Box<dyn FrameSource>),
+                None => source::open(&spec, fps),
             };
-            frames += 1;
-            match tracker.update(&frame.image, frame.t_s) {
-                Ok(events) => {
-                    for e in events {
-                        if out_tx.send(Out::Event(e)).is_err() {
-                            return;
-                        }
-                    }
-                }
-                Err(e) => {
-                    tracing::error!(error = %e, "frame not processed");
-                    continue;
-                }
-            }
-            for t in tracker.tracks() {
-                let Some(pose) = t.camera_from_object else { continue };
-                let q = pose.rotation.quaternion();
-                let msg = ObjectPoseMsg {
-                    t_s: frame.t_s,
-                    object: t.name.clone(),
-                    visible: t.visible,
-                    position_m: [pose.translation.x, pose.translation.y, pose.translation.z],
-                    quaternion_xyzw: [q.i, q.j, q.k, q.w],
-                };
-                if out_tx.send(Out::Pose(msg)).is_err() {
+            let built = Tracker::new(cfg.detector, camera, objects, cfg.tracker);
+            let (mut src, mut tracker) = match (opened, built) {
+                (Ok(s), Ok(t)) => (s, t),
+                (Err(e), _) | (_, Err(e)) => {
+                    let _ = out_tx.send(Out::Ended(Err(e.to_string())));
                     return;
                 }
-            }
-        };
-        let _ = out_tx.send(Out::Ended(result));
-    });
-
-    tokio::pin!(shutdown);
-    let frames = loop {
-        tokio::select! {
-            out = out_rx.recv() => match out {
-                Some(Out::Event(e)) => {
-                    let name = e.name();
-                    // `vision.jar.visible` from source `vision`: the event is `jar.visible`.
-                    let short = name.strip_prefix("vision.").unwrap_or(&name).to_string();
-                    let data = serde_json::to_value(&e).unwrap_or_default();
-                    tracing::info!(event = %name, "tracking event");
-                    node.emit_event(&short, &data).await?;
-                }
-                Some(Out::Pose(p)) => {
-                    if let Some(publisher) = pose_pubs.get(&p.object) {
-                        publisher.put(&p).await?;
+            };
+            eprintln!("vision: tracking {shown} from {}", src.describe());
+            let mut frames = 0u64;
+            let result = loop {
+                while let Ok((object, reaching)) = reach_rx.try_recv() {
+                    if let Err(e) = tracker.set_reaching(&object, reaching) {
+                        tracing::warn!(error = %e, "reaching: unknown object");
                     }
                 }
-                Some(Out::Ended(r)) => break r.map_err(|e| anyhow::anyhow!("vision source: {e}"))?,
-                None => break 0,
-            },
-            _ = &mut shutdown => break 0,
+                let frame = match src.next_frame() {
+                    Ok(Some(f)) => f,
+                    Ok(None) => break Ok(frames),
+                    Err(e) => break Err(e.to_string()),
+                };
+                frames += 1;
+                match tracker.update(&frame.image, frame.t_s) {
+                    Ok(events) => {
+                        for e in events {
+                            if out_tx.send(Out::Event(e)).is_err() {
+                                return;
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        tracing::error!(error = %e, "frame not processed");
+                        continue;
+                    }
+                }
+                for t in tracker.tracks() {
+                    let Some(pose) = t.camera_from_object else { continue };
+                    let q = pose.rotation.quaternion();
+                    let msg = ObjectPose {
+                        t_s: frame.t_s,
+                        object: t.name.clone(),
+                        visible: t.visible,
+                        position_m: [pose.translation.x, pose.translation.y, pose.translation.z],
+                        quaternion_xyzw: [q.i, q.j, q.k, q.w],
+                    };
+                    if out_tx.send(Out::Pose(msg)).is_err() {
+                        return;
+                    }
+                }
+            };
+            let _ = out_tx.send(Out::Ended(result));
+        });
+
+        tokio::pin!(shutdown);
+        let frames = loop {
+            tokio::select! {
+                out = out_rx.recv() => match out {
+                    Some(Out::Event(e)) => {
+                        let name = e.name();
+                        // `vision.jar.visible` from source `vision`: the event is `jar.visible`.
+                        let short = name.strip_prefix("vision.").unwrap_or(&name).to_string();
+                        let data = serde_json::to_value(&e).unwrap_or_default();
+                        tracing::info!(event = %name, "tracking event");
+                        node.emit_event(&short, &data).await?;
+                    }
+                    Some(Out::Pose(p)) => {
+                        if let Some(publisher) = pose_pubs.get(&p.object) {
+                            publisher.put(&p).await?;
+                        }
+                    }
+                    Some(Out::Ended(r)) => break r.map_err(|e| anyhow::anyhow!("vision source: {e}"))?,
+                    None => break 0,
+                },
+                _ = &mut shutdown => break 0,
+            }
+        };
+        if let Some(h) = frame_sub {
+            h.abort();
         }
-    };
-    if let Some(h) = frame_sub {
-        h.abort();
+        Ok(frames)
     }
-    Ok(frames)
 }

@@ -5,11 +5,11 @@ mod common;
 
 use std::time::Duration;
 
-use ambidex::adaptive::node::{
-    Grasp, HandGoal, MoveObject, MoveObjectSkillGoal, Primitive, PrimitiveSkillGoal, Release,
-};
-use ambidex::adaptive::planar::Pose2;
 use ambidex::bus::{CallOptions, FailureKind, GoalEvent, SkillClient, SkillError};
+use ambidex::wire::adaptive::{
+    Grasp, HandGoal, MoveObject, MoveObjectGoal as MoveObjectSkillGoal, Pose2, Primitive,
+    PrimitiveGoal as PrimitiveSkillGoal, Release,
+};
 use common::*;
 
 fn opts() -> CallOptions {

@@ -5,10 +5,11 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use ambidex::bus::messages::{Count, CountGoal, Echo, EchoGoal, JointState};
 use ambidex::bus::presence::{NodeWatcher, PresenceKind};
 use ambidex::bus::skill::{GoalEvent, SkillError};
 use ambidex::bus::{CallOptions, Node, SkillClient};
+use ambidex::wire::diag::{Count, CountGoal, Echo, EchoGoal};
+use ambidex::wire::JointState;
 use common::*;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -168,7 +169,7 @@ async fn corrupt_payloads_are_logged_not_fatal() {
     let port = port();
     let bus = bus("t7", port).await;
     let node = Node::join(&bus, "listener").await.unwrap();
-    let sub = node.subscribe::<JointState>("ambidex/t7/src/joints").await.unwrap();
+    let sub = node.subscribe_key::<JointState>("ambidex/t7/src/joints").await.unwrap();
     // Another process publishes garbage, then a real message.
     let (code, _, err) =
         run("t7", port, &["bus", "pub", "ambidex/t7/src/joints", "--raw", "{\"json\": true}"]);
@@ -323,14 +324,14 @@ fn cli_call_prints_feedback_and_result_and_names_unknown_skills() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_subscriber_nobody_reads_does_not_stall_the_process() {
-    use ambidex::bus::messages::{Stream, StreamGoal};
+    use ambidex::wire::diag::{Stream, StreamGoal};
     let port = port();
     let _server = spawn("t9", port, &["node", "diag"]);
     let bus = bus("t9", port).await;
     wait_skill(&bus, "bus.stream").await;
     let me = Node::join(&bus, "reader").await.unwrap();
     // Subscribed, never read: its queue fills up.
-    let _unread = me.subscribe::<JointState>("ambidex/t9/diag/stream").await.unwrap();
+    let _unread = me.subscribe_key::<JointState>("ambidex/t9/diag/stream").await.unwrap();
     let client = SkillClient::new(&bus, "test");
     let flood = StreamGoal { hz: 0.0, count: 20_000, joints: 7, every: true };
     let r = client.call::<Stream>(&flood, CallOptions::timeout(Duration::from_secs(60))).await.unwrap();
@@ -353,7 +354,7 @@ async fn a_frame_larger_than_one_batch_crosses_in_fragments() {
     echo.wait_for("listening on", Duration::from_secs(20)).expect("echo started");
     let bus = bus("t12", port).await;
     let node = Node::join(&bus, "cam").await.unwrap();
-    let camera = node.publisher::<ambidex::bus::messages::GrayFrame>("camera").await.unwrap();
+    let camera = node.publisher::<ambidex::wire::GrayFrame>("camera").await.unwrap();
     let joints = node.publisher::<JointState>("joints").await.unwrap();
     // Until the echo process hears us, small messages.
     let heard = async {
@@ -370,7 +371,7 @@ async fn a_frame_larger_than_one_batch_crosses_in_fragments() {
     assert!(line.contains("\"seq\":1"), "{line}");
     let (w, h) = (1280u32, 720u32);
     let data: Vec<u8> = (0..w * h).map(|i| (i % 251) as u8).collect();
-    let frame = ambidex::bus::messages::GrayFrame { t_s: 1.5, width: w, height: h, stride_bytes: w, data };
+    let frame = ambidex::wire::GrayFrame { t_s: 1.5, width: w, height: h, stride_bytes: w, data };
     camera.put(&frame).await.unwrap();
     // The link survives the big message: a small one still arrives after it.
     joints.put(&JointState { seq: 7, ..Default::default() }).await.unwrap();

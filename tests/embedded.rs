@@ -5,10 +5,10 @@ mod common;
 
 use std::time::Duration;
 
-use ambidex::bus::messages::{Count, CountGoal, Echo, EchoGoal};
 use ambidex::bus::presence::{list_nodes, NodeWatcher, PresenceKind};
 use ambidex::bus::{CallOptions, SkillClient};
-use ambidex::config::{CellConfig, NodeKind, NodeSpec};
+use ambidex::cell::{CellConfig, NodeEnv, NodeSpec};
+use ambidex::wire::diag::{Count, CountGoal, Echo, EchoGoal};
 use common::*;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -19,20 +19,10 @@ async fn nodes_and_clients_share_one_session() {
     let mut cell =
         CellConfig::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cell.yaml")).unwrap();
     cell.nodes = vec![
-        NodeSpec {
-            name: Some("diag/a".into()),
-            kind: NodeKind::Diag,
-            backend: Default::default(),
-            chart: None,
-        },
-        NodeSpec {
-            name: Some("diag/b".into()),
-            kind: NodeKind::Diag,
-            backend: Default::default(),
-            chart: None,
-        },
+        NodeSpec { name: Some("diag/a".into()), ..NodeSpec::of_kind("diag").unwrap() },
+        NodeSpec { name: Some("diag/b".into()), ..NodeSpec::of_kind("diag").unwrap() },
     ];
-    let nodes = ambidex::cell::start_all(&bus, &cell).await.unwrap();
+    let nodes = ambidex::cell::start_all(&bus, &cell, &NodeEnv::from_process()).await.unwrap();
     let mut appeared = Vec::new();
     while appeared.len() < 2 {
         let ev = tokio::time::timeout(Duration::from_secs(10), watcher.next()).await.unwrap().unwrap();
@@ -73,9 +63,12 @@ async fn nodes_and_clients_share_one_session() {
         ev.unwrap();
     }
     assert_eq!(goal.node(), Some("diag/b"));
-    nodes[0].shutdown();
+    let mut nodes = nodes.into_iter();
+    let first = nodes.next().unwrap();
+    assert_eq!(first.stop().await.unwrap(), ambidex::cell::NodeExit::Stopped);
     let ev = tokio::time::timeout(Duration::from_secs(5), watcher.next()).await.unwrap().unwrap();
     assert_eq!((ev.event, ev.node.as_str()), (PresenceKind::Vanish, "diag/a"));
     // The other node still serves.
     assert_eq!(client.call::<Echo>(&EchoGoal { seq: 8 }, CallOptions::default()).await.unwrap().seq, 8);
+    ambidex::cell::stop_all(nodes.collect()).await;
 }

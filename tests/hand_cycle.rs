@@ -11,9 +11,11 @@ use hand_common::model;
 use ambidex::hand::cycle::{ukr_cycle, CycleParams};
 use ambidex::hand::demos::{self, SynthConfig};
 use ambidex::hand::grasp::RoutineConfig;
-use ambidex::hand::skills::{HandSkills, UkrCycleGoal};
+use ambidex::hand::node::cycle_params;
+use ambidex::hand::skills::HandSkills;
 use ambidex::hand::ukr::{UkrConfig, UkrManifold};
 use ambidex::hand::{HandBackend, HandError, HandPosture, KinematicHand};
+use ambidex::wire::hand::UkrCycleGoal;
 
 fn manifold() -> UkrManifold {
     let set = demos::synthesize(
@@ -137,12 +139,10 @@ fn too_fast_a_cycle_is_refused_and_skills_serve_goals() {
     };
     let goal: UkrCycleGoal =
         serde_json::from_str(r#"{"radius_m": 0.025, "speed": 0.2, "cycles": 1}"#).unwrap();
-    let r = skills.run_ukr_cycle(&goal, &cancel, &mut |_| {}).unwrap();
+    let r = skills.run_ukr_cycle(&cycle_params(&goal), &cancel, &mut |_| {}).unwrap();
     assert_eq!(r.cycles_done, 1);
-    let g = skills
-        .run_grasp(&ambidex::hand::skills::GraspGoal { prototype: "power".into() }, &cancel, &mut |_| {})
-        .unwrap();
+    let g = skills.run_grasp("power", &cancel, &mut |_| {}).unwrap();
     assert!(!g.success && g.reason.is_some());
-    let o = skills.run_open(&Default::default(), &cancel, &mut |_| {}).unwrap();
+    let o = skills.run_open(None, &cancel).unwrap();
     assert!(o.posture.max_abs_diff(&HandPosture::ZERO) < 1e-3);
 }

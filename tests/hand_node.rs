@@ -4,10 +4,9 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use ambidex::bus::messages::JointState;
 use ambidex::bus::{CallOptions, FailureKind, GoalEvent, SkillClient, SkillError};
-use ambidex::hand::node::{Grasp, Open, UkrCycle};
-use ambidex::hand::skills::{GraspGoal, OpenGoal, UkrCycleGoal};
+use ambidex::wire::hand::{Grasp, GraspGoal, Open, OpenGoal, UkrCycle, UkrCycleGoal};
+use ambidex::wire::JointState;
 use common::*;
 
 fn on(node: &str) -> CallOptions {
@@ -41,7 +40,7 @@ fn grasp_open_cycle_and_cancel_over_the_bus() {
             tokio::time::sleep(Duration::from_millis(100)).await;
         }
         let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
-        let joints = me.subscribe::<JointState>("ambidex/hn/hand/right/joints").await.unwrap();
+        let joints = me.subscribe_key::<JointState>("ambidex/hn/hand/right/joints").await.unwrap();
         let client = SkillClient::new(&bus, "test");
 
         // The right hand holds the power prototype's object: three or more fingers touch.
@@ -138,7 +137,7 @@ fn the_hand_node_drives_the_simulated_worlds_hand_over_the_bus() {
         let bus = bus("hn3", port).await;
         wait_skill(&bus, "hand.grasp").await;
         let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
-        let sim_joints = me.subscribe::<JointState>("ambidex/hn3/sim/joints/right_hand").await.unwrap();
+        let sim_joints = me.subscribe_key::<JointState>("ambidex/hn3/sim/joints/right_hand").await.unwrap();
         let open = tokio::time::timeout(Duration::from_secs(30), sim_joints.recv()).await.unwrap().unwrap();
         let ffj3 = open.msg.names.iter().position(|n| n == "FFJ3").unwrap();
         assert!(open.msg.position_rad[ffj3].abs() < 0.2, "{:?}", open.msg.position_rad);

@@ -49,10 +49,10 @@ fn broken_launch_and_cell_files_are_located_errors() {
     assert_eq!(code, 2);
     assert!(err.contains("bad.yaml:3:5: processes[0]: unknown field `argz`"), "{err}");
     let cell = dir.0.join("cell.yaml");
-    std::fs::write(&cell, "cell: lab\nnodes:\n  - kind: speech\n    backend: 3\n").unwrap();
+    std::fs::write(&cell, "cell: lab\nnodes:\n  - kind: speech\n    settings:\n      realtime: 3\n").unwrap();
     let (code, _, err) = run("x", port(), &["--cell-config", cell.to_str().unwrap(), "node", "speech"]);
     assert_eq!(code, 2);
-    assert!(err.contains("cell.yaml:4:14: nodes[0].backend"), "{err}");
+    assert!(err.contains("cell.yaml:5:17: nodes[0].settings.realtime: invalid type"), "{err}");
     let (code, _, err) = run("x", port(), &["--cell-config", "/nonexistent/cell.yaml", "bus", "list"]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/cell.yaml: cannot read"), "{err}");

@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use ambidex::bus::registry;
 use ambidex::hsm::load;
 
 fn root() -> &'static Path {
@@ -31,7 +30,7 @@ fn shipped_charts_check_against_the_catalogue() {
 #[test]
 fn the_catalogue_covers_the_bus_skills() {
     let catalogue = load::load_catalogue(&root().join("skills/catalogue.yaml")).unwrap();
-    for skill in registry::skills() {
+    for skill in ambidex::wire::registry().skills() {
         let spec = catalogue
             .skills
             .get(skill.name)

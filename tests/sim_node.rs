@@ -5,10 +5,11 @@ mod common;
 
 use std::time::Duration;
 
-use ambidex::bus::messages::{BusEvent, GrayFrame, JointState};
 use ambidex::bus::presence::{NodeWatcher, PresenceKind};
+use ambidex::bus::BusEvent;
 use ambidex::bus::Node;
-use ambidex::sim::bus_adapter::SimStep;
+use ambidex::wire::sim::Step as SimStep;
+use ambidex::wire::{GrayFrame, JointState};
 use common::*;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -17,9 +18,9 @@ async fn lockstep_world_on_the_bus() {
     let bus = bus("ts", port).await;
     let watcher = NodeWatcher::new(&bus).await.unwrap();
     let me = Node::join(&bus, "tester").await.unwrap();
-    let joints = me.subscribe::<JointState>("ambidex/ts/sim/joints/right_arm").await.unwrap();
-    let frames = me.subscribe::<GrayFrame>("ambidex/ts/sim/camera").await.unwrap();
-    let events = me.subscribe::<BusEvent>("ambidex/ts/events/sim/**").await.unwrap();
+    let joints = me.subscribe_key::<JointState>("ambidex/ts/sim/joints/right_arm").await.unwrap();
+    let frames = me.subscribe_key::<GrayFrame>("ambidex/ts/sim/camera").await.unwrap();
+    let events = me.subscribe_key::<BusEvent>("ambidex/ts/events/sim/**").await.unwrap();
     let _sim =
         spawn("ts", port, &["node", "sim", "--lockstep", "--scenario", "config/scenarios/handover.yaml"]);
     let up = tokio::time::timeout(Duration::from_secs(60), async {

@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use ambidex::bus::skill::GoalEvent;
 use ambidex::bus::{CallOptions, SkillClient};
-use ambidex::speech::skill::{Say, SayGoal, SayState};
 use ambidex::speech::wav;
+use ambidex::wire::speech::{Say, SayGoal, SayState};
 use common::*;
 
 fn cell_file(dir: &Path, realtime: bool) -> String {
@@ -16,7 +16,7 @@ fn cell_file(dir: &Path, realtime: bool) -> String {
     std::fs::write(
         &path,
         format!(
-            "cell: speechtest\nnodes:\n  - kind: speech\nspeech:\n  output: wav\n  wav_dir: {}\n  realtime: {realtime}\n",
+            "cell: speechtest\nnodes:\n  - kind: speech\n    settings:\n      output: wav\n      wav_dir: {}\n      realtime: {realtime}\n",
             dir.join("wav").display()
         ),
     )

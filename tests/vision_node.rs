@@ -6,8 +6,10 @@ mod common;
 
 use std::time::Duration;
 
-use ambidex::bus::messages::{BusEvent, GrayFrame, ObjectPoseMsg};
+use ambidex::bus::BusEvent;
 use ambidex::bus::Node;
+use ambidex::wire::vision::ObjectPose as ObjectPoseMsg;
+use ambidex::wire::GrayFrame;
 use ambidex_vision::camera::{repo_path, CameraModel};
 use ambidex_vision::config::VisionConfig;
 use ambidex_vision::objects::ObjectSet;
@@ -45,8 +47,8 @@ async fn frames_from_the_bus_become_tracking_events() {
     let bus = bus("tv", port).await;
     let sim = Node::join(&bus, "sim").await.unwrap();
     let camera = sim.publisher::<GrayFrame>("camera").await.unwrap();
-    let events = sim.subscribe::<BusEvent>("ambidex/tv/events/vision/**").await.unwrap();
-    let poses = sim.subscribe::<ObjectPoseMsg>("ambidex/tv/vision/objects/jar").await.unwrap();
+    let events = sim.subscribe_key::<BusEvent>("ambidex/tv/events/vision/**").await.unwrap();
+    let poses = sim.subscribe_key::<ObjectPoseMsg>("ambidex/tv/vision/objects/jar").await.unwrap();
     let _vision = spawn("tv", port, &["node", "vision", "--source", "bus"]);
     // Wait for the node to subscribe to the camera before sending frames.
     let deadline = std::time::Instant::now() + Duration::from_secs(60);

@@ -210,9 +210,9 @@ impl HandModel {
         Self::load(&path)
     }
 
-    /// The default directory of hand files in the repo layout.
+    /// The default directory of hand files: `config/adaptive` under the asset root.
     pub fn default_dir() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("config/adaptive")
+        crate::assets::resolve("config/adaptive")
     }
 
     fn validate(&self, path: &Path) -> Result<(), HandModelError> {

@@ -17,7 +17,7 @@ use std::time::Duration;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
 use super::executor::{
     BackendError, MotorBackend, MoveObjectGoal, PlayResult, PrimitiveExecutor, PrimitiveGoal, SimBackend,
@@ -28,106 +28,180 @@ use super::planar::{Disc, PlanarHand, Pose2};
 use super::primitives::SynergyLibrary;
 use super::store::{TrialSource, TrialStore};
 use super::task_model::{ForestParams, TaskModels};
-use crate::bus::{BusError, GoalContext, Message, Node, Skill, SkillFailure};
+use crate::bus::{BusError, GoalContext, Node, Skill, SkillFailure};
+use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::wire::adaptive::{
+    self as wire, Grasp, HandGoal, MotionFeedback, MotionResult, MoveObject, Primitive, Release,
+};
 
 // ---------------------------------------------------------------------------------------------
-// Skills
+// The node kind
 
-/// `adaptive.grasp`.
-pub struct Grasp;
-/// `adaptive.release`.
-pub struct Release;
-/// `adaptive.primitive`.
-pub struct Primitive;
-/// `adaptive.move_object`.
-pub struct MoveObject;
+/// The adaptive-hand node kind.
+pub struct AdaptiveNode;
 
-/// Goal of `adaptive.grasp` and `adaptive.release`: the hand it is meant for (checked against
-/// the node's, so that a chart written for one hand does not drive another).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct HandGoal {
-    #[serde(default)]
-    pub hand: Option<String>,
+/// Which motors the node drives, as the cell file and the command line say it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum AdaptiveBackend {
+    /// The quasistatic model.
+    #[default]
+    Sim,
+    /// Dynamixel servos on the serial port.
+    Dynamixel,
 }
 
-/// Goal of `adaptive.primitive`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PrimitiveSkillGoal {
-    #[serde(default)]
-    pub hand: Option<String>,
-    pub synergy_set: String,
-    /// 1-based, as in the tables.
-    pub component: usize,
-    /// Normalised motor units along the component.
-    pub amplitude: f64,
-}
-
-/// Goal of `adaptive.move_object`: object poses in the hand frame (metres, radians).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MoveObjectSkillGoal {
-    #[serde(default)]
-    pub hand: Option<String>,
-    pub start: Pose2,
-    pub end: Pose2,
-}
-
-/// Feedback of the motion skills: progress and the motors just commanded (normalised).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MotionFeedback {
-    pub step: usize,
-    pub steps: usize,
-    pub positions: Vec<f64>,
-}
-
-/// Result of every adaptive skill.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MotionResult {
+/// Settings of the adaptive-hand node (its `settings:` in the cell file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AdaptiveSettings {
+    /// The hand (`config/adaptive/HAND.yaml`), e.g. `t42_pp`.
     pub hand: String,
-    pub steps_sent: usize,
-    /// Motor positions read back at the end (normalised).
-    pub final_positions: Vec<f64>,
-    /// Object pose in the hand frame at the end, where the backend observes it (sim).
-    pub object: Option<Pose2>,
+    /// Diameter of the cylinder in the hand (mm); picks the synergy sets of the nearest size.
+    pub diameter_mm: f64,
+    pub backend: AdaptiveBackend,
+    /// Serial port of the servos (backend `dynamixel`).
+    pub serial_port: String,
+    pub baud: u32,
+    /// Synergy library (default `skills/primitives/HAND.yaml`).
+    pub primitives: Option<PathBuf>,
+    /// Trials database to train the task models for `adaptive.move_object` from.
+    pub db: Option<PathBuf>,
+    /// Motor command period (ms).
+    pub period_ms: f64,
+    /// Seed of the task models' forests.
+    pub seed: u64,
 }
 
-impl Message for HandGoal {
-    const TYPE_NAME: &'static str = "adaptive.HandGoal";
+impl Default for AdaptiveSettings {
+    fn default() -> Self {
+        AdaptiveSettings {
+            hand: "t42_pp".into(),
+            diameter_mm: 30.0,
+            backend: AdaptiveBackend::Sim,
+            serial_port: "/dev/ttyUSB0".into(),
+            baud: 57600,
+            primitives: None,
+            db: None,
+            period_ms: 10.0,
+            seed: 0,
+        }
+    }
 }
-impl Message for PrimitiveSkillGoal {
-    const TYPE_NAME: &'static str = "adaptive.PrimitiveGoal";
+
+/// `ambidex node adaptive` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct AdaptiveArgs {
+    /// The hand (`config/adaptive/HAND.yaml`), e.g. t42_pp (default t42_pp).
+    #[arg(long)]
+    pub hand: Option<String>,
+    /// Diameter of the cylinder in the hand (mm; default 30); picks the synergy sets of the
+    /// nearest size.
+    #[arg(long)]
+    pub diameter_mm: Option<f64>,
+    /// `sim` (the quasistatic model) or `dynamixel` (servos on --serial-port).
+    #[arg(long, value_enum)]
+    pub hand_backend: Option<AdaptiveBackend>,
+    /// Serial port of the servos (default /dev/ttyUSB0).
+    #[arg(long)]
+    pub serial_port: Option<String>,
+    /// Baud rate of the servos (default 57600).
+    #[arg(long)]
+    pub baud: Option<u32>,
+    /// Synergy library (default skills/primitives/HAND.yaml).
+    #[arg(long)]
+    pub primitives: Option<PathBuf>,
+    /// Trials database to train the task models for `adaptive.move_object` from.
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// Motor command period (ms; default 10).
+    #[arg(long)]
+    pub period_ms: Option<f64>,
+    /// Seed of the task models' forests (default 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
-impl Message for MoveObjectSkillGoal {
-    const TYPE_NAME: &'static str = "adaptive.MoveObjectGoal";
+
+impl NodeKind for AdaptiveNode {
+    const KIND: &'static str = "adaptive";
+    const ABOUT: &'static str =
+        "An adaptive (underactuated) hand: adaptive.grasp, primitive, move_object, release (--hand t42_pp).";
+    type Settings = AdaptiveSettings;
+    type Args = AdaptiveArgs;
+    type Loaded = LoadedHand;
+
+    fn apply_args(a: AdaptiveArgs, s: &mut AdaptiveSettings) {
+        if let Some(v) = a.hand {
+            s.hand = v;
+        }
+        if let Some(v) = a.diameter_mm {
+            s.diameter_mm = v;
+        }
+        if let Some(v) = a.hand_backend {
+            s.backend = v;
+        }
+        if let Some(v) = a.serial_port {
+            s.serial_port = v;
+        }
+        if let Some(v) = a.baud {
+            s.baud = v;
+        }
+        if a.primitives.is_some() {
+            s.primitives = a.primitives;
+        }
+        if a.db.is_some() {
+            s.db = a.db;
+        }
+        if let Some(v) = a.period_ms {
+            s.period_ms = v;
+        }
+        if let Some(v) = a.seed {
+            s.seed = v;
+        }
+    }
+
+    fn load(s: &AdaptiveSettings, env: &NodeEnv) -> anyhow::Result<LoadedHand> {
+        let mut cfg = AdaptiveNodeConfig::new(&env.root, &s.hand);
+        cfg.diameter_mm = s.diameter_mm;
+        if let Some(p) = &s.primitives {
+            cfg.primitives = env.resolve(p);
+        }
+        cfg.db = s.db.as_ref().map(|p| env.resolve(p));
+        if !(s.period_ms > 0.0 && s.period_ms.is_finite()) {
+            anyhow::bail!("period_ms must be a positive number, got {}", s.period_ms);
+        }
+        cfg.period = Duration::from_secs_f64(s.period_ms * 1e-3);
+        cfg.seed = s.seed;
+        cfg.backend = match s.backend {
+            AdaptiveBackend::Sim => HandBackendKind::Sim,
+            AdaptiveBackend::Dynamixel => {
+                HandBackendKind::Dynamixel { port: s.serial_port.clone(), baud: s.baud }
+            }
+        };
+        // Model, synergy and task-model errors are reported before joining the bus.
+        let loaded = LoadedHand::load(&cfg)?;
+        if !loaded.has_task_models() {
+            tracing::info!(hand = %s.hand, "no task models (no trials database): adaptive.move_object will fail");
+        }
+        Ok(loaded)
+    }
+
+    async fn start(node: Arc<Node>, loaded: LoadedHand, stop: StopSignal) -> anyhow::Result<Running> {
+        serve(&node, loaded).await?;
+        Ok(Running::until_stopped(stop))
+    }
 }
-impl Message for MotionFeedback {
-    const TYPE_NAME: &'static str = "adaptive.MotionFeedback";
+
+impl From<Pose2> for wire::Pose2 {
+    fn from(p: Pose2) -> Self {
+        wire::Pose2 { x_m: p.x_m, y_m: p.y_m, theta_rad: p.theta_rad }
+    }
 }
-impl Message for MotionResult {
-    const TYPE_NAME: &'static str = "adaptive.MotionResult";
-}
-impl Skill for Grasp {
-    const NAME: &'static str = "adaptive.grasp";
-    type Goal = HandGoal;
-    type Feedback = MotionFeedback;
-    type Result = MotionResult;
-}
-impl Skill for Release {
-    const NAME: &'static str = "adaptive.release";
-    type Goal = HandGoal;
-    type Feedback = MotionFeedback;
-    type Result = MotionResult;
-}
-impl Skill for Primitive {
-    const NAME: &'static str = "adaptive.primitive";
-    type Goal = PrimitiveSkillGoal;
-    type Feedback = MotionFeedback;
-    type Result = MotionResult;
-}
-impl Skill for MoveObject {
-    const NAME: &'static str = "adaptive.move_object";
-    type Goal = MoveObjectSkillGoal;
-    type Feedback = MotionFeedback;
-    type Result = MotionResult;
+
+impl From<wire::Pose2> for Pose2 {
+    fn from(p: wire::Pose2) -> Self {
+        Pose2 { x_m: p.x_m, y_m: p.y_m, theta_rad: p.theta_rad }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -426,7 +500,12 @@ where
         if cancelled {
             return Err(SkillFailure::cancelled());
         }
-        Ok(MotionResult { hand: hand.name.clone(), steps_sent, final_positions, object })
+        Ok(MotionResult {
+            hand: hand.name.clone(),
+            steps_sent,
+            final_positions,
+            object: object.map(Into::into),
+        })
     })
     .await
 }
@@ -476,7 +555,7 @@ pub async fn serve(node: &Node, loaded: LoadedHand) -> Result<(), BusError> {
     })
     .await?;
     let h = hand.clone();
-    node.serve::<Primitive, _, _>(move |goal: PrimitiveSkillGoal, ctx| {
+    node.serve::<Primitive, _, _>(move |goal: wire::PrimitiveGoal, ctx| {
         let h = h.clone();
         async move {
             check(&h, &goal.hand)?;
@@ -490,14 +569,14 @@ pub async fn serve(node: &Node, loaded: LoadedHand) -> Result<(), BusError> {
     })
     .await?;
     let h = hand.clone();
-    node.serve::<MoveObject, _, _>(move |goal: MoveObjectSkillGoal, ctx| {
+    node.serve::<MoveObject, _, _>(move |goal: wire::MoveObjectGoal, ctx| {
         let h = h.clone();
         async move {
             check(&h, &goal.hand)?;
             run_motion(
                 h,
                 period,
-                Motion::MoveObject(MoveObjectGoal { start: goal.start, end: goal.end }),
+                Motion::MoveObject(MoveObjectGoal { start: goal.start.into(), end: goal.end.into() }),
                 ctx,
             )
             .await

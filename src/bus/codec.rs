@@ -112,7 +112,8 @@ pub fn encode_into<T: Message>(msg: &T, out: &mut Vec<u8>) {
 pub fn decode<T: Message>(payload: &[u8]) -> Result<T, CodecError> {
     let (header, body) = split(payload)?;
     if header.tag != type_tag(T::TYPE_NAME) {
-        let found = crate::bus::registry::type_name_of_tag(header.tag)
+        let found = super::registry::installed()
+            .and_then(|r| r.type_name_of_tag(header.tag))
             .map(|n| format!("`{n}`"))
             .unwrap_or_else(|| format!("an unknown type (tag {:#010x})", header.tag));
         return Err(CodecError::WrongType { expected: T::TYPE_NAME, found });

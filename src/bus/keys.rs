@@ -9,6 +9,7 @@
 //! | `ambidex/<cell>/<node>/_skill/<skill>` | queryable serving a skill, and its liveliness token |
 //! | `ambidex/<cell>/<node>/_topic/<topic>` | liveliness token announcing a published topic |
 //! | `ambidex/<cell>/<node>/_cancel` | queryable that cancels a running goal of the node |
+//! | `ambidex/<cell>/<node>/_raw_echo` | bare queryable echoing its payload (bench baseline) |
 //! | `ambidex/<cell>/events/<source>/<name>` | events for the statechart |
 
 use thiserror::Error;
@@ -103,6 +104,14 @@ pub fn topic_token(cell: &str, node: &str, topic: &str) -> String {
 }
 pub fn cancel(cell: &str, node: &str) -> String {
     format!("ambidex/{cell}/{node}/_cancel")
+}
+/// The cancel queryables of every node of the cell.
+pub fn cancel_any_node(cell: &str) -> String {
+    format!("ambidex/{cell}/**/_cancel")
+}
+/// A bare Zenoh queryable that returns its payload: the baseline of `ambidex bus bench`.
+pub fn raw_echo(cell: &str, node: &str) -> String {
+    format!("ambidex/{cell}/{node}/_raw_echo")
 }
 pub fn event(cell: &str, source: &str, name: &str) -> String {
     format!("ambidex/{cell}/events/{source}/{name}")

@@ -4,12 +4,13 @@ use std::future::Future;
 use std::sync::{Arc, Mutex};
 
 use super::codec::Message;
+use super::event::BusEvent;
 use super::keys;
-use super::messages::BusEvent;
 use super::presence::unix_ns;
 use super::pubsub::{Delivery, Publisher, Subscriber};
 use super::session::{Bus, BusError};
 use super::skill::{self, GoalContext, GoalTable, Skill, SkillClient, SkillFailure, SkillServer};
+use super::topic::Topic;
 
 /// One node's presence on the bus. The node is alive for the others while this value lives;
 /// [`Node::shutdown`] (or dropping it) makes it vanish.
@@ -92,8 +93,27 @@ impl Node {
             .await
     }
 
-    /// A subscriber on any key expression, e.g. `ambidex/lab/arm/*/state`.
-    pub async fn subscribe<T: Message>(&self, key_expr: &str) -> Result<Subscriber<T>, BusError> {
+    /// A publisher on a typed topic. A topic of this node is announced to `ambidex bus list`;
+    /// one of another node (a command topic such as `sim/cmd/right_arm`) is not.
+    pub async fn publisher_on<T: Message>(
+        &self,
+        topic: &Topic<T>,
+        delivery: Delivery,
+    ) -> Result<Publisher<T>, BusError> {
+        if topic.node() == self.name {
+            return self.publisher_with(topic.topic(), delivery).await;
+        }
+        Publisher::declare(&self.bus, topic.key(self.cell()), None, delivery).await
+    }
+
+    /// A subscriber on a typed topic of this cell (a selector such as `sim/cmd/*` too).
+    pub async fn subscribe<T: Message>(&self, topic: &Topic<T>) -> Result<Subscriber<T>, BusError> {
+        Subscriber::declare(&self.bus, &topic.key(self.cell())).await
+    }
+
+    /// A subscriber on any key expression, e.g. `ambidex/lab/arm/*/state` (tools and tests;
+    /// nodes use [`Node::subscribe`] with a typed topic).
+    pub async fn subscribe_key<T: Message>(&self, key_expr: &str) -> Result<Subscriber<T>, BusError> {
         Subscriber::declare(&self.bus, key_expr).await
     }
 

@@ -233,3 +233,25 @@ impl Bus {
         self.session.close().await.map_err(BusError::zenoh)
     }
 }
+/// A TCP port on loopback that nothing listens on right now, and that this process has not
+/// handed out before.
+///
+/// The ports come from 20000-32767, below Linux's ephemeral range (32768-60999): a port the
+/// kernel picks for `bind(0)` can be taken again, between this check and the node binding it,
+/// as the source port of any outgoing connection (every Zenoh peer of a test run makes some),
+/// or handed to a test running in parallel. Each process walks the range from its own offset.
+pub fn free_port() -> std::io::Result<u16> {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    const LO: u32 = 20_000;
+    const SPAN: u32 = 12_768;
+    static NEXT: AtomicU32 = AtomicU32::new(0);
+    let offset = std::process::id().wrapping_mul(2_654_435_761) % SPAN;
+    for _ in 0..SPAN {
+        let k = NEXT.fetch_add(1, Ordering::Relaxed);
+        let port = (LO + (offset + k) % SPAN) as u16;
+        if std::net::TcpListener::bind(("127.0.0.1", port)).is_ok() {
+            return Ok(port);
+        }
+    }
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
+}

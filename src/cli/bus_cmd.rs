@@ -6,10 +6,10 @@ use clap::{Args, Subcommand};
 
 use super::GlobalArgs;
 use crate::bus::presence::{self, NodeWatcher};
-use crate::bus::registry;
 use crate::bus::skill::{CallOptions, RawEvent, SkillClient};
 use crate::bus::Bus;
-use crate::config::CellConfig;
+use crate::cell::CellConfig;
+use crate::wire::registry;
 
 #[derive(Subcommand, Debug)]
 pub enum BusCommand {
@@ -114,13 +114,13 @@ fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<
 
 pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> anyhow::Result<i32> {
     if let BusCommand::Bench { json, rtt_samples, stream_count } = cmd {
-        let options = crate::bus::bench::BenchOptions {
+        let options = crate::diag::bench::BenchOptions {
             rtt_samples,
             stream_count,
             zenoh_config: global.zenoh.clone(),
             ..Default::default()
         };
-        let report = crate::bus::bench::run(&options).await?;
+        let report = crate::diag::bench::run(&options).await?;
         if json {
             println!("{}", serde_json::to_string(&report)?);
         } else {
@@ -129,7 +129,7 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
         return Ok(0);
     }
     if let BusCommand::Pub(PubArgs { list_types: true, .. }) = cmd {
-        for t in registry::types() {
+        for t in registry().types() {
             println!("{}", t.name);
         }
         return Ok(0);
@@ -172,7 +172,7 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
                 let payload = sample.payload().to_bytes();
                 let decoded = match fragments.push(&key, &payload) {
                     Ok(None) => continue,
-                    Ok(Some(whole)) => registry::to_json(&whole),
+                    Ok(Some(whole)) => registry().to_json(&whole),
                     Err(e) => Err(e),
                 };
                 n += 1;
@@ -194,8 +194,8 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
             let bytes = match (&args.r#type, &args.raw) {
                 (_, Some(raw)) => raw.as_bytes().to_vec(),
                 (Some(ty), None) => {
-                    let entry = registry::type_named(ty).ok_or_else(|| {
-                        let hint = nearest(ty, registry::types().iter().map(|t| t.name))
+                    let entry = registry().type_named(ty).ok_or_else(|| {
+                        let hint = nearest(ty, registry().types().iter().map(|t| t.name))
                             .map(|n| format!("; did you mean `{n}`?"))
                             .unwrap_or_default();
                         anyhow::anyhow!("unknown message type `{ty}`{hint} (see --list-types)")
@@ -248,11 +248,11 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
 }
 
 async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
-    let Some(entry) = registry::skill(&args.skill) else {
-        let hint = nearest(&args.skill, registry::skills().iter().map(|s| s.name))
+    let Some(entry) = registry().skill(&args.skill) else {
+        let hint = nearest(&args.skill, registry().skills().iter().map(|s| s.name))
             .map(|n| format!("; did you mean `{n}`?"))
             .unwrap_or_default();
-        let known: Vec<&str> = registry::skills().iter().map(|s| s.name).collect();
+        let known: Vec<&str> = registry().skills().iter().map(|s| s.name).collect();
         anyhow::bail!("unknown skill `{}`{hint} (known: {})", args.skill, known.join(", "));
     };
     let goal: serde_json::Value =
@@ -300,7 +300,7 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
         let Some(event) = next else { break };
         match event {
             Ok(RawEvent::Feedback(bytes)) => {
-                let v = registry::to_json(&bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null);
+                let v = registry().to_json(&bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null);
                 if args.json {
                     println!("{}", serde_json::json!({"feedback": v}));
                 } else {
@@ -308,7 +308,7 @@ async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
                 }
             }
             Ok(RawEvent::Done(bytes)) => {
-                let v = registry::to_json(&bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null);
+                let v = registry().to_json(&bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null);
                 let node = goal.node().unwrap_or("?").to_string();
                 let ms = started.elapsed().as_secs_f64() * 1e3;
                 if args.json {

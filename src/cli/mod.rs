@@ -9,7 +9,7 @@ use std::sync::Arc;
 use clap::{Args, Parser, Subcommand};
 
 use crate::bus::{Bus, BusOptions};
-use crate::config::{CellConfig, NodeKind, NodeSpec};
+use crate::cell::{CellConfig, NodeEnv, NodeExit, NodeSpec};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -25,13 +25,19 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// Options every command shares: which cell, and how to reach its bus.
+/// Options every command shares: where the shipped files are, which cell, and how to reach
+/// its bus.
 #[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Cell, bus and files (every command)")]
 pub struct GlobalArgs {
+    /// Where config/, skills/ and statecharts/ are: relative paths in cell files, scenarios
+    /// and defaults resolve against it (default: the current directory).
+    #[arg(long, global = true, env = "AMBIDEX_ROOT")]
+    pub root: Option<PathBuf>,
     /// Cell name (the `<cell>` of `ambidex/<cell>/...`); default: the cell file's, else `lab`.
     #[arg(long, global = true, env = "AMBIDEX_CELL")]
     pub cell: Option<String>,
-    /// Cell configuration file.
+    /// Cell configuration file (relative to the root).
     #[arg(
         long = "cell-config",
         global = true,
@@ -60,7 +66,7 @@ pub struct GlobalArgs {
 pub enum Command {
     /// Run one node of the cell in this process (distributed mode).
     #[command(
-        after_help = "Examples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2\n  ambidex node hand --side right --hold power\n  ambidex node hand --side right --sim-world   (with `ambidex node sim` running)\n  ambidex node adaptive --hand t42_pp --db trials.sqlite"
+        after_help = "Settings come from the node's entry in the cell file (--cell-config); the flags given override them.\n\nExamples:\n  ambidex node speech\n  ambidex --port 7600 node diag --name diag/2\n  ambidex node hand --side right --hold power\n  ambidex node hand --side right --sim-world   (with `ambidex node sim` running)\n  ambidex node adaptive --hand t42_pp --db trials.sqlite\n  ambidex node hand --help                     (that kind's flags)"
     )]
     Node(NodeArgs),
     /// Run a demo with every node of the cell in this process (embedded mode).
@@ -99,118 +105,12 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct NodeArgs {
-    /// What the node does.
-    #[arg(value_enum)]
-    pub kind: NodeKindArg,
-    /// Node name on the bus (default: the kind).
-    #[arg(long)]
+    /// Node name on the bus (default: the cell file's, else the kind's).
+    #[arg(long, global = true)]
     pub name: Option<String>,
-    /// hsm: the statechart to run (YAML or SCXML).
-    #[arg(long, required_if_eq("kind", "hsm"))]
-    pub chart: Option<PathBuf>,
-    /// hsm: skill catalogue to check the chart's invokes against.
-    #[arg(long)]
-    pub skills: Option<PathBuf>,
-    /// hsm: append every macrostep to this JSON-lines file.
-    #[arg(long)]
-    pub trace: Option<PathBuf>,
-    /// hsm: keep running after a top-level final state.
-    #[arg(long)]
-    pub keep_running: bool,
-    /// vision: where frames come from: `bus` (the simulated camera), a video file, an image
-    /// folder, `v4l2:N` or `/dev/videoN`.
-    #[arg(long, default_value = "bus")]
-    pub source: String,
-    /// vision: camera, objects, detector and tracker settings.
-    #[arg(long, default_value = "config/vision.yaml")]
-    pub vision_config: PathBuf,
-    /// vision: frame rate assumed for files and folders.
-    #[arg(long, default_value_t = 30.0)]
-    pub fps: f64,
-    /// sim: the scenario to simulate.
-    #[arg(long, default_value = "config/scenarios/handover.yaml")]
-    pub scenario: PathBuf,
-    /// sim: step only when asked (`SimStep` on ambidex/<cell>/sim/step), deterministically.
-    #[arg(long)]
-    pub lockstep: bool,
-    /// sim: camera frames per second of simulated time.
-    #[arg(long, default_value_t = 10.0)]
-    pub camera_hz: f64,
-    /// hsm: how long an invoke waits for a node serving its skill before it fails.
-    #[arg(long, default_value_t = 3000)]
-    pub discover_ms: u64,
-    /// adaptive: the hand (`config/adaptive/HAND.yaml`), e.g. t42_pp.
-    #[arg(long, default_value = "t42_pp")]
-    pub hand: String,
-    /// adaptive: diameter of the cylinder in the hand (mm); picks the synergy sets of the
-    /// nearest size.
-    #[arg(long, default_value_t = 30.0)]
-    pub diameter_mm: f64,
-    /// adaptive: `sim` (the quasistatic model) or `dynamixel` (servos on --port).
-    #[arg(long, value_enum, default_value = "sim")]
-    pub hand_backend: crate::adaptive::cli::Backend,
-    /// adaptive: serial port of the servos.
-    #[arg(long, default_value = "/dev/ttyUSB0")]
-    pub serial_port: String,
-    #[arg(long, default_value_t = 57600)]
-    pub baud: u32,
-    /// adaptive: synergy library (default skills/primitives/HAND.yaml).
-    #[arg(long)]
-    pub primitives: Option<PathBuf>,
-    /// adaptive: trials database to train the task models for `adaptive.move_object` from.
-    #[arg(long)]
-    pub db: Option<PathBuf>,
-    /// adaptive: motor command period (ms).
-    #[arg(long, default_value_t = 10.0)]
-    pub period_ms: f64,
-    /// adaptive: seed of the task models' forests.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// hand: which Shadow hand (the node is `hand/<side>`).
-    #[arg(long, default_value = "right")]
-    pub side: String,
-    /// hand: the kinematic hand holds the object of this grasp prototype (power, pinch, ...).
-    #[arg(long)]
-    pub hold: Option<String>,
-    /// hand: drive the Shadow hand of `ambidex node sim` (same cell) over the bus instead of
-    /// the kinematic hand.
-    #[arg(long)]
-    pub sim_world: bool,
-    /// hand --sim-world: how long to wait for the simulator's first joint state (s).
-    #[arg(long, default_value_t = 30.0)]
-    pub sim_wait_s: f64,
-}
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum NodeKindArg {
-    Speech,
-    Diag,
-    /// The statechart (`--chart FILE`).
-    Hsm,
-    /// Marker vision (`--source bus|FILE|FOLDER|v4l2:N`).
-    #[cfg(feature = "vision")]
-    Vision,
-    /// The simulated world (`--scenario FILE`, `--lockstep`).
-    Sim,
-    /// An adaptive hand (`--hand t42_pp --hand-backend sim|dynamixel`).
-    Adaptive,
-    /// A Shadow hand server (`--side right|left`, `--hold PROTOTYPE` or `--sim-world`).
-    Hand,
-}
-
-impl From<NodeKindArg> for NodeKind {
-    fn from(k: NodeKindArg) -> NodeKind {
-        match k {
-            NodeKindArg::Speech => NodeKind::Speech,
-            NodeKindArg::Diag => NodeKind::Diag,
-            NodeKindArg::Hsm => NodeKind::Hsm,
-            #[cfg(feature = "vision")]
-            NodeKindArg::Vision => NodeKind::Vision,
-            NodeKindArg::Sim => NodeKind::Sim,
-            NodeKindArg::Adaptive => NodeKind::Adaptive,
-            NodeKindArg::Hand => NodeKind::Hand,
-        }
-    }
+    /// The kind of node, with its own flags.
+    #[command(subcommand)]
+    pub kind: crate::cell::NodeCommand,
 }
 
 #[derive(Args, Debug)]
@@ -255,12 +155,11 @@ impl GlobalArgs {
     pub fn cell_config(&self) -> anyhow::Result<CellConfig> {
         let explicit = std::env::args().any(|a| a.starts_with("--cell-config"))
             || std::env::var_os("AMBIDEX_CELL_CONFIG").is_some();
-        if !self.cell_config.exists() && !explicit {
-            let mut c = crate::config::parse_yaml::<CellConfig>(DEFAULT_CELL, "<built-in cell.yaml>")?;
-            c.source = PathBuf::from("<built-in cell.yaml>");
-            return Ok(c);
+        let path = crate::assets::resolve(&self.cell_config);
+        if !path.exists() && !explicit {
+            return Ok(CellConfig::parse(DEFAULT_CELL, "<built-in cell.yaml>")?);
         }
-        Ok(CellConfig::load(&self.cell_config)?)
+        Ok(CellConfig::load(&path)?)
     }
 
     pub fn bus_options(&self, cell: &CellConfig) -> BusOptions {
@@ -289,7 +188,11 @@ impl GlobalArgs {
         if !o.connect.is_empty() {
             env.push(("AMBIDEX_CONNECT".into(), o.connect.join(",")));
         }
-        env.push(("AMBIDEX_CELL_CONFIG".into(), self.cell_config.display().to_string()));
+        env.push((
+            "AMBIDEX_CELL_CONFIG".into(),
+            crate::assets::resolve(&self.cell_config).display().to_string(),
+        ));
+        env.push((crate::assets::ROOT_ENV.into(), crate::assets::root().display().to_string()));
         env
     }
 }
@@ -321,6 +224,17 @@ pub fn main() -> i32 {
     if std::env::var_os("ZENOH_RUNTIME").is_none() {
         std::env::set_var("ZENOH_RUNTIME", ZENOH_RUNTIME_DEFAULT);
     }
+    // One asset root for this process and its children, set before the arguments are parsed
+    // (their defaults resolve against it); here the process has one thread.
+    if let Some(root) = root_arg(std::env::args()) {
+        match std::fs::canonicalize(&root) {
+            Ok(abs) if abs.is_dir() => std::env::set_var(crate::assets::ROOT_ENV, abs),
+            _ => {
+                eprintln!("error: --root {root}: not a directory");
+                return 2;
+            }
+        }
+    }
     let cli = Cli::parse();
     init_tracing(cli.global.verbose);
     match run(cli) {
@@ -330,6 +244,23 @@ pub fn main() -> i32 {
             2
         }
     }
+}
+
+/// The value of `--root DIR` or `--root=DIR`, wherever it stands.
+fn root_arg(args: impl Iterator<Item = String>) -> Option<String> {
+    let mut args = args.skip(1);
+    while let Some(a) = args.next() {
+        if a == "--" {
+            break;
+        }
+        if a == "--root" {
+            return args.next();
+        }
+        if let Some(v) = a.strip_prefix("--root=") {
+            return Some(v.to_string());
+        }
+    }
+    None
 }
 
 fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
@@ -347,196 +278,48 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         }),
         Command::Node(args) => {
             let cell = global.cell_config()?;
-            let kind: NodeKind = args.kind.into();
-            let spec = cell
-                .nodes
-                .iter()
-                .find(|n| n.kind == kind && args.name.as_ref().is_none_or(|name| &n.name() == name))
-                .cloned()
-                .map(|mut s| {
-                    if args.name.is_some() {
-                        s.name = args.name.clone();
-                    }
-                    s
-                })
-                .unwrap_or(NodeSpec {
-                    name: args.name.clone(),
-                    kind,
-                    backend: Default::default(),
-                    chart: None,
-                });
-            if kind == NodeKind::Hsm {
-                let chart = args
-                    .chart
-                    .clone()
-                    .or(spec.chart.clone())
-                    .ok_or_else(|| anyhow::anyhow!("node hsm needs --chart FILE"))?;
-                let options = crate::hsm::node::HsmOptions {
-                    chart,
-                    skills: args.skills.clone(),
-                    trace_file: args.trace.clone(),
-                    exit_on_final: !args.keep_running,
-                    discover: std::time::Duration::from_millis(args.discover_ms),
-                };
-                // Load errors are reported before joining the bus.
-                crate::hsm::node::load_chart(&options.chart, options.skills.as_deref())?;
-                return runtime()?.block_on(async {
-                    let bus = Bus::open(&global.bus_options(&cell)).await?;
-                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                    eprintln!(
-                        "node {} running {} in cell {}",
-                        node.name(),
-                        options.chart.display(),
-                        bus.cell()
-                    );
-                    let outcome =
-                        crate::hsm::node::run(node.clone(), &options, crate::cell::shutdown_signal()).await?;
-                    println!(
-                        "{}",
-                        serde_json::json!({"final": outcome.final_state, "macrosteps": outcome.macrosteps})
-                    );
-                    node.shutdown();
-                    bus.close().await.ok();
-                    Ok(if outcome.final_state.is_some() { 0 } else { 1 })
-                });
-            }
-            if kind == NodeKind::Sim {
-                let root = std::env::current_dir()?;
-                // Scenario errors are reported before joining the bus.
-                let mut world = crate::sim::World::from_scenario_file(&args.scenario, &root)?;
-                let pacing = if args.lockstep {
-                    crate::sim::node::Pacing::Lockstep
-                } else {
-                    crate::sim::node::Pacing::RealTime
-                };
-                let camera_hz = args.camera_hz;
-                return runtime()?.block_on(async {
-                    let bus = Bus::open(&global.bus_options(&cell)).await?;
-                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                    let stop = Arc::new(AtomicBool::new(false));
-                    let mut sim_bus =
-                        crate::sim::bus_adapter::ZenohSimBus::new(node.clone(), stop.clone()).await?;
-                    node.announce().await?;
-                    eprintln!(
-                        "node {} simulating {} in cell {}",
-                        node.name(),
-                        args.scenario.display(),
-                        bus.cell()
-                    );
-                    let run = tokio::task::spawn_blocking(move || {
-                        crate::sim::node::run_node(&mut world, &mut sim_bus, pacing, camera_hz)
-                    });
-                    tokio::pin!(run);
-                    let steps = tokio::select! {
-                        r = &mut run => r?,
-                        _ = crate::cell::shutdown_signal() => {
-                            stop.store(true, std::sync::atomic::Ordering::SeqCst);
-                            run.await?
-                        }
-                    };
-                    eprintln!("sim: {steps} steps");
-                    node.shutdown();
-                    bus.close().await.ok();
-                    Ok(0)
-                });
-            }
-            if kind == NodeKind::Hand {
-                use crate::hand::node::{HandNodeConfig, LoadedHandServer};
-                let root = std::env::current_dir()?;
-                let mut cfg = HandNodeConfig::new(&root, &args.side);
-                cfg.hold = args.hold.clone();
-                let sim_world = args.sim_world;
-                // Model, grasp and manifold errors are reported before joining the bus.
-                let loaded = LoadedHandServer::load(&cfg)?;
-                let sim_wait = std::time::Duration::from_secs_f64(args.sim_wait_s.clamp(0.0, 3600.0));
-                let mut spec = spec.clone();
-                if args.name.is_none() {
-                    spec.name = Some(format!("hand/{}", cfg.side));
-                }
-                return runtime()?.block_on(async {
-                    let bus = Bus::open(&global.bus_options(&cell)).await?;
-                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                    let loaded =
-                        if sim_world { loaded.on_sim_world(&cfg, &node, sim_wait).await? } else { loaded };
-                    crate::hand::node::serve(&node, loaded).await?;
-                    node.announce().await?;
-                    let what =
-                        if sim_world { "the simulated world's Shadow hand" } else { "kinematic Shadow hand" };
-                    eprintln!("node {} ({what}) in cell {}; Ctrl-C stops it", node.name(), bus.cell());
-                    crate::cell::shutdown_signal().await;
-                    node.shutdown();
-                    bus.close().await.ok();
-                    Ok(0)
-                });
-            }
-            if kind == NodeKind::Adaptive {
-                use crate::adaptive::node::{AdaptiveNodeConfig, HandBackendKind, LoadedHand};
-                let root = std::env::current_dir()?;
-                let mut cfg = AdaptiveNodeConfig::new(&root, &args.hand);
-                cfg.diameter_mm = args.diameter_mm;
-                if let Some(p) = &args.primitives {
-                    cfg.primitives = p.clone();
-                }
-                cfg.db = args.db.clone();
-                if !(args.period_ms > 0.0 && args.period_ms.is_finite()) {
-                    anyhow::bail!("--period-ms must be a positive number, got {}", args.period_ms);
-                }
-                cfg.period = std::time::Duration::from_secs_f64(args.period_ms * 1e-3);
-                cfg.seed = args.seed;
-                cfg.backend = match args.hand_backend {
-                    crate::adaptive::cli::Backend::Sim => HandBackendKind::Sim,
-                    crate::adaptive::cli::Backend::Dynamixel => {
-                        HandBackendKind::Dynamixel { port: args.serial_port.clone(), baud: args.baud }
-                    }
-                };
-                // Model, synergy and task-model errors are reported before joining the bus.
-                let loaded = LoadedHand::load(&cfg)?;
-                let move_object = loaded.has_task_models();
-                return runtime()?.block_on(async {
-                    let bus = Bus::open(&global.bus_options(&cell)).await?;
-                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                    crate::adaptive::node::serve(&node, loaded).await?;
-                    node.announce().await?;
-                    eprintln!(
-                        "node {} drives {} ({} mm object{}) in cell {}; Ctrl-C stops it",
-                        node.name(),
-                        cfg.hand,
-                        cfg.diameter_mm,
-                        if move_object { ", task models trained" } else { ", no task models: pass --db" },
-                        bus.cell()
-                    );
-                    crate::cell::shutdown_signal().await;
-                    node.shutdown();
-                    bus.close().await.ok();
-                    Ok(0)
-                });
-            }
-            #[cfg(feature = "vision")]
-            if kind == NodeKind::Vision {
-                let options = crate::vision::VisionOptions {
-                    source: args.source.clone(),
-                    config: args.vision_config.clone(),
-                    fps: args.fps,
-                };
-                return runtime()?.block_on(async {
-                    let bus = Bus::open(&global.bus_options(&cell)).await?;
-                    let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                    let frames =
-                        crate::vision::run(node.clone(), &options, crate::cell::shutdown_signal()).await?;
-                    eprintln!("vision: {frames} frame(s)");
-                    node.shutdown();
-                    bus.close().await.ok();
-                    Ok(0)
-                });
-            }
+            let kind = args.kind.kind();
+            let base = cell.node_of_kind(kind, args.name.as_deref());
+            let settings = args.kind.apply(base.map(|b| b.settings.clone()));
+            let name = args
+                .name
+                .clone()
+                .or_else(|| base.and_then(|b| b.name.clone()))
+                .unwrap_or_else(|| settings.default_name());
+            let spec = NodeSpec { name: Some(name), settings };
+            let env = NodeEnv::from_process();
             runtime()?.block_on(async {
                 let bus = Bus::open(&global.bus_options(&cell)).await?;
-                let node = crate::cell::start_node(&bus, &spec, &cell).await?;
-                eprintln!("node {} up in cell {}; Ctrl-C stops it", node.name(), bus.cell());
-                crate::cell::shutdown_signal().await;
-                node.shutdown();
+                let mut handle = match crate::cell::start_node(&bus, &spec, &env).await {
+                    Ok(h) => h,
+                    Err(e) => {
+                        bus.close().await.ok();
+                        return Err(e);
+                    }
+                };
+                eprintln!(
+                    "node {} up in cell {} (a {kind} node); Ctrl-C stops it",
+                    handle.name(),
+                    bus.cell()
+                );
+                let ended = tokio::select! {
+                    r = handle.finished() => Some(r),
+                    _ = crate::cell::shutdown_signal() => None,
+                };
+                let exit = match ended {
+                    Some(r) => r,
+                    None => handle.stop().await,
+                };
                 bus.close().await.ok();
-                Ok(0)
+                match exit? {
+                    NodeExit::Stopped => Ok(0),
+                    NodeExit::Finished { code, summary } => {
+                        if let Some(s) = summary {
+                            println!("{s}");
+                        }
+                        Ok(code)
+                    }
+                }
             })
         }
         Command::Demo(args) => {
@@ -580,10 +363,10 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
 }
 
 async fn demo_hello(global: &GlobalArgs, cell: &CellConfig, args: &DemoArgs) -> anyhow::Result<i32> {
-    use crate::speech::{Say, SayGoal};
+    use crate::wire::speech::{Say, SayGoal};
     let bus = Bus::open(&global.bus_options(cell)).await?;
     let watcher = crate::bus::presence::NodeWatcher::new(&bus).await?;
-    let nodes = crate::cell::start_all(&bus, cell).await?;
+    let nodes = crate::cell::start_all(&bus, cell, &NodeEnv::from_process()).await?;
     println!("cell `{}`: {} nodes in this process", bus.cell(), nodes.len());
     for n in crate::bus::presence::list_nodes(&bus, std::time::Duration::from_millis(500)).await? {
         println!("  {:<12} skills: {}", n.node, n.skills.join(", "));
@@ -609,9 +392,7 @@ async fn demo_hello(global: &GlobalArgs, cell: &CellConfig, args: &DemoArgs) -> 
             }
         }
     }
-    for n in &nodes {
-        n.shutdown();
-    }
+    crate::cell::stop_all(nodes).await;
     // The watcher saw the nodes come and go over the bus.
     let mut seen = Vec::new();
     while let Ok(Some(ev)) = tokio::time::timeout(std::time::Duration::from_millis(300), watcher.next()).await

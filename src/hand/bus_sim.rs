@@ -2,11 +2,9 @@
 //! same one), driven by its joint-command topic and read from its joint states and fingertip
 //! readings. The simulator runs in real time; `step` waits for the time to pass.
 //!
-//! | key (under `ambidex/<cell>/sim/`) | message | use |
-//! | --- | --- | --- |
-//! | `cmd/<side>_hand` | `JointState` (24 targets, canonical order, rad) | out |
-//! | `joints/<side>_hand` | `JointState` | the measured posture |
-//! | `fingertips` | `FingertipForces` | the readings of `<side>_hand/<link>` |
+//! Topics (`crate::wire::topics`): commands on `sim/cmd/<side>_hand` (24 targets, canonical
+//! order, rad), the measured posture from `sim/joints/<side>_hand`, and the readings of
+//! `<side>_hand/<link>` from `sim/fingertips`.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -14,10 +12,10 @@ use std::time::Duration;
 use super::backend::HandBackend;
 use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
 use super::sim_backend::finger_index_of_reading;
-use crate::bus::messages::JointState;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, Node};
-use crate::sim::bus_adapter::FingertipForces;
+use crate::kinematics::Side;
+use crate::wire::{topics, JointState};
 
 /// What the subscriptions saw last.
 #[derive(Debug, Clone, Default)]
@@ -53,15 +51,13 @@ pub enum BusSimHandError {
 impl BusSimHand {
     /// Subscribes to the simulator's hand `side` (`right` or `left`) and waits up to `wait`
     /// for its first joint state.
-    pub async fn connect(node: &Arc<Node>, side: &str, wait: Duration) -> Result<Self, BusSimHandError> {
+    pub async fn connect(node: &Arc<Node>, side: Side, wait: Duration) -> Result<Self, BusSimHandError> {
         let cell = node.cell().to_string();
-        let group = format!("{side}_hand");
+        let group = side.hand_group().to_string();
         let seen = Arc::new(Mutex::new(Seen::default()));
-        let joints = node.subscribe::<JointState>(&format!("ambidex/{cell}/sim/joints/{group}")).await?;
-        let fingertips = node.subscribe::<FingertipForces>(&format!("ambidex/{cell}/sim/fingertips")).await?;
-        let commands =
-            Publisher::declare(node.bus(), format!("ambidex/{cell}/sim/cmd/{group}"), None, Delivery::Latest)
-                .await?;
+        let joints = node.subscribe(&topics::sim_joints(&group)).await?;
+        let fingertips = node.subscribe(&topics::sim_fingertips()).await?;
+        let commands = node.publisher_on(&topics::sim_cmd(&group), Delivery::Latest).await?;
 
         // The first joint state says whether there is a hand at all.
         let first = tokio::time::timeout(wait, joints.recv()).await.ok().flatten().ok_or_else(|| {

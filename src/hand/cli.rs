@@ -43,7 +43,7 @@ pub enum DemosCommand {
         out: PathBuf,
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        #[arg(long, default_value = RIGHT_HAND_URDF)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
     },
     /// Check recorded demonstrations (a CSV file or a directory of them) and summarise them.
@@ -56,7 +56,7 @@ pub enum DemosCommand {
         /// Write the checked set as one CSV here.
         #[arg(long)]
         out: Option<PathBuf>,
-        #[arg(long, default_value = RIGHT_HAND_URDF)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
     },
 }
@@ -69,6 +69,7 @@ pub enum UkrCommand {
     )]
     Train {
         /// CSV file or directory of demonstrations.
+        #[arg(value_parser = crate::assets::path_arg)]
         demos: PathBuf,
         #[arg(short, long)]
         out: PathBuf,
@@ -93,6 +94,7 @@ pub enum UkrCommand {
     /// Draw the latent grid (time x radius) as hand postures.
     #[command(after_help = "Example:\n  ambidex ukr plot skills/cap_turn/manifold.ukr -o ukr_grid.png")]
     Plot {
+        #[arg(value_parser = crate::assets::path_arg)]
         manifold: PathBuf,
         #[arg(short, long)]
         out: PathBuf,
@@ -100,7 +102,7 @@ pub enum UkrCommand {
         cols: usize,
         #[arg(long, default_value_t = 5)]
         rows: usize,
-        #[arg(long, default_value = RIGHT_HAND_URDF)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
     },
     /// Evaluate a manifold: reconstruction, leave-one-radius-out vs PCA and interpolation, speed.
@@ -108,12 +110,13 @@ pub enum UkrCommand {
         after_help = "Example:\n  ambidex ukr eval skills/cap_turn/manifold.ukr --demos skills/cap_turn/demos --json"
     )]
     Eval {
+        #[arg(value_parser = crate::assets::path_arg)]
         manifold: PathBuf,
-        #[arg(long)]
+        #[arg(value_parser = crate::assets::path_arg, long)]
         demos: PathBuf,
         #[arg(long)]
         json: bool,
-        #[arg(long, default_value = RIGHT_HAND_URDF)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
     },
 }
@@ -128,9 +131,9 @@ pub enum HandCommand {
         /// Grasp nothing (the prototype's object is left out).
         #[arg(long)]
         empty: bool,
-        #[arg(long, default_value = GRASPS_FILE)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = GRASPS_FILE)]
         grasps: PathBuf,
-        #[arg(long, default_value = RIGHT_HAND_URDF)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
         #[arg(long)]
         json: bool,
@@ -141,6 +144,7 @@ pub enum HandCommand {
         after_help = "Examples:\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.025 --speed 0.25 --cycles 3\n  ambidex hand cycle skills/cap_turn/manifold.ukr --radius-m 0.015 --cycles 2 --sim"
     )]
     Cycle {
+        #[arg(value_parser = crate::assets::path_arg)]
         manifold: PathBuf,
         #[arg(long)]
         radius_m: f64,
@@ -165,7 +169,7 @@ pub enum HandCommand {
         /// Squeeze: the latent radius is this much smaller than the lid's (m).
         #[arg(long)]
         squeeze_m: Option<f64>,
-        #[arg(long, default_value = RIGHT_HAND_URDF)]
+        #[arg(value_parser = crate::assets::path_arg, long, default_value = RIGHT_HAND_URDF)]
         urdf: PathBuf,
     },
 }

@@ -127,20 +127,16 @@ impl HandModel {
                 .ok_or_else(|| err(format!("link `{name}` not found")))
         };
         let mut limits = [JointLimits::UNLIMITED; N_JOINTS];
-        let mut urdf_names = Vec::with_capacity(N_JOINTS);
+        // A joint without a velocity limit moves at most 2 rad/s.
+        let mut max_speed_rad_s = [2.0; N_JOINTS];
         for (i, name) in JOINT_NAMES.iter().enumerate() {
             let j = find_joint(name)?;
             limits[i] = model.joints[j].limits;
             if !limits[i].is_bounded() {
                 return Err(err(format!("joint `{name}` has no position limits")));
             }
-            urdf_names.push(model.joints[j].name.clone());
-        }
-        let speeds = read_velocity_limits(path)?;
-        let mut max_speed_rad_s = [2.0; N_JOINTS];
-        for (s, name) in max_speed_rad_s.iter_mut().zip(&urdf_names) {
-            if let Some(v) = speeds.iter().find(|(n, _)| n == name).map(|(_, v)| *v).filter(|v| *v > 0.0) {
-                *s = v;
+            if let Some(v) = model.joints[j].max_velocity {
+                max_speed_rad_s[i] = v;
             }
         }
         let mut free_j1: RobotModel = model.clone();
@@ -220,11 +216,6 @@ impl HandModel {
 }
 
 /// Reads `<limit velocity>` of every joint (urdf-rs keeps it; the kinematic tree does not).
-fn read_velocity_limits(path: &Path) -> Result<Vec<(String, f64)>, HandError> {
-    let robot = urdf_rs::read_file(path)
-        .map_err(|e| HandError::Model { path: path.to_path_buf(), reason: format!("urdf-rs: {e}") })?;
-    Ok(robot.joints.iter().map(|j| (j.name.clone(), j.limit.velocity)).collect())
-}
 
 /// Position-only IK for each fingertip (palm frame), one solver per finger. The J1 = J2
 /// split of the URDF's mimic keeps the solution coupled; the thumb's redundancy is resolved

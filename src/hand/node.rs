@@ -16,78 +16,237 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use serde::Deserialize;
+
 use super::backend::{ContactObject, HandBackend, KinematicHand, DEFAULT_CONTACT_STIFFNESS_N_PER_M};
 use super::bus_sim::BusSimHand;
-use super::grasp::{GraspSet, RoutineConfig, GRASPS_FILE};
-use super::model::{HandModel, RIGHT_HAND_URDF};
+use super::cycle::{CycleFeedback, CycleOutcome, CycleParams};
+use super::grasp::{FingerContact, GraspFeedback, GraspOutcome, GraspSet, RoutineConfig, GRASPS_FILE};
+use super::model::{Finger, HandModel, RIGHT_HAND_URDF};
 use super::posture::{HandPosture, JOINT_NAMES};
-use super::skills::{
-    GraspGoal, GraspResult, GraspSkillFeedback, HandSkills, OpenFeedback, OpenGoal, OpenResult,
-    UkrCycleFeedback, UkrCycleGoal, UkrCycleResult,
-};
+use super::skills::{HandSkills, OpenOutcome};
 use super::ukr::UkrManifold;
-use crate::bus::messages::JointState;
-use crate::bus::pubsub::Publisher;
-use crate::bus::{BusError, GoalContext, Message, Node, Skill, SkillFailure};
+use crate::bus::pubsub::{Delivery, Publisher};
+use crate::bus::{BusError, GoalContext, Node, Skill, SkillFailure};
+use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::kinematics::Side;
+use crate::wire::hand::{self as wire, Grasp, Open, UkrCycle};
+use crate::wire::{topics, JointState};
 
-/// `hand.grasp`.
-pub struct Grasp;
-/// `hand.open`.
-pub struct Open;
-/// `hand.ukr_cycle`.
-pub struct UkrCycle;
+/// The Shadow hand server kind.
+pub struct HandNode;
 
-impl Message for GraspGoal {
-    const TYPE_NAME: &'static str = "hand.GraspGoal";
+/// What the hand server drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HandBackendChoice {
+    /// The kinematic hand (commanded = measured), paced in real time.
+    #[default]
+    Kinematic,
+    /// The Shadow hand of the simulated world on the bus (`ambidex node sim`, same cell).
+    SimWorld,
 }
-impl Message for GraspSkillFeedback {
-    const TYPE_NAME: &'static str = "hand.GraspFeedback";
+
+/// Settings of the hand server (its `settings:` in the cell file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HandSettings {
+    /// Which hand: the node is `hand/<side>`.
+    pub side: Side,
+    pub backend: HandBackendChoice,
+    /// The kinematic hand holds the object of this grasp prototype (`power`, `pinch`, ...).
+    pub hold: Option<String>,
+    /// With the simulated world: how long to wait for its first joint state (s).
+    pub sim_wait_s: f64,
 }
-impl Message for GraspResult {
-    const TYPE_NAME: &'static str = "hand.GraspResult";
+
+impl Default for HandSettings {
+    fn default() -> Self {
+        HandSettings {
+            side: Side::Right,
+            backend: HandBackendChoice::Kinematic,
+            hold: None,
+            sim_wait_s: 30.0,
+        }
+    }
 }
-impl Message for OpenGoal {
-    const TYPE_NAME: &'static str = "hand.OpenGoal";
+
+/// `ambidex node hand` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct HandArgs {
+    /// Which Shadow hand, `right` or `left` (the node is `hand/<side>`; default right).
+    #[arg(long)]
+    pub side: Option<Side>,
+    /// The kinematic hand holds the object of this grasp prototype (power, pinch, ...).
+    #[arg(long)]
+    pub hold: Option<String>,
+    /// Drive the Shadow hand of `ambidex node sim` (same cell) over the bus instead of the
+    /// kinematic hand.
+    #[arg(long)]
+    pub sim_world: bool,
+    /// With --sim-world: how long to wait for the simulator's first joint state (s; default 30).
+    #[arg(long)]
+    pub sim_wait_s: Option<f64>,
 }
-impl Message for OpenFeedback {
-    const TYPE_NAME: &'static str = "hand.OpenFeedback";
+
+/// The loaded hand and where it runs.
+pub struct LoadedHand {
+    server: LoadedHandServer,
+    config: HandNodeConfig,
+    backend: HandBackendChoice,
+    sim_wait: Duration,
 }
-impl Message for OpenResult {
-    const TYPE_NAME: &'static str = "hand.OpenResult";
+
+impl NodeKind for HandNode {
+    const KIND: &'static str = "hand";
+    const ABOUT: &'static str =
+        "A Shadow hand server: hand.grasp, hand.open, hand.ukr_cycle (--side right|left, --hold or --sim-world).";
+    type Settings = HandSettings;
+    type Args = HandArgs;
+    type Loaded = LoadedHand;
+
+    fn apply_args(a: HandArgs, s: &mut HandSettings) {
+        if let Some(v) = a.side {
+            s.side = v;
+        }
+        if a.hold.is_some() {
+            s.hold = a.hold;
+        }
+        if a.sim_world {
+            s.backend = HandBackendChoice::SimWorld;
+        }
+        if let Some(v) = a.sim_wait_s {
+            s.sim_wait_s = v;
+        }
+    }
+
+    fn default_name(s: &HandSettings) -> String {
+        topics::hand_node(s.side.name())
+    }
+
+    fn load(s: &HandSettings, env: &NodeEnv) -> anyhow::Result<LoadedHand> {
+        if s.backend == HandBackendChoice::SimWorld && s.hold.is_some() {
+            anyhow::bail!(
+                "hold is for the kinematic hand; in the simulated world the hand touches what is there"
+            );
+        }
+        if !(s.sim_wait_s >= 0.0 && s.sim_wait_s <= 3600.0) {
+            anyhow::bail!("sim_wait_s must be within 0..=3600 s, got {}", s.sim_wait_s);
+        }
+        let mut config = HandNodeConfig::new(&env.root, s.side);
+        config.hold = s.hold.clone();
+        // Model, grasp and manifold errors are reported before joining the bus.
+        let server = LoadedHandServer::load(&config)?;
+        Ok(LoadedHand { server, config, backend: s.backend, sim_wait: Duration::from_secs_f64(s.sim_wait_s) })
+    }
+
+    async fn start(node: Arc<Node>, loaded: LoadedHand, stop: StopSignal) -> anyhow::Result<Running> {
+        let LoadedHand { server, config, backend, sim_wait } = loaded;
+        let server = match backend {
+            HandBackendChoice::SimWorld => server.on_sim_world(&config, &node, sim_wait).await?,
+            HandBackendChoice::Kinematic => server,
+        };
+        serve(&node, server).await?;
+        let what = match backend {
+            HandBackendChoice::SimWorld => "the simulated world's Shadow hand",
+            HandBackendChoice::Kinematic => "kinematic Shadow hand",
+        };
+        tracing::info!(node = %node.name(), "serving the {what}");
+        Ok(Running::until_stopped(stop))
+    }
 }
-impl Message for UkrCycleGoal {
-    const TYPE_NAME: &'static str = "hand.UkrCycleGoal";
+
+// Core types to their wire form: a change to a core type cannot change the wire unnoticed.
+
+impl From<Finger> for wire::Finger {
+    fn from(f: Finger) -> Self {
+        match f {
+            Finger::Thumb => wire::Finger::Thumb,
+            Finger::Index => wire::Finger::Index,
+            Finger::Middle => wire::Finger::Middle,
+            Finger::Ring => wire::Finger::Ring,
+            Finger::Little => wire::Finger::Little,
+        }
+    }
 }
-impl Message for UkrCycleFeedback {
-    const TYPE_NAME: &'static str = "hand.UkrCycleFeedback";
+
+impl From<&FingerContact> for wire::FingerContact {
+    fn from(c: &FingerContact) -> Self {
+        wire::FingerContact { finger: c.finger.into(), force_n: c.force_n }
+    }
 }
-impl Message for UkrCycleResult {
-    const TYPE_NAME: &'static str = "hand.UkrCycleResult";
+
+impl From<HandPosture> for wire::HandPosture {
+    fn from(p: HandPosture) -> Self {
+        wire::HandPosture { q_rad: p.q_rad }
+    }
 }
-impl Skill for Grasp {
-    const NAME: &'static str = super::skills::SKILL_GRASP;
-    type Goal = GraspGoal;
-    type Feedback = GraspSkillFeedback;
-    type Result = GraspResult;
+
+impl From<&GraspFeedback> for wire::GraspFeedback {
+    fn from(f: &GraspFeedback) -> Self {
+        wire::GraspFeedback {
+            phase: f.phase.clone(),
+            elapsed_s: f.elapsed_s,
+            forces_n: f.forces_n,
+            touching: f.touching,
+        }
+    }
 }
-impl Skill for Open {
-    const NAME: &'static str = super::skills::SKILL_OPEN;
-    type Goal = OpenGoal;
-    type Feedback = OpenFeedback;
-    type Result = OpenResult;
+
+impl From<GraspOutcome> for wire::GraspResult {
+    fn from(o: GraspOutcome) -> Self {
+        wire::GraspResult {
+            prototype: o.prototype,
+            success: o.success,
+            touching: o.touching.iter().map(Into::into).collect(),
+            forces_n: o.forces_n,
+            reason: o.reason,
+            elapsed_s: o.elapsed_s,
+        }
+    }
 }
-impl Skill for UkrCycle {
-    const NAME: &'static str = super::skills::SKILL_UKR_CYCLE;
-    type Goal = UkrCycleGoal;
-    type Feedback = UkrCycleFeedback;
-    type Result = UkrCycleResult;
+
+impl From<OpenOutcome> for wire::OpenResult {
+    fn from(o: OpenOutcome) -> Self {
+        wire::OpenResult { posture: o.posture.into(), elapsed_s: o.elapsed_s }
+    }
+}
+
+impl From<&CycleFeedback> for wire::UkrCycleFeedback {
+    fn from(f: &CycleFeedback) -> Self {
+        wire::UkrCycleFeedback {
+            cycle: f.cycle,
+            cycles: f.cycles,
+            latent_t_rad: f.latent_t_rad,
+            elapsed_s: f.elapsed_s,
+            max_forces_n: f.max_forces_n,
+        }
+    }
+}
+
+impl From<CycleOutcome> for wire::UkrCycleResult {
+    fn from(o: CycleOutcome) -> Self {
+        wire::UkrCycleResult {
+            cycles_done: o.cycles_done,
+            latent_radius_m: o.latent_radius_m,
+            elapsed_s: o.elapsed_s,
+        }
+    }
+}
+
+/// The cycle parameters of a `hand.ukr_cycle` goal.
+pub fn cycle_params(goal: &wire::UkrCycleGoal) -> CycleParams {
+    let mut params = CycleParams::new(goal.radius_m, goal.speed, goal.cycles);
+    if let Some(s) = goal.squeeze_m {
+        params.squeeze_m = s;
+    }
+    params
 }
 
 /// What `ambidex node hand` loads.
 #[derive(Debug, Clone)]
 pub struct HandNodeConfig {
-    /// `right` or `left`.
-    pub side: String,
+    pub side: Side,
     pub urdf: PathBuf,
     pub grasps: PathBuf,
     pub manifold: PathBuf,
@@ -99,14 +258,13 @@ pub struct HandNodeConfig {
 }
 
 impl HandNodeConfig {
-    /// Defaults relative to the repository root `root`.
-    pub fn new(root: &Path, side: &str) -> Self {
+    /// Defaults relative to the asset root `root`.
+    pub fn new(root: &Path, side: Side) -> Self {
         HandNodeConfig {
-            side: side.to_string(),
-            urdf: root.join(if side == "left" {
-                "config/robots/shadow_hand_left.urdf"
-            } else {
-                RIGHT_HAND_URDF
+            side,
+            urdf: root.join(match side {
+                Side::Left => "config/robots/shadow_hand_left.urdf",
+                Side::Right => RIGHT_HAND_URDF,
             }),
             grasps: root.join(GRASPS_FILE),
             manifold: root.join("skills/cap_turn/manifold.ukr"),
@@ -149,8 +307,7 @@ impl HandBackend for Paced {
 pub struct LoadedHandServer {
     skills: HandSkills,
     latest: Arc<Mutex<HandPosture>>,
-    /// `right` or `left`.
-    pub side: String,
+    pub side: Side,
     period: Duration,
 }
 
@@ -158,9 +315,6 @@ impl LoadedHandServer {
     /// Loads model, grasps and manifold; errors name the file and the reason.
     pub fn load(cfg: &HandNodeConfig) -> anyhow::Result<Self> {
         use anyhow::Context;
-        if cfg.side != "right" && cfg.side != "left" {
-            anyhow::bail!("--side must be `right` or `left`, got `{}`", cfg.side);
-        }
         let model = HandModel::load(&cfg.urdf)?;
         let grasps = GraspSet::load(&cfg.grasps)?;
         let manifold = UkrManifold::load(&cfg.manifold)
@@ -182,7 +336,7 @@ impl LoadedHandServer {
         let paced = Paced { inner: hand, realtime: cfg.realtime, latest: latest.clone() };
         let period = Duration::from_secs_f64(config.control_period_s);
         let skills = HandSkills { hand: Box::new(paced), grasps, manifold: Some(manifold), config };
-        Ok(LoadedHandServer { skills, latest, side: cfg.side.clone(), period })
+        Ok(LoadedHandServer { skills, latest, side: cfg.side, period })
     }
 
     /// The same server on the Shadow hand `side` of the simulator on the bus (`ambidex node
@@ -199,7 +353,7 @@ impl LoadedHandServer {
                 "--hold is for the kinematic hand; in the simulated world the hand touches what is there"
             );
         }
-        let hand = BusSimHand::connect(node, &self.side, wait).await?;
+        let hand = BusSimHand::connect(node, self.side, wait).await?;
         self.latest = hand.latest.clone();
         self.skills.hand = Box::new(hand);
         Ok(self)
@@ -255,28 +409,37 @@ where
 
 /// Serves the hand's skills on `node` and publishes its posture until the node shuts down.
 pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), BusError> {
-    let LoadedHandServer { skills, latest, side: _, period } = loaded;
+    let LoadedHandServer { skills, latest, side, period } = loaded;
     let skills = Arc::new(Mutex::new(skills));
     let busy = Arc::new(AtomicBool::new(false));
     let (s, b) = (skills.clone(), busy.clone());
-    node.serve::<Grasp, _, _>(move |goal: GraspGoal, ctx| {
+    node.serve::<Grasp, _, _>(move |goal: wire::GraspGoal, ctx| {
         let (s, b) = (s.clone(), b.clone());
-        run_routine(s, b, ctx, move |h, c, f| h.run_grasp(&goal, c, f))
+        run_routine(s, b, ctx, move |h, c, f| {
+            h.run_grasp(&goal.prototype, c, &mut |fb| f(&fb.into())).map(Into::into)
+        })
     })
     .await?;
     let (s, b) = (skills.clone(), busy.clone());
-    node.serve::<Open, _, _>(move |goal: OpenGoal, ctx| {
+    node.serve::<Open, _, _>(move |goal: wire::OpenGoal, ctx| {
         let (s, b) = (s.clone(), b.clone());
-        run_routine(s, b, ctx, move |h, c, f| h.run_open(&goal, c, f))
+        run_routine(s, b, ctx, move |h, c, f| {
+            let o = h.run_open(goal.prototype.as_deref(), c)?;
+            f(&wire::OpenFeedback { elapsed_s: o.elapsed_s });
+            Ok(o.into())
+        })
     })
     .await?;
     let (s, b) = (skills.clone(), busy.clone());
-    node.serve::<UkrCycle, _, _>(move |goal: UkrCycleGoal, ctx| {
+    node.serve::<UkrCycle, _, _>(move |goal: wire::UkrCycleGoal, ctx| {
         let (s, b) = (s.clone(), b.clone());
-        run_routine(s, b, ctx, move |h, c, f| h.run_ukr_cycle(&goal, c, f))
+        run_routine(s, b, ctx, move |h, c, f| {
+            h.run_ukr_cycle(&cycle_params(&goal), c, &mut |fb| f(&fb.into())).map(Into::into)
+        })
     })
     .await?;
-    let publisher: Publisher<JointState> = node.publisher("joints").await?;
+    let publisher: Publisher<JointState> =
+        node.publisher_on(&topics::hand_joints(side.name()), Delivery::Latest).await?;
     tokio::spawn(async move {
         let mut seq = 0u64;
         let mut idle = 0u32;

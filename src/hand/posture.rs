@@ -1,30 +1,10 @@
-//! A Shadow hand posture: 24 joint angles (rad) in the canonical order, and the J1/J2 tendon
-//! coupling shared with the simulator (`crate::sim::hand`).
-//!
-//! Canonical order: WRJ2, WRJ1, FFJ4..FFJ1, MFJ4..MFJ1, RFJ4..RFJ1, LFJ5..LFJ1, THJ5..THJ1.
-//! Coupling: J1 and J2 of FF, MF, RF and LF are pulled by one tendon pair ("J0" = J1 + J2)
-//! with J1 <= J2; a posture with J1 > J2 is redistributed to J1 = J2 = (J1 + J2) / 2, which
-//! keeps J0.
+//! A Shadow hand posture: 24 joint angles (rad) in the canonical order and the J1/J2 tendon
+//! coupling of [`crate::kinematics::shadow_hand`], which the simulator uses too.
 
 use crate::kinematics::JointLimits;
 use serde::{Deserialize, Serialize};
 
-/// Number of joints of the Shadow hand.
-pub const N_JOINTS: usize = 24;
-
-/// Joint names in the canonical order, without the `rh_`/`lh_` prefix.
-pub const JOINT_NAMES: [&str; N_JOINTS] = [
-    "WRJ2", "WRJ1", "FFJ4", "FFJ3", "FFJ2", "FFJ1", "MFJ4", "MFJ3", "MFJ2", "MFJ1", "RFJ4", "RFJ3", "RFJ2",
-    "RFJ1", "LFJ5", "LFJ4", "LFJ3", "LFJ2", "LFJ1", "THJ5", "THJ4", "THJ3", "THJ2", "THJ1",
-];
-
-/// Canonical indices of the coupled (J2, J1) pairs.
-pub const COUPLED: [(usize, usize); 4] = [(4, 5), (8, 9), (12, 13), (17, 18)];
-
-/// Canonical index of a joint name (`FFJ3`, or prefixed `rh_FFJ3`).
-pub fn joint_index(name: &str) -> Option<usize> {
-    JOINT_NAMES.iter().position(|n| *n == name || name.strip_suffix(n).is_some_and(|p| p.ends_with('_')))
-}
+pub use crate::kinematics::shadow_hand::{joint_index, COUPLED, JOINT_NAMES, N_JOINTS};
 
 /// 24 joint angles (rad) in the canonical order. Plain data: use [`HandPosture::clamped`] to
 /// bring one into the limits and the coupling before commanding it.
@@ -71,13 +51,7 @@ impl HandPosture {
 
     /// Applies the J1 <= J2 coupling (see the module docs).
     pub fn coupled(mut self) -> Self {
-        for (j2, j1) in COUPLED {
-            if self.q_rad[j1] > self.q_rad[j2] {
-                let m = 0.5 * (self.q_rad[j1] + self.q_rad[j2]);
-                self.q_rad[j1] = m;
-                self.q_rad[j2] = m;
-            }
-        }
+        crate::kinematics::shadow_hand::couple(&mut self.q_rad);
         self
     }
 

@@ -24,10 +24,10 @@ pub enum Command {
         long_about = "Check YAML (or .scxml) statecharts and report every problem with file, line and column.\n\nExample:\n  ambidex chart check statecharts/jar_unscrew.yaml --skills skills/catalogue.yaml"
     )]
     Check {
-        #[arg(required = true)]
+        #[arg(value_parser = crate::assets::path_arg, required = true)]
         files: Vec<PathBuf>,
         /// Skill catalogue (YAML) to check invoked skills and their `with:` arguments against.
-        #[arg(long)]
+        #[arg(value_parser = crate::assets::path_arg, long)]
         skills: Option<PathBuf>,
         /// Print diagnostics as JSON lines.
         #[arg(long)]
@@ -38,9 +38,10 @@ pub enum Command {
         long_about = "Run a chart headless on simulated time (delays elapse at once, in order), feeding events from a script of `at TIME EVENT [JSON]` lines; invoked skills complete per `skill NAME done|error [after DURATION] [JSON]` lines (default: done after 1s).\nExit 0 when a top-level final state is reached, 1 when not, 2 on a load error.\n\nExample:\n  ambidex chart run statecharts/examples/traffic_light.yaml --events events.txt --max-time 5m --json"
     )]
     Run {
+        #[arg(value_parser = crate::assets::path_arg)]
         file: PathBuf,
         /// Events script.
-        #[arg(long)]
+        #[arg(value_parser = crate::assets::path_arg, long)]
         events: Option<PathBuf>,
         /// Simulated time limit (e.g. 90s, 10m). Default 1h.
         #[arg(long, default_value = "1h")]
@@ -54,6 +55,7 @@ pub enum Command {
         long_about = "Draw a chart: nested states as clusters, parallel regions marked, transitions labelled `event [guard]`.\n\nExample:\n  ambidex chart render statecharts/jar_unscrew.yaml --format svg -o jar.svg"
     )]
     Render {
+        #[arg(value_parser = crate::assets::path_arg)]
         file: PathBuf,
         #[arg(long, value_enum, default_value = "dot")]
         format: RenderFormat,
@@ -83,6 +85,7 @@ pub enum Command {
         long_about = "Convert an SCXML document to a YAML chart.\n\nExample:\n  ambidex chart import door.scxml -o statecharts/door.yaml"
     )]
     Import {
+        #[arg(value_parser = crate::assets::path_arg)]
         file: PathBuf,
         #[arg(short, long)]
         output: PathBuf,
@@ -92,6 +95,7 @@ pub enum Command {
         long_about = "Convert a YAML chart to an SCXML document.\n\nExample:\n  ambidex chart export statecharts/jar_unscrew.yaml -o jar_unscrew.scxml"
     )]
     Export {
+        #[arg(value_parser = crate::assets::path_arg)]
         file: PathBuf,
         #[arg(short, long)]
         output: PathBuf,

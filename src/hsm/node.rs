@@ -17,38 +17,121 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use tokio::sync::{mpsc, oneshot};
 
 use super::interpreter::{Clock, Interpreter, SkillRunner, SystemClock};
+use super::model::Chart;
 use super::trace::{Effect, Event, MacrostepTrace};
 use crate::bus::presence::{NodeWatcher, PresenceKind};
+use crate::bus::pubsub::Delivery;
 use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};
-use crate::bus::{codec, registry, Message, Node};
+use crate::bus::{codec, BusEvent, Node};
+use crate::cell::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
+use crate::wire::hsm::TraceRecord;
+use crate::wire::topics;
 
-/// One macrostep on the bus: the trace record as JSON text (its shape is
-/// [`MacrostepTrace`]'s serde form).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TraceRecord {
-    pub chart: String,
-    pub json: String,
-}
-impl Message for TraceRecord {
-    const TYPE_NAME: &'static str = "hsm.TraceRecord";
-}
+/// The statechart node kind.
+pub struct HsmNode;
 
-/// How to run the chart node.
-#[derive(Debug, Clone)]
-pub struct HsmOptions {
-    pub chart: PathBuf,
+/// Settings of the statechart node (its `settings:` in the cell file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HsmSettings {
+    /// The statechart to run (YAML or SCXML), relative to the asset root.
+    pub chart: Option<PathBuf>,
     /// Skill catalogue to check `invoke`s against before running.
     pub skills: Option<PathBuf>,
     /// JSON-lines trace file (appended).
+    pub trace: Option<PathBuf>,
+    /// Keep running after a top-level final state.
+    pub keep_running: bool,
+    /// How long an invoke waits for a node serving its skill before it fails (ms).
+    pub discover_ms: u64,
+}
+
+impl Default for HsmSettings {
+    fn default() -> Self {
+        HsmSettings { chart: None, skills: None, trace: None, keep_running: false, discover_ms: 3000 }
+    }
+}
+
+/// `ambidex node hsm` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct HsmArgs {
+    /// The statechart to run (YAML or SCXML).
+    #[arg(long)]
+    pub chart: Option<PathBuf>,
+    /// Skill catalogue to check the chart's invokes against.
+    #[arg(long)]
+    pub skills: Option<PathBuf>,
+    /// Append every macrostep to this JSON-lines file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Keep running after a top-level final state.
+    #[arg(long)]
+    pub keep_running: bool,
+    /// How long an invoke waits for a node serving its skill before it fails (ms; default 3000).
+    #[arg(long)]
+    pub discover_ms: Option<u64>,
+}
+
+/// What [`HsmNode::load`] read: the checked chart and how to run it.
+pub struct LoadedChart {
+    pub chart: Chart,
+    pub path: PathBuf,
     pub trace_file: Option<PathBuf>,
-    /// Stop when a top-level final state is reached.
     pub exit_on_final: bool,
-    /// How long an invoke waits for a node serving its skill to appear.
     pub discover: Duration,
+}
+
+impl NodeKind for HsmNode {
+    const KIND: &'static str = "hsm";
+    const ABOUT: &'static str = "The statechart that coordinates the cell (--chart FILE).";
+    type Settings = HsmSettings;
+    type Args = HsmArgs;
+    type Loaded = LoadedChart;
+
+    fn apply_args(a: HsmArgs, s: &mut HsmSettings) {
+        if a.chart.is_some() {
+            s.chart = a.chart;
+        }
+        if a.skills.is_some() {
+            s.skills = a.skills;
+        }
+        if a.trace.is_some() {
+            s.trace = a.trace;
+        }
+        s.keep_running |= a.keep_running;
+        if let Some(ms) = a.discover_ms {
+            s.discover_ms = ms;
+        }
+    }
+
+    fn load(s: &HsmSettings, env: &NodeEnv) -> anyhow::Result<LoadedChart> {
+        let path = s.chart.as_ref().map(|c| env.resolve(c)).ok_or_else(|| {
+            anyhow::anyhow!("node hsm needs a chart: --chart FILE, or `chart:` in its settings")
+        })?;
+        let skills = s.skills.as_ref().map(|p| env.resolve(p));
+        let chart = load_chart(&path, skills.as_deref())?;
+        Ok(LoadedChart {
+            chart,
+            path,
+            trace_file: s.trace.clone(),
+            exit_on_final: !s.keep_running,
+            discover: Duration::from_millis(s.discover_ms),
+        })
+    }
+
+    async fn start(node: Arc<Node>, loaded: LoadedChart, stop: StopSignal) -> anyhow::Result<Running> {
+        let prepared = prepare(&node, loaded).await?;
+        Ok(Running::task(async move {
+            let outcome = run_prepared(node, prepared, stop.wait()).await?;
+            let code = if outcome.final_state.is_some() { 0 } else { 1 };
+            let summary = serde_json::json!({"final": outcome.final_state, "macrosteps": outcome.macrosteps});
+            Ok(NodeExit::Finished { code, summary: Some(summary) })
+        }))
+    }
 }
 
 /// What the run ended with.
@@ -94,7 +177,7 @@ impl SkillRunner for BusSkillRunner {
                 serde_json::json!({"error": message, "kind": kind}),
             ));
         };
-        let Some(entry) = registry::skill(skill) else {
+        let Some(entry) = crate::wire::registry().skill(skill) else {
             error(invoke_id, "unknown_skill", format!("this build knows no skill `{skill}`"));
             return;
         };
@@ -139,7 +222,7 @@ impl SkillRunner for BusSkillRunner {
                 };
                 let Some(next) = next else { return };
                 let json = |bytes: &[u8]| {
-                    registry::to_json(bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null)
+                    crate::wire::registry().to_json(bytes).map(|(_, v)| v).unwrap_or(serde_json::Value::Null)
                 };
                 match next {
                     Ok(RawEvent::Feedback(bytes)) => {
@@ -192,18 +275,22 @@ fn perform(node: &Node, effects: &[Effect]) {
         match effect {
             Effect::Say { text } => {
                 let client = node.client();
-                let goal =
-                    crate::speech::SayGoal { text: text.clone(), voice: None, priority: 0, interrupt: false };
+                let goal = crate::wire::speech::SayGoal {
+                    text: text.clone(),
+                    voice: None,
+                    priority: 0,
+                    interrupt: false,
+                };
                 tokio::spawn(async move {
                     let opts = CallOptions::timeout(Duration::from_secs(120));
-                    if let Err(e) = client.call::<crate::speech::Say>(&goal, opts).await {
+                    if let Err(e) = client.call::<crate::wire::speech::Say>(&goal, opts).await {
                         tracing::warn!(error = %e, text = %goal.text, "could not say");
                     }
                 });
             }
             Effect::Send { event, target: Some(target), data, .. } => {
-                let key = format!("ambidex/{}/{}/inbox", node.cell(), target);
-                let msg = crate::bus::messages::BusEvent {
+                let key = topics::inbox(target).key(node.cell());
+                let msg = BusEvent {
                     name: event.clone(),
                     source: node.name().to_string(),
                     t_unix_ns: 0,
@@ -227,7 +314,7 @@ fn perform(node: &Node, effects: &[Effect]) {
 
 /// Loads a chart (YAML or SCXML), checked against the catalogue when one is given; the
 /// error lists every problem with file, line and column.
-pub fn load_chart(path: &Path, skills: Option<&Path>) -> anyhow::Result<super::model::Chart> {
+pub fn load_chart(path: &Path, skills: Option<&Path>) -> anyhow::Result<Chart> {
     let catalogue = match skills {
         Some(p) => Some(super::load::load_catalogue(p).map_err(|e| anyhow::anyhow!("{e}"))?),
         None => None,
@@ -239,19 +326,24 @@ pub fn load_chart(path: &Path, skills: Option<&Path>) -> anyhow::Result<super::m
     Ok(loaded.chart)
 }
 
-/// Runs the chart on `node` until a final state (if asked), the shutdown future, or forever.
-pub async fn run(
-    node: Arc<Node>,
-    options: &HsmOptions,
-    shutdown: impl std::future::Future<Output = ()>,
-) -> anyhow::Result<HsmOutcome> {
-    let chart = load_chart(&options.chart, options.skills.as_deref())?;
+/// A chart with its subscriptions declared, ready to run.
+pub struct Prepared {
+    it: Interpreter,
+    runner: BusSkillRunner,
+    sink: TraceSink,
+    rx: mpsc::UnboundedReceiver<Event>,
+    exit_on_final: bool,
+}
+
+/// Declares the chart node's trace topic and its subscriptions to the cell's events and
+/// presence.
+pub async fn prepare(node: &Arc<Node>, loaded: LoadedChart) -> anyhow::Result<Prepared> {
+    let LoadedChart { chart, path, trace_file, exit_on_final, discover } = loaded;
     let name = chart.name.clone();
-    let mut it =
-        Interpreter::new(Arc::new(chart)).map_err(|e| anyhow::anyhow!("{}: {e}", options.chart.display()))?;
-    let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
-    let mut runner = BusSkillRunner::new(&node, tx.clone(), options.discover);
-    let file = match &options.trace_file {
+    let it = Interpreter::new(Arc::new(chart)).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let (tx, rx) = mpsc::unbounded_channel::<Event>();
+    let runner = BusSkillRunner::new(node, tx.clone(), discover);
+    let file = match &trace_file {
         Some(p) => {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)?;
@@ -260,12 +352,11 @@ pub async fn run(
         }
         None => None,
     };
-    let mut sink = TraceSink { chart: name, file, publisher: node.publisher::<TraceRecord>("trace").await? };
+    let publisher = node.publisher_on(&topics::hsm_trace(), Delivery::Latest).await?;
+    let sink = TraceSink { chart: name, file, publisher };
 
     // Bus events and presence become statechart events.
-    let events = node
-        .subscribe::<crate::bus::messages::BusEvent>(&format!("ambidex/{}/events/**", node.cell()))
-        .await?;
+    let events = node.subscribe(&topics::events_any()).await?;
     let tx_events = tx.clone();
     let own = node.name().to_string();
     tokio::spawn(async move {
@@ -278,7 +369,7 @@ pub async fn run(
         }
     });
     let watcher = NodeWatcher::new(node.bus()).await?;
-    let tx_presence = tx.clone();
+    let tx_presence = tx;
     tokio::spawn(async move {
         while let Some(p) = watcher.next().await {
             if p.node == own {
@@ -297,8 +388,17 @@ pub async fn run(
             }
         }
     });
+    Ok(Prepared { it, runner, sink, rx, exit_on_final })
+}
 
-    node.announce().await?;
+/// Runs a prepared chart on `node` (announced) until a final state (if asked), the shutdown
+/// future, or forever.
+pub async fn run_prepared(
+    node: Arc<Node>,
+    prepared: Prepared,
+    shutdown: impl std::future::Future<Output = ()>,
+) -> anyhow::Result<HsmOutcome> {
+    let Prepared { mut it, mut runner, mut sink, mut rx, exit_on_final } = prepared;
     // Learn about the cell's other processes before the first invoke.
     node.bus().settle(Duration::from_secs(2)).await;
     let mut clock = SystemClock::default();
@@ -307,7 +407,7 @@ pub async fn run(
     sink.emit(&first).await;
     tokio::pin!(shutdown);
     loop {
-        if !it.is_running() || (options.exit_on_final && it.final_state().is_some()) {
+        if !it.is_running() || (exit_on_final && it.final_state().is_some()) {
             break;
         }
         let wait = it.next_timer_ms().map(|due| Duration::from_millis(due.saturating_sub(clock.now_ms())));

@@ -77,10 +77,29 @@ pub struct CellArm {
     pub elbow_var: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// One of the cell's two sides: an arm and the hand it carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Side {
     Right,
     Left,
+}
+
+impl std::str::FromStr for Side {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Side, String> {
+        match s {
+            "right" => Ok(Side::Right),
+            "left" => Ok(Side::Left),
+            other => Err(format!("a side is `right` or `left`, not `{other}`")),
+        }
+    }
+}
+
+impl std::fmt::Display for Side {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Side {
@@ -102,13 +121,48 @@ impl Side {
             Side::Left => "left",
         }
     }
+
+    /// The joint group of this side's arm (`right_arm`), as the simulated world and its
+    /// topics name it.
+    pub fn arm_group(self) -> &'static str {
+        match self {
+            Side::Right => "right_arm",
+            Side::Left => "left_arm",
+        }
+    }
+
+    /// The joint group of the hand on this side's flange (`right_hand`).
+    pub fn hand_group(self) -> &'static str {
+        match self {
+            Side::Right => "right_hand",
+            Side::Left => "left_hand",
+        }
+    }
+
+    /// The side of an arm group (`right_arm`, `left_arm`).
+    pub fn of_arm_group(group: &str) -> Option<Side> {
+        Side::BOTH.into_iter().find(|s| s.arm_group() == group)
+    }
 }
 
-/// Why a configuration is not feasible.
+/// Why a configuration is not feasible (outside the security box, or too near an obstacle).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Infeasible {
     OutsideSecurityBox { link: String },
     Collision { link: String, with: String },
+}
+
+impl std::fmt::Display for Infeasible {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Infeasible::OutsideSecurityBox { link } => {
+                write!(f, "link `{link}` would leave the security box")
+            }
+            Infeasible::Collision { link, with } => {
+                write!(f, "link `{link}` would come within the clearance of `{with}`")
+            }
+        }
+    }
 }
 
 pub struct Cell {

@@ -37,9 +37,6 @@ pub struct ReachMapArgs {
     /// PNG to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Repository root holding config/cell_geometry.yaml.
-    #[arg(long, default_value = ".")]
-    pub root: PathBuf,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print the full result (every pose) as one JSON object; otherwise a summary line.
@@ -66,7 +63,7 @@ pub enum IkCommand {
 #[derive(Debug, clap::Args)]
 pub struct ChainArgs {
     /// URDF file.
-    #[arg(long)]
+    #[arg(value_parser = crate::assets::path_arg, long)]
     pub urdf: PathBuf,
     /// Base link of the chain.
     #[arg(long)]
@@ -138,7 +135,8 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
 }
 
 fn reach_map_cmd(a: ReachMapArgs) -> anyhow::Result<i32> {
-    let cell = Cell::load(&a.root)?;
+    // The cell geometry under the asset root (`--root`, `AMBIDEX_ROOT`).
+    let cell = Cell::load(&crate::assets::root())?;
     let cfg = ReachMapConfig { seed: a.seed, ..ReachMapConfig::default() };
     let map = reach_map::run(&cell, a.strategy, &cfg);
     let shoulder = |side| {

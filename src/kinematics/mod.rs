@@ -13,11 +13,13 @@ pub mod frame;
 pub mod ik;
 pub mod reach_map;
 pub mod robot_model;
+pub mod shadow_hand;
 pub mod symmetry;
 pub mod trac_ik_protocol;
 pub mod urdf_loader;
 pub mod weighted_least_norm;
 
+pub use cell::Side;
 pub use chain::{ChainWorkspace, SerialChain};
 pub use error::{KinematicsError, Location, UrdfError};
 pub use frame::Frame;

@@ -1,72 +1,124 @@
 //! `ambidex node sim`: the world of [`super::node::run_node`] on the bus.
 //!
-//! | key (under `ambidex/<cell>/sim/`) | message | direction |
-//! | --- | --- | --- |
-//! | `joints/<group>` | `JointState` (rad, rad/s, N m) every step | out |
-//! | `fingertips` | `FingertipForces` (N, world frame) every step | out |
-//! | `ground_truth` | `GroundTruthMsg`, marked as ground truth, for tests | out |
-//! | `camera` | `GrayFrame` at the camera rate | out |
-//! | `cmd/<group>` | `JointState` whose `position_rad` are the targets | in |
-//! | `step` | `SimStep { n }`: advance n steps (lockstep) | in |
+//! Its topics are `crate::wire::sim`'s (`sim/joints/<group>`, `sim/fingertips`, `sim/camera`,
+//! `sim/ground_truth`; in: `sim/cmd/<group>`, `sim/step`).
 //!
 //! Groups: `right_arm`, `left_arm` (7 joints), `right_hand`, `left_hand` (24).
 
 use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::Duration;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
-use super::node::{JointCommand, SimBus};
+use super::node::{run_node, JointCommand, Pacing, SimBus};
 use super::render::GrayImage;
 use super::robot::JointGroupState;
 use super::touch::FingertipForce;
-use super::world::GroundTruth;
-use crate::bus::messages::{GrayFrame, JointState};
-use crate::bus::pubsub::Publisher;
-use crate::bus::{BusError, Message, Node};
+use super::world::{GroundTruth, World};
+use crate::bus::pubsub::{Delivery, Publisher};
+use crate::bus::{BusError, Node};
+use crate::cell::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
+use crate::wire::sim::{FingertipForces, FingertipReading, GroundTruth as GroundTruthMsg, Step};
+use crate::wire::{topics, GrayFrame, JointState};
 
-/// Advance a lockstep simulation by `n` steps.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SimStep {
-    pub n: u64,
-}
-impl Message for SimStep {
-    const TYPE_NAME: &'static str = "sim.Step";
-}
+/// The simulated-world node kind.
+pub struct SimNode;
 
-/// One fingertip's touch reading.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FingertipReading {
-    pub name: String,
-    /// Net normal contact force, world frame, newtons.
-    pub force_world_n: [f64; 3],
-    /// Sum of contact normal force magnitudes, newtons (what a pressure sensor reads).
-    pub pressure_n: f64,
-    pub touches_object: bool,
+/// Settings of the simulated world (its `settings:` in the cell file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSettings {
+    /// The scenario to simulate, relative to the asset root.
+    pub scenario: PathBuf,
+    /// Step only when asked (`sim/step`), deterministically; else follow the wall clock.
+    pub lockstep: bool,
+    /// Camera frames per second of simulated time.
+    pub camera_hz: f64,
 }
 
-/// Every fingertip's reading at one time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FingertipForces {
-    pub t_s: f64,
-    pub tips: Vec<FingertipReading>,
-}
-impl Message for FingertipForces {
-    const TYPE_NAME: &'static str = "sim.FingertipForces";
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            scenario: PathBuf::from("config/scenarios/handover.yaml"),
+            lockstep: false,
+            camera_hz: 10.0,
+        }
+    }
 }
 
-/// The simulator's true object poses (JSON of `sim::world::GroundTruth`), for tests only.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GroundTruthMsg {
-    pub ground_truth: bool,
-    pub t_s: f64,
-    pub json: String,
+/// `ambidex node sim` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct SimArgs {
+    /// The scenario to simulate (default: config/scenarios/handover.yaml).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Step only when asked (`Step` on ambidex/<cell>/sim/step), deterministically.
+    #[arg(long)]
+    pub lockstep: bool,
+    /// Camera frames per second of simulated time (default: 10).
+    #[arg(long)]
+    pub camera_hz: Option<f64>,
 }
-impl Message for GroundTruthMsg {
-    const TYPE_NAME: &'static str = "sim.GroundTruth";
+
+/// The world built from the scenario, and how to pace it.
+pub struct LoadedWorld {
+    world: World,
+    scenario: PathBuf,
+    pacing: Pacing,
+    camera_hz: f64,
+}
+
+impl NodeKind for SimNode {
+    const KIND: &'static str = "sim";
+    const ABOUT: &'static str = "The simulated world: physics, camera, touch (--scenario FILE, --lockstep).";
+    type Settings = SimSettings;
+    type Args = SimArgs;
+    type Loaded = LoadedWorld;
+
+    fn apply_args(a: SimArgs, s: &mut SimSettings) {
+        if let Some(v) = a.scenario {
+            s.scenario = v;
+        }
+        s.lockstep |= a.lockstep;
+        if let Some(v) = a.camera_hz {
+            s.camera_hz = v;
+        }
+    }
+
+    fn load(s: &SimSettings, env: &NodeEnv) -> anyhow::Result<LoadedWorld> {
+        if !(s.camera_hz >= 0.0 && s.camera_hz.is_finite()) {
+            anyhow::bail!("sim: camera_hz must be 0 or more, got {}", s.camera_hz);
+        }
+        let scenario = env.resolve(&s.scenario);
+        let world = World::from_scenario_file(&scenario, &env.root)?;
+        let pacing = if s.lockstep { Pacing::Lockstep } else { Pacing::RealTime };
+        Ok(LoadedWorld { world, scenario, pacing, camera_hz: s.camera_hz })
+    }
+
+    async fn start(node: Arc<Node>, loaded: LoadedWorld, stop: StopSignal) -> anyhow::Result<Running> {
+        let LoadedWorld { mut world, scenario, pacing, camera_hz } = loaded;
+        let flag = Arc::new(AtomicBool::new(false));
+        let mut sim_bus = ZenohSimBus::new(node.clone(), flag.clone()).await?;
+        eprintln!("node {} simulating {} in cell {}", node.name(), scenario.display(), node.cell());
+        Ok(Running::task(async move {
+            let run =
+                tokio::task::spawn_blocking(move || run_node(&mut world, &mut sim_bus, pacing, camera_hz));
+            tokio::pin!(run);
+            let steps = tokio::select! {
+                r = &mut run => r?,
+                _ = stop.wait() => {
+                    flag.store(true, Ordering::SeqCst);
+                    run.await?
+                }
+            };
+            eprintln!("sim: {steps} steps");
+            Ok(NodeExit::Stopped)
+        }))
+    }
 }
 
 /// [`SimBus`] over Zenoh. Its methods block: run it on a thread of its own.
@@ -88,11 +140,11 @@ impl ZenohSimBus {
     pub async fn new(node: Arc<Node>, stop: Arc<AtomicBool>) -> Result<Self, BusError> {
         let mut joints = HashMap::new();
         for group in ["right_arm", "left_arm", "right_hand", "left_hand"] {
-            joints.insert(group.to_string(), node.publisher::<JointState>(&format!("joints/{group}")).await?);
+            let topic = topics::sim_joints(group);
+            joints.insert(group.to_string(), node.publisher_on(&topic, Delivery::Latest).await?);
         }
         let (cmd_tx, commands) = mpsc::channel();
-        let cmd_sub =
-            node.subscribe::<JointState>(&format!("ambidex/{}/{}/cmd/*", node.cell(), node.name())).await?;
+        let cmd_sub = node.subscribe(&topics::sim_cmd_any()).await?;
         tokio::spawn(async move {
             while let Some(r) = cmd_sub.recv().await {
                 let group = r.key.rsplit('/').next().unwrap_or_default().to_string();
@@ -102,8 +154,7 @@ impl ZenohSimBus {
             }
         });
         let (step_tx, steps) = mpsc::channel();
-        let step_sub =
-            node.subscribe::<SimStep>(&format!("ambidex/{}/{}/step", node.cell(), node.name())).await?;
+        let step_sub = node.subscribe::<Step>(&topics::sim_step()).await?;
         tokio::spawn(async move {
             while let Some(r) = step_sub.recv().await {
                 if step_tx.send(r.msg.n).is_err() {
@@ -112,9 +163,9 @@ impl ZenohSimBus {
             }
         });
         Ok(ZenohSimBus {
-            fingertips: node.publisher("fingertips").await?,
-            truth: node.publisher("ground_truth").await?,
-            camera: node.publisher("camera").await?,
+            fingertips: node.publisher_on(&topics::sim_fingertips(), Delivery::Latest).await?,
+            truth: node.publisher_on(&topics::sim_ground_truth(), Delivery::Latest).await?,
+            camera: node.publisher_on(&topics::sim_camera(), Delivery::Latest).await?,
             node,
             rt: tokio::runtime::Handle::current(),
             joints,

@@ -3,10 +3,10 @@
 //! `ambidex sim ...` to [`run`].
 
 use super::render::GrayImage;
-use super::safety::side_of;
 use super::scenario::Scenario;
 use super::script::{run_script, Script};
 use super::world::World;
+use crate::kinematics::cell::Side;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -20,9 +20,10 @@ pub enum Command {
     )]
     Run {
         /// Scenario YAML (config/scenarios/*.yaml).
+        #[arg(value_parser = crate::assets::path_arg)]
         scenario: PathBuf,
         /// Script YAML: duration_s, sample_every_s, commands [{at_s, group, q_rad} | {at_s, let_go}].
-        #[arg(long)]
+        #[arg(value_parser = crate::assets::path_arg, long)]
         script: PathBuf,
         /// Print the full report as JSON (default: a short summary).
         #[arg(long)]
@@ -40,6 +41,7 @@ pub enum Command {
     #[command(long_about = "Render one camera frame of a scenario as a binary PGM.\n\n\
         Example: ambidex sim render config/scenarios/handover.yaml --out /tmp/frame.pgm")]
     Render {
+        #[arg(value_parser = crate::assets::path_arg)]
         scenario: PathBuf,
         #[arg(long)]
         out: PathBuf,
@@ -55,7 +57,7 @@ pub enum Command {
         Example: ambidex sim bench --json")]
     Bench {
         /// Scenario (default: the built-in default cell).
-        #[arg(long)]
+        #[arg(value_parser = crate::assets::path_arg, long)]
         scenario: Option<PathBuf>,
         /// Simulated seconds to time.
         #[arg(long, default_value_t = 4.0)]
@@ -68,14 +70,8 @@ pub enum Command {
 }
 
 pub(crate) fn repo_root() -> PathBuf {
-    // Scenario paths (URDFs, camera.yaml) are relative to the repository root: the working
-    // directory when it has `config/`, else the crate's manifest directory.
-    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-    if cwd.join("config").is_dir() {
-        cwd
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-    }
+    // Scenario paths (URDFs, camera.yaml) are relative to the asset root.
+    crate::assets::root()
 }
 
 fn write_pgm(path: &Path, img: &GrayImage) -> anyhow::Result<()> {
@@ -211,7 +207,7 @@ pub fn bench(s: &Scenario, root: &Path, seconds: f64, frames: usize) -> anyhow::
     let arm_start: Vec<(String, Vec<f64>)> = world
         .joint_states()
         .into_iter()
-        .filter(|g| side_of(&g.group).is_some())
+        .filter(|g| Side::of_arm_group(&g.group).is_some())
         .map(|g| (g.group, g.position_rad))
         .collect();
     let steps = (seconds / world.dt_s()).round() as usize;

@@ -14,14 +14,8 @@ use crate::kinematics::robot_model::RobotModel;
 use rapier3d::prelude::*;
 use std::path::Path;
 
-/// Joint names in the canonical order, without the `rh_`/`lh_` prefix.
-pub const SHADOW_JOINTS: [&str; 24] = [
-    "WRJ2", "WRJ1", "FFJ4", "FFJ3", "FFJ2", "FFJ1", "MFJ4", "MFJ3", "MFJ2", "MFJ1", "RFJ4", "RFJ3", "RFJ2",
-    "RFJ1", "LFJ5", "LFJ4", "LFJ3", "LFJ2", "LFJ1", "THJ5", "THJ4", "THJ3", "THJ2", "THJ1",
-];
-
-/// Canonical indices of the coupled (J2, J1) pairs.
-const COUPLED: [(usize, usize); 4] = [(4, 5), (8, 9), (12, 13), (17, 18)];
+/// Joint names in the canonical order (one home: [`crate::kinematics::shadow_hand`]).
+pub use crate::kinematics::shadow_hand::JOINT_NAMES as SHADOW_JOINTS;
 
 /// Motor gains of the hand's joints: soft, like the tendon-driven real hand.
 pub const HAND_GAINS: Gains = Gains {
@@ -189,13 +183,7 @@ impl ShadowHand {
 /// Applies the J1 <= J2 tendon coupling to a canonical 24-vector.
 pub fn couple(q_rad: &[f64]) -> Vec<f64> {
     let mut q = q_rad.to_vec();
-    for (j2, j1) in COUPLED {
-        if q[j1] > q[j2] {
-            let m = 0.5 * (q[j1] + q[j2]);
-            q[j1] = m;
-            q[j2] = m;
-        }
-    }
+    crate::kinematics::shadow_hand::couple(&mut q);
     q
 }
 

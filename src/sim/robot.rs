@@ -14,7 +14,6 @@ use super::error::SimError;
 use super::hand::{ShadowHand, SHADOW_JOINTS};
 use super::jar::GROUP_OBJECT;
 use super::probe::GROUP_ROBOT;
-use super::safety::{arm_group, hand_group};
 use super::scenario::RobotSpec;
 use super::world::GROUP_CELL;
 use crate::kinematics::cell::{CellGeometry, Side};
@@ -216,7 +215,7 @@ pub fn build_robot(
             &cell.urdf_path,
             base,
             &[hand_root],
-            arm_group(side),
+            side.arm_group(),
             world_from_base,
             BaseMode::Fixed,
             ARM_GAINS,
@@ -240,7 +239,7 @@ pub fn build_robot(
             m,
             &cell.urdf_path,
             hand_root,
-            hand_group(side),
+            side.hand_group(),
             world_from_flange * flange_from_hand,
             BaseMode::Dynamic,
         )?;

@@ -2,7 +2,8 @@
 //! box of `config/cell_geometry.yaml` or into the table, the frame or the other arm, whoever
 //! commands it (a script, the bus, a test).
 //!
-//! It uses the kinematics' [`Cell`] check (the one the reach map uses: the
+//! It uses the kinematics' [`Cell`] check (the security box lives there, where the arm server
+//! uses it too) (the one the reach map uses: the
 //! arm's and hand's capsules inside the box and `clearance_m` clear of the environment, of the
 //! other arm and of the arm's own shoulder). Two guards:
 //! - a commanded target that fails the check is refused with the reason (the arm keeps its
@@ -14,40 +15,9 @@
 use super::error::SimError;
 use crate::kinematics::cell::{Cell, Infeasible, Side};
 
-/// Why a posture was refused or an arm stopped.
-pub fn describe(e: &Infeasible) -> String {
-    match e {
-        Infeasible::OutsideSecurityBox { link } => format!("link `{link}` would leave the security box"),
-        Infeasible::Collision { link, with } => {
-            format!("link `{link}` would come within the clearance of `{with}`")
-        }
-    }
-}
-
 /// The guard over both arms of the cell.
 pub struct SafetyGuard {
     cell: Cell,
-}
-
-/// The side of an arm group (`right_arm`, `left_arm`).
-pub fn side_of(group: &str) -> Option<Side> {
-    Side::BOTH.into_iter().find(|&s| arm_group(s) == group)
-}
-
-/// The joint group of the arm on `side`.
-pub fn arm_group(side: Side) -> &'static str {
-    match side {
-        Side::Right => "right_arm",
-        Side::Left => "left_arm",
-    }
-}
-
-/// The joint group of the hand on `side`'s flange.
-pub fn hand_group(side: Side) -> &'static str {
-    match side {
-        Side::Right => "right_hand",
-        Side::Left => "left_hand",
-    }
 }
 
 impl SafetyGuard {
@@ -68,8 +38,7 @@ impl SafetyGuard {
         q_rad: &[f64],
         other_q_rad: &[f64],
     ) -> Result<(), SimError> {
-        self.check(side, q_rad, other_q_rad).map_err(|e| {
-            SimError::Command(format!("group `{group}`: target {q_rad:.3?} refused: {}", describe(&e)))
-        })
+        self.check(side, q_rad, other_q_rad)
+            .map_err(|e| SimError::Command(format!("group `{group}`: target {q_rad:.3?} refused: {e}")))
     }
 }

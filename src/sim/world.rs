@@ -20,7 +20,7 @@ use super::person::Person;
 use super::probe::{Probe, ProbeSpec};
 use super::render::{Exposure, GrayImage, MarkerView, Renderer};
 use super::robot::{build_robot, build_static_cell, CellModel, JointGroup, JointGroupState};
-use super::safety::{arm_group, describe, hand_group, side_of, SafetyGuard};
+use super::safety::SafetyGuard;
 use super::scenario::Scenario;
 use super::touch::{fingertip_forces, FingertipForce};
 use crate::kinematics::cell::{Cell, Side};
@@ -141,7 +141,8 @@ impl World {
                 .map_err(|e| SimError::invalid(&cell.geometry_path, "arms", e.to_string()))?;
             let guard = SafetyGuard::new(kin);
             // The start postures must be safe too.
-            let q = |side| groups.iter().find(|g| g.name() == arm_group(side)).map(|g| g.art().targets());
+            let q =
+                |side: Side| groups.iter().find(|g| g.name() == side.arm_group()).map(|g| g.art().targets());
             for side in Side::BOTH {
                 if let (Some(me), Some(other)) = (q(side), q(side.other())) {
                     guard.check(side, &me, &other).map_err(|e| {
@@ -150,8 +151,8 @@ impl World {
                             "robot.arm_start_q_rad",
                             format!(
                                 "the start posture of `{}` is not safe: {}",
-                                arm_group(side),
-                                describe(&e)
+                                side.arm_group(),
+                                e.to_string()
                             ),
                         )
                     })?;
@@ -237,7 +238,7 @@ impl World {
     /// Stops an arm whose next set-point the safety controller refuses (see [`super::safety`]).
     fn guard_arm_motion(&mut self) {
         let Some(guard) = &self.safety else { return };
-        let arm = |side| self.groups.iter().position(|g| g.name() == arm_group(side));
+        let arm = |side: Side| self.groups.iter().position(|g| g.name() == side.arm_group());
         let (Some(r), Some(l)) = (arm(Side::Right), arm(Side::Left)) else { return };
         if !self.groups[r].art().is_moving() && !self.groups[l].art().is_moving() {
             return;
@@ -256,7 +257,7 @@ impl World {
                 continue;
             }
             if let Err(e) = guard.check(side, &ahead[k], &next[1 - k]) {
-                stop.push((idx, describe(&e)));
+                stop.push((idx, e.to_string()));
             }
         }
         let t = self.time_s();
@@ -401,7 +402,7 @@ impl World {
     /// An arm target that would leave the security box or come too near the table, the frame
     /// or the other arm is refused ([`super::safety`]); the arm keeps its previous target.
     pub fn set_joint_targets(&mut self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
-        if side_of(group).is_some() {
+        if Side::of_arm_group(group).is_some() {
             let q = self.group(group)?.art().clamped_targets(q_rad)?;
             self.guard_target(group, &q)?;
         }
@@ -411,8 +412,8 @@ impl World {
     /// Refuses an arm target (clamped into the limits) that the safety controller does not
     /// pass with the other arm at its target.
     fn guard_target(&self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
-        if let (Some(guard), Some(side)) = (&self.safety, side_of(group)) {
-            let other_q = self.group(arm_group(side.other()))?.art().targets();
+        if let (Some(guard), Some(side)) = (&self.safety, Side::of_arm_group(group)) {
+            let other_q = self.group(side.other().arm_group())?.art().targets();
             guard.check_command(group, side, q_rad, &other_q)?;
         }
         Ok(())
@@ -455,7 +456,7 @@ impl World {
         let before = tip(self);
         self.groups[idx].art_mut().set_targets_now(&mut self.phys, &q)?;
         // The hand welded to an arm's flange moves with it.
-        if let Some(hand) = side_of(group).map(hand_group) {
+        if let Some(hand) = Side::of_arm_group(group).map(Side::hand_group) {
             let delta = tip(self) * before.inverse();
             if let Some(h) = self.groups.iter().find(|g| g.name() == hand) {
                 for &b in h.art().links.values() {

@@ -9,12 +9,13 @@ use tokio::sync::{mpsc, oneshot, watch, Notify};
 
 use super::espeak::{self, Voice};
 use super::queue::UtteranceQueue;
-use super::skill::{Say, SayFeedback, SayGoal, SayResult, SayState};
 use super::wav;
 use crate::bus::{BusError, GoalContext, Node, SkillFailure};
+use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::wire::speech::{Say, SayFeedback, SayGoal, SayResult, SayState};
 
 /// Where utterances go.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Output {
     /// The sound device when there is one, else WAV files.
@@ -24,7 +25,7 @@ pub enum Output {
     Wav,
 }
 
-/// Configuration of the speech node (`speech:` in `config/cell.yaml`).
+/// Settings of the speech node (its `settings:` in the cell file).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SpeechConfig {
@@ -253,6 +254,61 @@ pub async fn serve(node: &Node, config: SpeechConfig) -> Result<(), BusError> {
         Arc::new(Speaker { config, device, state: Mutex::new(State::default()), wake: Notify::new() });
     tokio::spawn(speaker.clone().speak_loop());
     node.serve::<Say, _, _>(move |goal, ctx| handle(speaker.clone(), goal, ctx)).await
+}
+
+/// The speech node kind.
+pub struct SpeechNode;
+
+/// `ambidex node speech` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct SpeechArgs {
+    /// Where utterances go: auto (the sound card when there is one, else WAV files), device, wav.
+    #[arg(long, value_enum)]
+    pub output: Option<Output>,
+    /// Folder for the WAV files (default: `ambidex-speech` in the temporary directory).
+    #[arg(long)]
+    pub wav_dir: Option<PathBuf>,
+    /// Default espeak-ng voice.
+    #[arg(long)]
+    pub voice: Option<String>,
+    /// Words per minute.
+    #[arg(long)]
+    pub words_per_minute: Option<u32>,
+}
+
+impl NodeKind for SpeechNode {
+    const KIND: &'static str = "speech";
+    const ABOUT: &'static str =
+        "Text to speech: serves speech.say (espeak-ng, to the sound card or WAV files).";
+    type Settings = SpeechConfig;
+    type Args = SpeechArgs;
+    type Loaded = SpeechConfig;
+
+    fn apply_args(args: SpeechArgs, s: &mut SpeechConfig) {
+        if let Some(o) = args.output {
+            s.output = o;
+        }
+        if let Some(d) = args.wav_dir {
+            s.wav_dir = d;
+        }
+        if let Some(v) = args.voice {
+            s.voice = v;
+        }
+        if let Some(w) = args.words_per_minute {
+            s.words_per_minute = w;
+        }
+    }
+
+    fn load(settings: &SpeechConfig, env: &NodeEnv) -> anyhow::Result<SpeechConfig> {
+        let mut config = settings.clone();
+        config.wav_dir = env.resolve(&config.wav_dir);
+        Ok(config)
+    }
+
+    async fn start(node: Arc<Node>, config: SpeechConfig, stop: StopSignal) -> anyhow::Result<Running> {
+        serve(&node, config).await?;
+        Ok(Running::until_stopped(stop))
+    }
 }
 
 #[cfg(test)]

@@ -55,7 +55,7 @@ pub fn exe() -> PathBuf {
 
 /// A port for one test's cell; tests run in parallel on distinct ports.
 pub fn port() -> u16 {
-    ambidex::bus::bench::free_port().expect("a free loopback port")
+    ambidex::bus::session::free_port().expect("a free loopback port")
 }
 
 /// `ambidex --cell CELL --port PORT ARGS...` with stdout and stderr collected line by line.

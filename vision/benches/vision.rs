@@ -1,12 +1,21 @@
 //! Detection and detection + pose on the rendered 1280x720 two-marker frame, one OpenCV thread,
 //! with the shipped detector parameters (`config/vision.yaml`) and OpenCV's defaults.
 use ambidex_vision::bench::bench_frame;
-use ambidex_vision::camera::{repo_path, CameraModel};
+use ambidex_vision::camera::CameraModel;
 use ambidex_vision::config::VisionConfig;
 use ambidex_vision::detector::{CornerRefinement, Detector, DetectorConfig};
 use ambidex_vision::objects::ObjectSet;
 use ambidex_vision::pose::PoseEstimator;
 use criterion::{criterion_group, criterion_main, Criterion};
+
+/// The repository's copy of a shipped file (the tests run in `vision/`).
+fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+    let rel = rel.as_ref();
+    if rel.is_absolute() {
+        return rel.to_path_buf();
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
 
 fn detect(c: &mut Criterion) {
     opencv::core::set_num_threads(1).unwrap();

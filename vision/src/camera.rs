@@ -243,21 +243,26 @@ fn mat_to_f64(m: &Mat) -> Result<Vec<f64>, String> {
     Ok(v.to_vec())
 }
 
-/// Resolve a path given relative to the repository root (where `config/` lives): as given when
-/// it exists from the working directory, else from this crate's folder (the scratch layout),
-/// else from its parent (the repo, where this crate is `vision/`).
+/// Resolve a path given relative to the repository root (where `config/` lives), by the rule
+/// of the `ambidex` crate's assets: as given when it is absolute or exists from the working
+/// directory, else under `AMBIDEX_ROOT`, else under the working directory.
 pub fn repo_path(rel: impl AsRef<Path>) -> PathBuf {
     let rel = rel.as_ref();
     if rel.is_absolute() || rel.exists() {
         return rel.to_path_buf();
     }
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let candidates = [manifest.join(rel), manifest.join("..").join(rel)];
-    candidates.iter().find(|p| p.exists()).cloned().unwrap_or_else(|| manifest.join(rel))
+    match std::env::var_os("AMBIDEX_ROOT") {
+        Some(r) if !r.is_empty() => PathBuf::from(r).join(rel),
+        _ => rel.to_path_buf(),
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    /// The repository's copy of a shipped file (tests run in `vision/`).
+    fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    }
     use super::*;
     use crate::tempdir::TempDir;
 

@@ -43,7 +43,10 @@ impl VisionConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::repo_path;
+    /// The repository's copy of a shipped file (tests run in `vision/`).
+    fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    }
 
     #[test]
     fn shipped_config_loads_and_points_at_shipped_files() {

@@ -158,7 +158,10 @@ impl ObjectSet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::repo_path;
+    /// The repository's copy of a shipped file (tests run in `vision/`).
+    fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    }
     use nalgebra::{Point3, Vector3};
 
     #[test]

@@ -1,13 +1,22 @@
 //! The `vision detect` / `vision marker` commands as a user runs them: JSON shape, poses,
 //! `--draw`, and errors.
 
-use ambidex_vision::camera::{repo_path, CameraModel};
+use ambidex_vision::camera::CameraModel;
 use ambidex_vision::cli::{detect_report, run, Command, DetectArgs};
 use ambidex_vision::synth::{self, facing_pose, Patch, RenderOptions, Texture};
 use std::path::PathBuf;
 #[path = "../../tests/support/tempdir.rs"]
 mod tempdir;
 use tempdir::TempDir;
+
+/// The repository's copy of a shipped file (the tests run in `vision/`).
+fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+    let rel = rel.as_ref();
+    if rel.is_absolute() {
+        return rel.to_path_buf();
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
 
 fn tmp() -> TempDir {
     TempDir::new("vision-cli")
@@ -21,7 +30,7 @@ fn args(image: PathBuf) -> DetectArgs {
         marker_length: None,
         objects: None,
         refine: None,
-        config: "config/vision.yaml".into(),
+        config: repo_path("config/vision.yaml"),
         draw: None,
         json: true,
     }

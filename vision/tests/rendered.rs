@@ -1,7 +1,7 @@
 //! Detection and pose accuracy on images rendered with known poses (the crate's own ray-casting
 //! renderer, with the shipped camera's distortion), and clear errors on bad images.
 
-use ambidex_vision::camera::{repo_path, CameraModel};
+use ambidex_vision::camera::CameraModel;
 use ambidex_vision::detector::{CornerRefinement, Detector, DetectorConfig};
 use ambidex_vision::dictionary::DictionaryName;
 use ambidex_vision::objects::ObjectSet;
@@ -15,6 +15,15 @@ use rand::{Rng, SeedableRng};
 #[path = "../../tests/support/tempdir.rs"]
 mod tempdir;
 use tempdir::TempDir;
+
+/// The repository's copy of a shipped file (the tests run in `vision/`).
+fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+    let rel = rel.as_ref();
+    if rel.is_absolute() {
+        return rel.to_path_buf();
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
 
 const LENGTH_M: f64 = 0.04;
 

@@ -1,7 +1,7 @@
 //! Tracking events on rendered frame sequences, fed through the frame sources the vision node
 //! uses (raw grey buffers as from the bus, an image folder, a video file).
 
-use ambidex_vision::camera::{repo_path, CameraModel};
+use ambidex_vision::camera::CameraModel;
 use ambidex_vision::config::VisionConfig;
 use ambidex_vision::objects::ObjectSet;
 use ambidex_vision::source::{CaptureSource, ChannelSource, FrameSource, ImageFolderSource, RawFrame};
@@ -12,6 +12,15 @@ use opencv::prelude::*;
 #[path = "../../tests/support/tempdir.rs"]
 mod tempdir;
 use tempdir::TempDir;
+
+/// The repository's copy of a shipped file (the tests run in `vision/`).
+fn repo_path(rel: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+    let rel = rel.as_ref();
+    if rel.is_absolute() {
+        return rel.to_path_buf();
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
 
 fn setup() -> (CameraModel, ObjectSet, VisionConfig) {
     let mut cfg = VisionConfig::load(repo_path("config/vision.yaml")).unwrap();

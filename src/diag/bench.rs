@@ -11,10 +11,12 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use super::messages::{Echo, EchoGoal, Stream, StreamGoal};
-use super::presence::{self, NodeWatcher, PresenceKind};
-use super::skill::{CallOptions, SkillClient};
-use super::{Bus, BusOptions};
+use crate::bus::keys;
+use crate::bus::presence::{self, NodeWatcher, PresenceKind};
+use crate::bus::skill::{CallOptions, SkillClient};
+use crate::bus::{Bus, BusOptions};
+use crate::wire::diag::{Echo, EchoGoal, Stream, StreamGoal};
+use crate::wire::topics;
 
 /// What to measure.
 #[derive(Debug, Clone)]
@@ -68,29 +70,6 @@ pub struct BenchReport {
     pub message_bytes: usize,
 }
 
-/// A TCP port on loopback that nothing listens on right now, and that this process has not
-/// handed out before.
-///
-/// The ports come from 20000-32767, below Linux's ephemeral range (32768-60999): a port the
-/// kernel picks for `bind(0)` can be taken again, between this check and the node binding it,
-/// as the source port of any outgoing connection (every Zenoh peer of a test run makes some),
-/// or handed to a test running in parallel. Each process walks the range from its own offset.
-pub fn free_port() -> std::io::Result<u16> {
-    use std::sync::atomic::{AtomicU32, Ordering};
-    const LO: u32 = 20_000;
-    const SPAN: u32 = 12_768;
-    static NEXT: AtomicU32 = AtomicU32::new(0);
-    let offset = std::process::id().wrapping_mul(2_654_435_761) % SPAN;
-    for _ in 0..SPAN {
-        let k = NEXT.fetch_add(1, Ordering::Relaxed);
-        let port = (LO + (offset + k) % SPAN) as u16;
-        if std::net::TcpListener::bind(("127.0.0.1", port)).is_ok() {
-            return Ok(port);
-        }
-    }
-    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
-}
-
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -128,7 +107,7 @@ fn spawn_diag(options: &BenchOptions, cell: &str, port: u16, name: &str) -> anyh
 /// Runs the benchmark (a few seconds) and returns the figures.
 pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     let cell = "bench";
-    let port = free_port()?;
+    let port = crate::bus::session::free_port()?;
     let _peer = spawn_diag(options, cell, port, "bench/peer")?;
     let bus_options =
         BusOptions { zenoh_config: options.zenoh_config.clone(), ..BusOptions::loopback(cell, port) };
@@ -152,7 +131,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     rtt_us.sort_by(f64::total_cmp);
 
     // The same round trip on bare Zenoh (a queryable that returns the payload), same processes.
-    let raw_key = format!("ambidex/{cell}/bench/peer/_raw_echo");
+    let raw_key = keys::raw_echo(&cell, "bench/peer");
     let mut raw_us = Vec::with_capacity(options.rtt_samples);
     for i in 0..(options.rtt_samples + 200) {
         let t0 = Instant::now();
@@ -179,7 +158,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     let bytes_sink = bytes_seen.clone();
     let _sub = bus
         .session()
-        .declare_subscriber(format!("ambidex/{cell}/bench/peer/stream"))
+        .declare_subscriber(topics::diag_stream("bench/peer").key(&cell))
         .callback(move |sample| {
             let now = Instant::now();
             if let Ok(mut v) = sink.lock() {

@@ -1,45 +1,51 @@
-//! Running the nodes of a cell: one node (distributed mode) or all of them in one process
-//! (embedded mode), with the same node code.
+//! `ambidex node diag`: serves `bus.echo` (answers at once), `bus.count` (streams feedback and
+//! can be cancelled) and `bus.stream` (publishes joint states at a rate), and a bare Zenoh
+//! queryable that echoes its payload, the baseline `ambidex bus bench` compares the skill round
+//! trip with.
 
 use std::sync::Arc;
 use std::time::Duration;
 
-use crate::bus::messages::{
-    Count, CountFeedback, CountResult, Echo, EchoResult, JointState, Stream, StreamResult,
+use serde::Deserialize;
+
+use crate::bus::pubsub::{Delivery, Publisher};
+use crate::bus::{keys, BusError, Node, SkillFailure};
+use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::wire::diag::{
+    Count, CountFeedback, CountResult, Echo, EchoResult, Stream, StreamGoal, StreamResult,
 };
-use crate::bus::{Bus, BusError, Node, SkillFailure};
-use crate::config::{CellConfig, NodeKind, NodeSpec};
+use crate::wire::{topics, JointState};
 
-/// Starts the node `spec` on `bus`: declares its skills and topics, then announces it.
-/// The node serves until the returned handle is shut down or dropped.
-pub async fn start_node(bus: &Bus, spec: &NodeSpec, cell: &CellConfig) -> Result<Arc<Node>, BusError> {
-    let node = Node::join(bus, &spec.name()).await?;
-    match spec.kind {
-        NodeKind::Speech => crate::speech::node::serve(&node, cell.speech.clone()).await?,
-        NodeKind::Diag => serve_diag(&node).await?,
-        // These run in the foreground (`hsm::node::run`, `vision::run`, `sim::node::run_node`,
-        // `adaptive::node::serve` after loading the hand); they declare their own skills.
-        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive | NodeKind::Hand => {}
-    }
-    // Nodes that run in the foreground announce themselves once their subscriptions are
-    // declared, so that whoever sees them appear can talk to them at once.
-    if !matches!(
-        spec.kind,
-        NodeKind::Hsm | NodeKind::Vision | NodeKind::Sim | NodeKind::Adaptive | NodeKind::Hand
-    ) {
-        node.announce().await?;
-    }
-    tracing::info!(node = %node.name(), kind = spec.kind.as_str(), "node up");
-    Ok(node)
-}
+/// The diagnostic node kind.
+pub struct DiagNode;
 
-/// Starts every node of the cell in this process (embedded mode), sharing one session.
-pub async fn start_all(bus: &Bus, cell: &CellConfig) -> Result<Vec<Arc<Node>>, BusError> {
-    let mut nodes = Vec::new();
-    for spec in &cell.nodes {
-        nodes.push(start_node(bus, spec, cell).await?);
+/// Settings of a diagnostic node: none.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiagSettings {}
+
+/// `ambidex node diag` has no flags of its own.
+#[derive(clap::Args, Debug)]
+pub struct DiagArgs {}
+
+impl NodeKind for DiagNode {
+    const KIND: &'static str = "diag";
+    const ABOUT: &'static str =
+        "Diagnostics: serves bus.echo, bus.count and bus.stream (for bus bench and tests).";
+    type Settings = DiagSettings;
+    type Args = DiagArgs;
+    type Loaded = ();
+
+    fn apply_args(_args: DiagArgs, _settings: &mut DiagSettings) {}
+
+    fn load(_settings: &DiagSettings, _env: &NodeEnv) -> anyhow::Result<()> {
+        Ok(())
     }
-    Ok(nodes)
+
+    async fn start(node: Arc<Node>, _loaded: (), stop: StopSignal) -> anyhow::Result<Running> {
+        serve_diag(&node).await?;
+        Ok(Running::until_stopped(stop))
+    }
 }
 
 /// The diagnostic skills: `bus.echo` answers at once, `bus.count` streams and can be cancelled.
@@ -47,7 +53,7 @@ pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
     node.serve::<Echo, _, _>(|goal, _ctx| async move { Ok(EchoResult { seq: goal.seq }) }).await?;
     // A bare Zenoh queryable that returns its payload: the baseline `bus bench` compares the
     // skill round trip with, to show what the framework adds on top of Zenoh.
-    let key = format!("ambidex/{}/{}/_raw_echo", node.cell(), node.name());
+    let key = keys::raw_echo(node.cell(), node.name());
     let reply_key = key.clone();
     node.bus()
         .session()
@@ -77,9 +83,9 @@ pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
         Ok(CountResult { counted: goal.to })
     })
     .await?;
-    let latest = Arc::new(node.publisher::<JointState>("stream").await?);
-    let every =
-        Arc::new(node.publisher_with::<JointState>("stream", crate::bus::pubsub::Delivery::Every).await?);
+    let stream = topics::diag_stream(node.name());
+    let latest = Arc::new(node.publisher_on(&stream, Delivery::Latest).await?);
+    let every = Arc::new(node.publisher_on(&stream, Delivery::Every).await?);
     node.serve::<Stream, _, _>(move |goal, ctx| {
         let publisher = if goal.every { every.clone() } else { latest.clone() };
         async move {
@@ -112,8 +118,8 @@ pub async fn serve_diag(node: &Node) -> Result<(), BusError> {
 /// Publishes `goal.count` joint states at `goal.hz` on absolute deadlines (sleep, then spin
 /// the last 150 us). Returns how many were sent and how long it took.
 fn stream_joint_states(
-    publisher: &crate::bus::pubsub::Publisher<JointState>,
-    goal: &crate::bus::messages::StreamGoal,
+    publisher: &Publisher<JointState>,
+    goal: &StreamGoal,
     stop: &std::sync::atomic::AtomicBool,
 ) -> (u32, f64) {
     let n = goal.joints as usize;
@@ -157,27 +163,4 @@ fn stream_joint_states(
         }
     }
     (sent, start.elapsed().as_secs_f64())
-}
-
-/// Resolves on Ctrl-C or SIGTERM.
-pub async fn shutdown_signal() {
-    let ctrl_c = tokio::signal::ctrl_c();
-    #[cfg(unix)]
-    {
-        let mut term = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(t) => t,
-            Err(_) => {
-                let _ = ctrl_c.await;
-                return;
-            }
-        };
-        tokio::select! {
-            _ = ctrl_c => {}
-            _ = term.recv() => {}
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = ctrl_c.await;
-    }
 }
