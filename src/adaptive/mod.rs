@@ -10,7 +10,8 @@
 //!    the real setup; [`store`]: the SQLite trials store and CSV import.
 //! 4. [`primitives`]: features, k-means ([`kmeans`]) and PCA ([`pca`]) into synergy sets;
 //!    [`plot`]: PNG pictures of them.
-//! 5. [`task_model`]: random-forest task models, the classifier, and the similarity S.
+//! 5. [`task_model`]: random-forest task models (on a quadratic fit by [`least_squares`]), the
+//!    classifier, and the similarity S.
 //! 6. [`executor`]: primitive and move-object execution behind a `MotorBackend` trait.
 //! 7. [`cli`]: `ambidex adaptive ...`.
 //!
@@ -26,6 +27,7 @@ pub mod grasp;
 pub mod hand_model;
 pub mod kkt;
 pub mod kmeans;
+pub mod least_squares;
 pub mod node;
 pub mod pca;
 pub mod planar;

@@ -15,6 +15,7 @@ use super::explore::Sample;
 use super::explore::Trial;
 use super::hand_model::HandModel;
 use super::kmeans::choose_k;
+use super::least_squares::ridge_least_squares;
 use super::planar::Pose2;
 use super::primitives::{standardise, trial_features};
 use rand::seq::SliceRandom;
@@ -199,7 +200,7 @@ fn pose_dim(row_len: usize, params: &ForestParams) -> usize {
 
 /// Quadratic monomials of the pose displacement (and a constant): the basis of the
 /// second-order inverse hand-object Jacobian.
-fn quadratic_basis(row: &[f64], d: usize) -> Vec<f64> {
+pub fn quadratic_basis(row: &[f64], d: usize) -> Vec<f64> {
     let p = &row[..d];
     let mut b = Vec::with_capacity(1 + d + d * (d + 1) / 2);
     b.push(1.0);
@@ -210,26 +211,6 @@ fn quadratic_basis(row: &[f64], d: usize) -> Vec<f64> {
         }
     }
     b
-}
-
-/// Ridge least squares: coefficients of `basis -> y`.
-fn least_squares(basis: &[Vec<f64>], y: &[f64]) -> Vec<f64> {
-    let k = basis[0].len();
-    let mut ata = nalgebra::DMatrix::<f64>::zeros(k, k);
-    let mut aty = nalgebra::DVector::<f64>::zeros(k);
-    for (b, yi) in basis.iter().zip(y) {
-        for i in 0..k {
-            aty[i] += b[i] * yi;
-            for j in 0..k {
-                ata[(i, j)] += b[i] * b[j];
-            }
-        }
-    }
-    let scale = (0..k).map(|i| ata[(i, i)]).fold(0.0, f64::max).max(1e-12);
-    for i in 0..k {
-        ata[(i, i)] += 1e-9 * scale;
-    }
-    ata.lu().solve(&aty).map(|v| v.iter().copied().collect()).unwrap_or_else(|| vec![0.0; k])
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -350,7 +331,7 @@ impl TaskModels {
             (0..n_motors)
                 .map(|m| {
                     let y: Vec<f64> = trials.iter().flat_map(|t| targets(t, m)).collect();
-                    least_squares(&basis, &y)
+                    ridge_least_squares(&basis, &y)
                 })
                 .collect()
         } else {
