@@ -1,7 +1,7 @@
 //! The bus between real processes: skills, cancel, timeout, unknown skills, corrupt payloads,
 //! presence and SIGKILL.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

@@ -2,8 +2,7 @@
 
 use ambidex::sim::{Scenario, SimError, World};
 use std::path::Path;
-#[path = "support/tempdir.rs"]
-mod tempdir;
+use crate::tempdir;
 use tempdir::TempDir;
 
 #[test]

@@ -1,7 +1,7 @@
 //! `ambidex node adaptive`: the adaptive-hand skills served by a real process, called over the
 //! bus, and the shipped chart `statecharts/adaptive_primitives.yaml` run against it.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -1,6 +1,6 @@
 //! `ambidex launch`: child processes, prefixed logs, restarts, a clean stop.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -1,6 +1,6 @@
 //! `ambidex node hand`: the Shadow hand server as a real process, called over the bus.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

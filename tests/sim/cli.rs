@@ -3,8 +3,7 @@
 use ambidex::sim::cli::{bench, run, Command};
 use ambidex::sim::Scenario;
 use std::path::{Path, PathBuf};
-#[path = "support/tempdir.rs"]
-mod tempdir;
+use crate::tempdir;
 use tempdir::TempDir;
 
 fn root() -> PathBuf {

@@ -1,7 +1,7 @@
 //! Embedded mode: several nodes and their clients on one session in one process, with the
 //! same node code as in distributed mode.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

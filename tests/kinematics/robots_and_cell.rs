@@ -7,8 +7,7 @@ use ambidex::kinematics::cell::{Cell, Infeasible, Side};
 use ambidex::kinematics::reach_map::{self, ReachMapConfig};
 use ambidex::kinematics::symmetry::Strategy;
 use ambidex::kinematics::{load_urdf_file, IkConfig, IkSolver, IkStatus, IkTarget, JointKind, SerialChain};
-#[path = "support/tempdir.rs"]
-mod tempdir;
+use crate::tempdir;
 use tempdir::TempDir;
 
 fn root() -> &'static Path {

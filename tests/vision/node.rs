@@ -2,7 +2,7 @@
 //! real pixels, tracking events and poses out.
 #![cfg(feature = "vision")]
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

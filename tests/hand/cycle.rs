@@ -5,7 +5,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-mod hand_common;
+use crate::hand_common;
 use hand_common::model;
 
 use ambidex::hand::cycle::{ukr_cycle, CycleParams};

@@ -1,7 +1,7 @@
 //! `ambidex node hsm`: a chart on real time invoking skills of other processes over the bus,
 //! taking events from the bus, and tracing every macrostep.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -1,7 +1,7 @@
 //! `ambidex node sim --lockstep`: steps on request over the bus, publishes joint states and
 //! camera frames, and reports a bad joint command without stopping.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

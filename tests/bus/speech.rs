@@ -1,6 +1,6 @@
 //! The speech node over the bus, and `ambidex say`.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::time::Duration;

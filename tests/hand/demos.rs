@@ -5,7 +5,7 @@ use std::path::Path;
 
 use ambidex::hand::demos::{self, SynthConfig};
 use ambidex::hand::{HandError, JOINT_NAMES};
-mod hand_common;
+use crate::hand_common;
 use hand_common::{model, run, scratch_dir};
 
 #[test]

@@ -7,7 +7,7 @@ use std::f64::consts::TAU;
 use ambidex::hand::demos::{self, DemoSet, SynthConfig};
 use ambidex::hand::ukr::{UkrConfig, UkrManifold};
 use ambidex::hand::HandError;
-mod hand_common;
+use crate::hand_common;
 use hand_common::{model, run, scratch_dir};
 
 /// 5 radii x 2 sequences: small enough for debug builds.

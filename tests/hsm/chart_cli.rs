@@ -3,8 +3,7 @@
 use ambidex::hsm::cli::{run, Command, RenderFormat};
 use std::path::{Path, PathBuf};
 use std::process::Command as Proc;
-#[path = "support/tempdir.rs"]
-mod tempdir;
+use crate::tempdir;
 use tempdir::TempDir;
 
 fn repo(p: &str) -> PathBuf {

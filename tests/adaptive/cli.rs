@@ -2,8 +2,7 @@
 
 use ambidex::adaptive::cli::{run, Command};
 use clap::Parser;
-#[path = "support/tempdir.rs"]
-mod tempdir;
+use crate::tempdir;
 use tempdir::TempDir;
 
 #[derive(Parser)]

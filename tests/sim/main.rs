@@ -1,0 +1,19 @@
+//! The simulated world: camera, jar thread, the cell and its grasps, the command line, determinism, the node, the person, scenarios.
+//!
+//! One test binary for the area (`cargo test --test sim`); each file below was a binary of
+//! its own.
+
+#[path = "../common/mod.rs"]
+mod common;
+#[path = "../support/tempdir.rs"]
+mod tempdir;
+
+mod camera_render;
+mod jar_thread;
+mod cell;
+mod cell_grasp;
+mod cli;
+mod determinism;
+mod node;
+mod person;
+mod scenarios;
