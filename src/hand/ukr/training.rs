@@ -1,17 +1,7 @@
-//! Structured Unsupervised Kernel Regression (UKR) manifolds of hand postures (Meinicke et
-//! al. 2005; Klanke & Ritter 2007; Steffen et al., structured UKR for periodic motions).
-//!
-//! The manifold is a weighted Nadaraya-Watson regression `f(x) = sum_i w_i y_i K(x, x_i) /
-//! sum_j w_j K(x, x_j)` over free latents `x_i = (t_i, r_i)`: `t` a periodic latent time (rad,
-//! one cycle = 2 pi) and `r` a latent cap radius (m, initialised at the sequence's real
-//! radius). The kernel is a Gaussian on `(cos t, sin t)` times a Gaussian on `r`:
-//! `K = exp(-(1 - cos(t - t_i)) / h_t^2 - (r - r_i)^2 / (2 h_r^2))`. The weight `w_i` of a
-//! posture is the latent time it spans in its sequence (half the steps to its neighbours), so
-//! that every sequence counts the same wherever it was sampled densely or sparsely
-//! ([`UkrConfig::balance_sequences`]; otherwise 1).
+//! Training a UKR manifold on demonstration sequences ([`UkrManifold::train`]).
 //!
 //! Latents start per sequence: radius = the sequence's real radius (metres), times by a time
-//! registration of all sequences against each other ([`super::registration`]: DTW on joint
+//! registration of all sequences against each other ([`crate::hand::registration`]: DTW on joint
 //! velocities, averaged over the other sequences, smoothed), so that like postures of
 //! different demonstrators start at like latent times ([`UkrConfig::register_times`];
 //! otherwise equally spaced over one period).
@@ -46,117 +36,16 @@
 //! After training, latent time 0 is put at the sequences' mean start, and a phase table maps
 //! the demonstrations' own timing (phase = sample index over one cycle) to latent time, so
 //! that walking the phase uniformly reproduces the demonstrated timing.
-//!
-//! The inverse mapping `g(y) = argmin_x ||y - f(x)||^2` starts at the latent of the nearest
-//! training posture and runs Levenberg-Marquardt on the two latent coordinates.
-//!
-//! Files (`.ukr`): the magic line `AMBIDEX-UKR\n`, a little-endian u32 format version, a u64
-//! payload length, a u64 FNV-1a checksum of the payload, then the payload (postcard).
-
-// Index loops over rows and columns mirror the formulas in the docs.
-#![allow(clippy::needless_range_loop)]
 
 use std::f64::consts::TAU;
-use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
-use super::demos::DemoSet;
-use super::error::HandError;
-use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
-use super::registration;
-
-/// Training settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct UkrConfig {
-    /// Candidate time bandwidths (rad); the best LOO error at the initial latents is kept.
-    pub time_bandwidths_rad: Vec<f64>,
-    /// Candidate radius bandwidths (m).
-    pub radius_bandwidths_m: Vec<f64>,
-    /// Rprop iterations.
-    pub iterations: usize,
-    /// Weight of the "sequence keeps its radius" term (in units of the LOO error per h_r^2).
-    pub lambda_radius: f64,
-    /// Weight of the "latent times stay ordered" term.
-    pub lambda_order: f64,
-    /// What the latent radius coordinates may do.
-    pub radius_latents: RadiusLatents,
-    /// Radius bandwidth of the first half of training, as a multiple of the chosen one.
-    pub coarse_radius_factor: f64,
-    /// Weight of the soft "latent time steps stay near their initial values" term.
-    pub lambda_spacing: f64,
-    /// Initial latent times by time registration of the sequences ([`super::registration`]);
-    /// otherwise equally spaced over one period.
-    pub register_times: bool,
-    /// Smoothing of the registered phase deviation (standard deviation, fraction of a cycle).
-    pub registration_smoothing_cycles: f64,
-    /// Weight every posture by the latent time it spans in its sequence, so that each sequence
-    /// counts the same wherever it was sampled densely or sparsely (otherwise weight 1).
-    pub balance_sequences: bool,
-}
-
-impl Default for UkrConfig {
-    fn default() -> Self {
-        Self {
-            time_bandwidths_rad: vec![0.06, 0.08, 0.1, 0.12, 0.15, 0.18, 0.25, 0.35],
-            radius_bandwidths_m: vec![0.002, 0.003, 0.004, 0.006],
-            iterations: 300,
-            lambda_radius: 0.01,
-            lambda_order: 0.01,
-            lambda_spacing: 2.0,
-            coarse_radius_factor: 4.0,
-            radius_latents: RadiusLatents::Shared,
-            register_times: true,
-            registration_smoothing_cycles: 0.1,
-            balance_sequences: true,
-        }
-    }
-}
-
-/// How the latent radius coordinates are learnt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-pub enum RadiusLatents {
-    /// One free latent radius per real radius, shared by all its postures (its sequences stay
-    /// together in radius exactly).
-    Shared,
-    /// Every posture's latent radius stays at its sequence's real radius; only the latent
-    /// times are learnt.
-    Fixed,
-    /// Every posture has its own free latent radius, as in the seed (held together by the
-    /// "sequence keeps its radius" term).
-    Free,
-}
-
-/// A trained manifold. `y` holds the training postures row by row (rad).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct UkrManifold {
-    pub joint_names: Vec<String>,
-    pub dim: usize,
-    pub h_t_rad: f64,
-    pub h_r_m: f64,
-    /// (latent time rad, latent radius m) per training posture.
-    pub latents: Vec<[f64; 2]>,
-    /// Kernel weight of each training posture (mean 1): `f(x) = sum_i w_i y_i K_i / sum_j w_j K_j`.
-    pub weights: Vec<f64>,
-    pub y: Vec<f64>,
-    /// Sequence id and real radius (m) of each training posture.
-    pub point_seq: Vec<u32>,
-    pub point_radius_m: Vec<f64>,
-    /// (real radius m, mean latent radius m) of each distinct training radius, sorted: the
-    /// latent radius of a real radius interpolates this table piecewise linearly
-    /// (extrapolating the end segments).
-    pub radius_table: Vec<[f64; 2]>,
-    /// Latent time at phases `2 pi k / len` of the demonstrations' own timing (their sample
-    /// index), averaged over the sequences: walking the phase uniformly reproduces the
-    /// demonstrated timing, walking latent time uniformly would not (latents bunch up).
-    pub phase_table: Vec<f64>,
-    pub config: UkrConfig,
-    /// LOO error (mean squared, rad^2) at the start and the end of training.
-    pub loo_initial: f64,
-    pub loo_final: f64,
-    #[serde(skip)]
-    cache: Vec<[f64; 4]>,
-}
+use super::config::{RadiusLatents, UkrConfig};
+use super::manifold::UkrManifold;
+use super::wrap_pi;
+use crate::hand::demos::DemoSet;
+use crate::hand::error::HandError;
+use crate::hand::posture::{JOINT_NAMES, N_JOINTS};
+use crate::hand::registration;
 
 /// A progress report during training: iteration, total, current cost.
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, f64);
@@ -610,26 +499,6 @@ impl UkrManifold {
         Ok(m)
     }
 
-    fn build_cache(&mut self) {
-        self.cache =
-            self.latents.iter().zip(&self.weights).map(|(x, w)| [x[0].cos(), x[0].sin(), x[1], *w]).collect();
-    }
-
-    /// Per training sequence: (real radius m, mean latent radius m), in sequence order.
-    pub fn sequence_radii(&self) -> Vec<(u32, f64, f64)> {
-        let mut out: Vec<(u32, f64, f64, usize)> = Vec::new();
-        for i in 0..self.latents.len() {
-            match out.iter_mut().find(|o| o.0 == self.point_seq[i]) {
-                Some(o) => {
-                    o.2 += self.latents[i][1];
-                    o.3 += 1;
-                }
-                None => out.push((self.point_seq[i], self.point_radius_m[i], self.latents[i][1], 1)),
-            }
-        }
-        out.into_iter().map(|(s, r, sum, n)| (s, r, sum / n as f64)).collect()
-    }
-
     fn fit_radius(&self) -> Vec<[f64; 2]> {
         let mut table: Vec<[f64; 3]> = Vec::new();
         for (_, r, lat) in self.sequence_radii() {
@@ -644,309 +513,10 @@ impl UkrManifold {
         table.sort_by(|a, b| a[0].total_cmp(&b[0]));
         table.into_iter().map(|t| [t[0], t[1] / t[2]]).collect()
     }
-
-    /// The latent radius for a real cap radius (piecewise linear through the training radii's
-    /// mean latent radii; the identity offset by the one radius if there is only one).
-    pub fn latent_radius_for(&self, radius_m: f64) -> f64 {
-        let t = &self.radius_table;
-        match t.len() {
-            0 => radius_m,
-            1 => radius_m + t[0][1] - t[0][0],
-            n => {
-                let k = t.iter().position(|p| p[0] > radius_m).unwrap_or(n).clamp(1, n - 1);
-                let (a, b) = (t[k - 1], t[k]);
-                a[1] + (radius_m - a[0]) * (b[1] - a[1]) / (b[0] - a[0])
-            }
-        }
-    }
-
-    /// The latent time of demonstration phase `phase_rad` (one cycle = 2 pi), through
-    /// [`Self::phase_table`] (periodic linear interpolation; identity without a table).
-    pub fn time_at_phase(&self, phase_rad: f64) -> f64 {
-        let n = self.phase_table.len();
-        if n == 0 {
-            return phase_rad;
-        }
-        let turns = (phase_rad / TAU).floor();
-        let u = (phase_rad - turns * TAU) / TAU * n as f64;
-        let k = (u.floor() as usize).min(n - 1);
-        let w = u - k as f64;
-        let a = self.phase_table[k];
-        let mut b = self.phase_table[(k + 1) % n];
-        if k + 1 == n {
-            b += TAU;
-        }
-        turns * TAU + a + w * (b - a)
-    }
-
-    /// Number of training postures.
-    pub fn len(&self) -> usize {
-        self.latents.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.latents.is_empty()
-    }
-
-    /// `f(x)` into `out` (length `dim`); does not allocate.
-    pub fn eval_into(&self, t_rad: f64, r_m: f64, out: &mut [f64]) {
-        let (c, s) = (t_rad.cos(), t_rad.sin());
-        let it2 = 1.0 / (self.h_t_rad * self.h_t_rad);
-        let ir2 = 0.5 / (self.h_r_m * self.h_r_m);
-        out.iter_mut().for_each(|v| *v = 0.0);
-        let mut sum = 0.0;
-        let mut nearest = (f64::INFINITY, 0);
-        for (i, p) in self.cache.iter().enumerate() {
-            let dr = r_m - p[2];
-            let a = (1.0 - (c * p[0] + s * p[1])) * it2 + dr * dr * ir2;
-            if a < nearest.0 {
-                nearest = (a, i);
-            }
-            if a > 30.0 {
-                continue;
-            }
-            let k = (-a).exp() * p[3];
-            sum += k;
-            let yi = &self.y[i * self.dim..(i + 1) * self.dim];
-            for (o, v) in out.iter_mut().zip(yi) {
-                *o += k * v;
-            }
-        }
-        if sum < 1e-200 {
-            // Far from every latent: the Nadaraya-Watson limit is the nearest one's posture.
-            out.copy_from_slice(&self.y[nearest.1 * self.dim..(nearest.1 + 1) * self.dim]);
-            return;
-        }
-        for o in out.iter_mut() {
-            *o /= sum;
-        }
-    }
-
-    /// `f(x)` as a posture (rad).
-    pub fn eval(&self, t_rad: f64, r_m: f64) -> HandPosture {
-        let mut q = [0.0; N_JOINTS];
-        self.eval_into(t_rad, r_m, &mut q);
-        HandPosture::new(q)
-    }
-
-    /// `f(x)` and its derivatives with respect to t and r.
-    fn eval_with_jacobian(&self, t_rad: f64, r_m: f64) -> (Vec<f64>, Vec<[f64; 2]>) {
-        let (c, s) = (t_rad.cos(), t_rad.sin());
-        let it2 = 1.0 / (self.h_t_rad * self.h_t_rad);
-        let ir2 = 1.0 / (self.h_r_m * self.h_r_m);
-        let d = self.dim;
-        let mut f = vec![0.0; d];
-        let mut sum = 0.0;
-        let mut ks = Vec::with_capacity(self.cache.len());
-        for p in &self.cache {
-            let dr = r_m - p[2];
-            let a = (1.0 - (c * p[0] + s * p[1])) * it2 + 0.5 * dr * dr * ir2;
-            let k = (-a).exp() * p[3];
-            ks.push(k);
-            sum += k;
-        }
-        let sum = sum.max(1e-300);
-        for (i, k) in ks.iter().enumerate() {
-            for q in 0..d {
-                f[q] += k * self.y[i * d + q] / sum;
-            }
-        }
-        let mut jac = vec![[0.0; 2]; d];
-        for (i, (k, p)) in ks.iter().zip(&self.cache).enumerate() {
-            let dlog_t = -(s * p[0] - c * p[1]) * it2;
-            let dlog_r = -(r_m - p[2]) * ir2;
-            for q in 0..d {
-                let w = k * (self.y[i * d + q] - f[q]) / sum;
-                jac[q][0] += w * dlog_t;
-                jac[q][1] += w * dlog_r;
-            }
-        }
-        (f, jac)
-    }
-
-    /// The inverse mapping `g(y)`: the latent (t in [0, 2 pi), r) whose posture is closest to
-    /// `y`, from the nearest training posture's latent.
-    pub fn inverse(&self, y: &HandPosture) -> [f64; 2] {
-        let d = self.dim;
-        let nearest = (0..self.len())
-            .min_by(|&a, &b| {
-                let da: f64 = (0..d).map(|q| (self.y[a * d + q] - y.q_rad[q]).powi(2)).sum();
-                let db: f64 = (0..d).map(|q| (self.y[b * d + q] - y.q_rad[q]).powi(2)).sum();
-                da.total_cmp(&db)
-            })
-            .unwrap_or(0);
-        let mut x = self.latents.get(nearest).copied().unwrap_or([0.0, 0.0]);
-        let cost = |f: &[f64]| -> f64 { (0..d).map(|q| (f[q] - y.q_rad[q]).powi(2)).sum() };
-        let (mut f, mut jac) = self.eval_with_jacobian(x[0], x[1]);
-        let mut c0 = cost(&f);
-        let mut mu = 1e-3;
-        // Scale r so that both coordinates are comparable to their bandwidths.
-        let scale = [1.0 / self.h_t_rad, 1.0 / self.h_r_m];
-        for _ in 0..100 {
-            let mut a = [[0.0; 2]; 2];
-            let mut b = [0.0; 2];
-            for q in 0..d {
-                let jq = [jac[q][0] / scale[0], jac[q][1] / scale[1]];
-                let e = f[q] - y.q_rad[q];
-                for u in 0..2 {
-                    b[u] -= jq[u] * e;
-                    for v in 0..2 {
-                        a[u][v] += jq[u] * jq[v];
-                    }
-                }
-            }
-            let tr = (a[0][0] + a[1][1]).max(1e-300);
-            let (a00, a11) = (a[0][0] + mu * tr, a[1][1] + mu * tr);
-            let det = a00 * a11 - a[0][1] * a[1][0];
-            if det.abs() < 1e-300 {
-                break;
-            }
-            let dz = [(a11 * b[0] - a[0][1] * b[1]) / det, (a00 * b[1] - a[1][0] * b[0]) / det];
-            let cand = [x[0] + dz[0] / scale[0], x[1] + dz[1] / scale[1]];
-            let (fc, jc) = self.eval_with_jacobian(cand[0], cand[1]);
-            let cc = cost(&fc);
-            if cc < c0 {
-                let done = c0 - cc < 1e-14 * (1.0 + c0);
-                x = cand;
-                f = fc;
-                jac = jc;
-                c0 = cc;
-                mu = (mu / 3.0).max(1e-9);
-                if done {
-                    break;
-                }
-            } else {
-                mu *= 4.0;
-                if mu > 1e6 {
-                    break;
-                }
-            }
-        }
-        [x[0].rem_euclid(TAU), x[1]]
-    }
-
-    /// Root mean squared reconstruction error of the training postures (rad): with each
-    /// posture's own term (`leave_one_out = false`) or without it.
-    pub fn reconstruction_rmse_rad(&self, leave_one_out: bool) -> f64 {
-        let d = self.dim;
-        let n = self.len();
-        let it2 = 1.0 / (self.h_t_rad * self.h_t_rad);
-        let ir2 = 0.5 / (self.h_r_m * self.h_r_m);
-        let mut total = 0.0;
-        let mut f = vec![0.0; d];
-        for i in 0..n {
-            if leave_one_out {
-                f.iter_mut().for_each(|v| *v = 0.0);
-                let mut sum = 0.0;
-                for (j, p) in self.cache.iter().enumerate() {
-                    if j == i {
-                        continue;
-                    }
-                    let dr = self.cache[i][2] - p[2];
-                    let a = (1.0 - (self.cache[i][0] * p[0] + self.cache[i][1] * p[1])) * it2 + dr * dr * ir2;
-                    let k = (-a).exp() * p[3];
-                    sum += k;
-                    for q in 0..d {
-                        f[q] += k * self.y[j * d + q];
-                    }
-                }
-                f.iter_mut().for_each(|v| *v /= sum.max(1e-300));
-            } else {
-                self.eval_into(self.latents[i][0], self.latents[i][1], &mut f);
-            }
-            total += (0..d).map(|q| (f[q] - self.y[i * d + q]).powi(2)).sum::<f64>();
-        }
-        (total / (n * d) as f64).sqrt()
-    }
-
-    /// Writes the manifold file (see the module docs).
-    pub fn save(&self, path: &Path) -> Result<(), HandError> {
-        let payload = postcard::to_stdvec(self).map_err(|e| HandError::Manifold {
-            path: path.to_path_buf(),
-            reason: format!("cannot encode: {e}"),
-        })?;
-        let mut bytes = Vec::with_capacity(payload.len() + 32);
-        bytes.extend_from_slice(MAGIC);
-        bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        bytes.extend_from_slice(&fnv1a(&payload).to_le_bytes());
-        bytes.extend_from_slice(&payload);
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|source| HandError::Io { path: dir.to_path_buf(), source })?;
-        }
-        std::fs::write(path, bytes).map_err(|source| HandError::Io { path: path.to_path_buf(), source })
-    }
-
-    /// Reads a manifold file, checking magic, version, length, checksum and consistency.
-    pub fn load(path: &Path) -> Result<Self, HandError> {
-        let bytes =
-            std::fs::read(path).map_err(|source| HandError::Io { path: path.to_path_buf(), source })?;
-        Self::from_bytes(&bytes, path)
-    }
-
-    /// Decodes the bytes of a manifold file (`path` names it in errors).
-    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, HandError> {
-        let bad = |reason: String| HandError::Manifold { path: path.to_path_buf(), reason };
-        let h = MAGIC.len();
-        if bytes.len() < h || &bytes[..h] != MAGIC {
-            return Err(bad("it does not start with `AMBIDEX-UKR` (not a manifold file)".into()));
-        }
-        if bytes.len() < h + 20 {
-            return Err(bad("the header is truncated".into()));
-        }
-        let version = u32::from_le_bytes(bytes[h..h + 4].try_into().expect("4 bytes"));
-        if version != FORMAT_VERSION {
-            return Err(bad(format!("format version {version}; this build reads version {FORMAT_VERSION}")));
-        }
-        let len = u64::from_le_bytes(bytes[h + 4..h + 12].try_into().expect("8 bytes")) as usize;
-        let sum = u64::from_le_bytes(bytes[h + 12..h + 20].try_into().expect("8 bytes"));
-        let payload = &bytes[h + 20..];
-        if payload.len() != len {
-            return Err(bad(format!(
-                "payload of {} bytes where the header says {len} (truncated or padded)",
-                payload.len()
-            )));
-        }
-        if fnv1a(payload) != sum {
-            return Err(bad("checksum mismatch: the file is damaged".into()));
-        }
-        let mut m: Self = postcard::from_bytes(payload).map_err(|e| bad(format!("cannot decode: {e}")))?;
-        let n = m.latents.len();
-        if m.dim == 0 || m.joint_names.len() != m.dim || m.y.len() != n * m.dim {
-            return Err(bad(format!(
-                "inconsistent sizes: {n} latents, dimension {}, {} values",
-                m.dim,
-                m.y.len()
-            )));
-        }
-        if m.weights.len() != n || m.weights.iter().any(|w| !w.is_finite() || *w <= 0.0) {
-            return Err(bad("the posture weights are missing, negative or not finite".into()));
-        }
-        if m.point_seq.len() != n || m.point_radius_m.len() != n || n == 0 {
-            return Err(bad("inconsistent per-posture tables".into()));
-        }
-        if !(m.h_t_rad > 0.0 && m.h_r_m > 0.0)
-            || m.latents
-                .iter()
-                .flatten()
-                .chain(&m.y)
-                .chain(m.radius_table.iter().flatten())
-                .any(|v| !v.is_finite())
-        {
-            return Err(bad("non-finite values or non-positive bandwidths".into()));
-        }
-        m.build_cache();
-        Ok(m)
-    }
 }
 
 /// Bins of [`UkrManifold::phase_table`].
 const PHASE_BINS: usize = 48;
-
-/// An angle wrapped to [-pi, pi).
-pub(super) fn wrap_pi(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI
-}
 
 /// Average latent time per phase bin (see [`UkrManifold::phase_table`]).
 fn phase_table(x: &[[f64; 2]], seqs: &Sequences, bins: usize) -> Vec<f64> {
@@ -994,14 +564,6 @@ fn phase_table(x: &[[f64; 2]], seqs: &Sequences, bins: usize) -> Vec<f64> {
             TAU * b as f64 / bins as f64 + r
         })
         .collect()
-}
-
-const MAGIC: &[u8] = b"AMBIDEX-UKR\n";
-/// Version of the `.ukr` format this build writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 #[cfg(test)]
