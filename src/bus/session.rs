@@ -136,7 +136,7 @@ pub struct Bus {
     session: zenoh::Session,
     cell: String,
     /// The node that last served each skill, so that the next call asks it by its exact key
-    /// (a wildcard query costs Zenoh a route computation each time). See `skill.rs`.
+    /// (a wildcard query costs Zenoh a route computation each time). See `skill/client.rs`.
     pub(crate) skill_servers: Arc<Mutex<HashMap<String, String>>>,
 }
 
