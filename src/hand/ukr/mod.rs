@@ -19,10 +19,12 @@
 //! - [`training`]: initial latents, the LOO objective with its structure terms, bandwidth
 //!   selection and the Rprop optimisation.
 //! - [`file`]: the `.ukr` file format (read and write).
+//! - [`bench`]: fixtures of the kernel-sum benchmarks (`benches/ukr_kernels.rs`).
 
 // Index loops over rows and columns mirror the formulas in the docs.
 #![allow(clippy::needless_range_loop)]
 
+pub mod bench;
 pub mod config;
 pub mod file;
 pub mod manifold;

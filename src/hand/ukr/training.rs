@@ -50,7 +50,7 @@ use crate::hand::registration;
 /// A progress report during training: iteration, total, current cost.
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, f64);
 
-struct Sequences {
+pub(super) struct Sequences {
     /// Point indices of each sequence, in time order.
     members: Vec<Vec<usize>>,
     /// Point indices of each distinct real radius, by increasing radius, with that radius.
@@ -84,7 +84,7 @@ impl Sequences {
 }
 
 /// Cost pieces and gradient for the current latents.
-struct Objective<'a> {
+pub(super) struct Objective<'a> {
     y: &'a [f64],
     dim: usize,
     n: usize,
@@ -103,7 +103,7 @@ struct Objective<'a> {
 
 impl<'a> Objective<'a> {
     #[allow(clippy::too_many_arguments)]
-    fn new(
+    pub(super) fn new(
         y: &'a [f64],
         dim: usize,
         h_t: f64,
@@ -131,7 +131,7 @@ impl<'a> Objective<'a> {
     }
 
     /// LOO error only (no gradient, no structure terms).
-    fn loo(&mut self, x: &[[f64; 2]]) -> f64 {
+    pub(super) fn loo(&mut self, x: &[[f64; 2]]) -> f64 {
         self.kernel(x);
         self.reconstruct()
     }
@@ -214,7 +214,7 @@ impl<'a> Objective<'a> {
     }
 
     /// Total cost and its gradient with respect to the latents.
-    fn cost_grad(&mut self, x: &[[f64; 2]], grad: &mut [[f64; 2]]) -> f64 {
+    pub(super) fn cost_grad(&mut self, x: &[[f64; 2]], grad: &mut [[f64; 2]]) -> f64 {
         let (n, d) = (self.n, self.dim);
         self.kernel(x);
         let loo = self.reconstruct();
@@ -313,7 +313,7 @@ impl<'a> Objective<'a> {
 /// Training postures, initial latents, sequence ids, radii and sequence structure.
 type Flat = (Vec<f64>, Vec<[f64; 2]>, Vec<u32>, Vec<f64>, Sequences);
 
-fn flatten(set: &DemoSet, cfg: &UkrConfig) -> Flat {
+pub(super) fn flatten(set: &DemoSet, cfg: &UkrConfig) -> Flat {
     let registered =
         cfg.register_times.then(|| registration::register(set, cfg.registration_smoothing_cycles));
     let mut y = Vec::with_capacity(set.len() * N_JOINTS);
