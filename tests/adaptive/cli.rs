@@ -1,8 +1,8 @@
 //! The CLI as a user runs it (through `cli::run`, as the `ambidex` binary dispatches it).
 
+use crate::tempdir;
 use ambidex::adaptive::cli::{run, Command};
 use clap::Parser;
-use crate::tempdir;
 use tempdir::TempDir;
 
 #[derive(Parser)]

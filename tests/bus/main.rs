@@ -6,7 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
-mod processes;
 mod embedded;
 mod launch;
+mod processes;
 mod speech;

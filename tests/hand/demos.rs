@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
+use crate::hand_common;
 use ambidex::hand::demos::{self, SynthConfig};
 use ambidex::hand::{HandError, JOINT_NAMES};
-use crate::hand_common;
 use hand_common::{model, run, scratch_dir};
 
 #[test]

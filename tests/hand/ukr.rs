@@ -4,10 +4,10 @@
 
 use std::f64::consts::TAU;
 
+use crate::hand_common;
 use ambidex::hand::demos::{self, DemoSet, SynthConfig};
 use ambidex::hand::ukr::{UkrConfig, UkrManifold};
 use ambidex::hand::HandError;
-use crate::hand_common;
 use hand_common::{model, run, scratch_dir};
 
 /// 5 radii x 2 sequences: small enough for debug builds.

@@ -1,9 +1,9 @@
 //! `ambidex chart ...` exercised through the library CLI entry point, as the binary does.
 
+use crate::tempdir;
 use ambidex::hsm::cli::{run, Command, RenderFormat};
 use std::path::{Path, PathBuf};
 use std::process::Command as Proc;
-use crate::tempdir;
 use tempdir::TempDir;
 
 fn repo(p: &str) -> PathBuf {

@@ -3,11 +3,11 @@
 use std::path::Path;
 use std::time::Duration;
 
+use crate::tempdir;
 use ambidex::kinematics::cell::{Cell, Infeasible, Side};
 use ambidex::kinematics::reach_map::{self, ReachMapConfig};
 use ambidex::kinematics::symmetry::Strategy;
 use ambidex::kinematics::{load_urdf_file, IkConfig, IkSolver, IkStatus, IkTarget, JointKind, SerialChain};
-use crate::tempdir;
 use tempdir::TempDir;
 
 fn root() -> &'static Path {

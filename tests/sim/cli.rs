@@ -1,9 +1,9 @@
 //! The `ambidex sim` commands as the binary calls them.
 
+use crate::tempdir;
 use ambidex::sim::cli::{bench, run, Command};
 use ambidex::sim::Scenario;
 use std::path::{Path, PathBuf};
-use crate::tempdir;
 use tempdir::TempDir;
 
 fn root() -> PathBuf {

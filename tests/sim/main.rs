@@ -9,11 +9,11 @@ mod common;
 mod tempdir;
 
 mod camera_render;
-mod jar_thread;
 mod cell;
 mod cell_grasp;
 mod cli;
 mod determinism;
+mod jar_thread;
 mod node;
 mod person;
 mod scenarios;

@@ -1,8 +1,8 @@
 //! Shipped scenarios load and build; bad scenario files are located errors.
 
+use crate::tempdir;
 use ambidex::sim::{Scenario, SimError, World};
 use std::path::Path;
-use crate::tempdir;
 use tempdir::TempDir;
 
 #[test]
