@@ -4,7 +4,8 @@
 //! - the wire types import only the bus, themselves, serde and std;
 //! - a core (a file of a domain module that is not its node) imports no bus, wire type, cell
 //!   runner or command line; the kinematics import nothing but themselves;
-//! - a node (a domain file that talks to the bus) imports no other domain's node;
+//! - a node (a domain file that talks to the bus) imports the node trait (`node_kind`), not
+//!   the cell runner that lists the nodes, and no other domain's node;
 //! - a domain's command line (`cli.rs`, `cli/`) sits on top and may use anything.
 
 use std::path::{Path, PathBuf};
@@ -98,13 +99,14 @@ fn modules_import_only_what_their_layer_allows() {
                     matches!(module, "bus" | "wire" | "cell" | "cli" | "launch")
                 }
                 d if DOMAINS.contains(&d) => {
-                    // A node may use the bus, the wire types, the cell runner and any core, but
-                    // no other domain's node.
-                    module != d
-                        && (NODE_FILES.iter().any(|n| {
-                            let m = n.trim_end_matches(".rs").replace('/', "::");
-                            path == m || path.starts_with(&format!("{m}::"))
-                        }) || module == "vision")
+                    // A node may use the bus, the wire types, the node trait and any core, but
+                    // not the cell runner (which lists the nodes) nor another domain's node.
+                    module == "cell"
+                        || module != d
+                            && (NODE_FILES.iter().any(|n| {
+                                let m = n.trim_end_matches(".rs").replace('/', "::");
+                                path == m || path.starts_with(&format!("{m}::"))
+                            }) || module == "vision")
                 }
                 _ => false,
             };

@@ -7,7 +7,8 @@
 //! - cores: [`kinematics`], [`hsm`], [`hand`], [`adaptive`], [`sim`], [`speech`] (each with
 //!   its node, a thin adapter to the bus), [`vision`] (the node over `ambidex-vision`),
 //!   [`diag`] (the diagnostic node and the bus benchmark).
-//! - [`cell`]: the node trait, the kinds of this build, the cell file, embedded and
+//! - [`node_kind`]: the trait every node kind implements, below the nodes.
+//! - [`cell`]: the kinds of this build, the cell file, embedded and
 //!   distributed start-up; [`launch`]: child processes of a launch file.
 //! - [`cli`]: the `ambidex` command. [`config`] and [`assets`]: located YAML and asset paths.
 
@@ -24,6 +25,7 @@ pub mod kinematics;
 pub mod launch;
 #[cfg(test)]
 mod layers;
+pub mod node_kind;
 pub mod sim;
 pub mod speech;
 #[cfg(feature = "vision")]

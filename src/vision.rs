@@ -20,7 +20,7 @@ use tokio::sync::mpsc;
 use serde::Deserialize;
 
 use crate::bus::Node;
-use crate::cell::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
+use crate::node_kind::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
 use crate::wire::topics;
 use crate::wire::vision::ObjectPose;
 

@@ -29,7 +29,7 @@ use super::primitives::SynergyLibrary;
 use super::store::{TrialSource, TrialStore};
 use super::task_model::{ForestParams, TaskModels};
 use crate::bus::{BusError, GoalContext, Node, Skill, SkillFailure};
-use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
 use crate::wire::adaptive::{
     self as wire, Grasp, HandGoal, MotionFeedback, MotionResult, MoveObject, Primitive, Release,
 };

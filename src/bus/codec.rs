@@ -108,12 +108,22 @@ pub fn encode_into<T: Message>(msg: &T, out: &mut Vec<u8>) {
     *out = postcard::to_extend(msg, body).expect("ambidex messages are postcard-serialisable");
 }
 
+/// Names the type of a tag, for decoding errors; set once by whoever knows the types (the
+/// registry installed by the layer above, `super::registry::install`).
+static TYPE_NAMER: std::sync::OnceLock<fn(u32) -> Option<&'static str>> = std::sync::OnceLock::new();
+
+/// Sets the function that names a type by its tag in decoding errors (the first call wins).
+pub fn set_type_namer(name_of: fn(u32) -> Option<&'static str>) {
+    let _ = TYPE_NAMER.set(name_of);
+}
+
 /// Decodes a payload that must hold a `T`.
 pub fn decode<T: Message>(payload: &[u8]) -> Result<T, CodecError> {
     let (header, body) = split(payload)?;
     if header.tag != type_tag(T::TYPE_NAME) {
-        let found = super::registry::installed()
-            .and_then(|r| r.type_name_of_tag(header.tag))
+        let found = TYPE_NAMER
+            .get()
+            .and_then(|name_of| name_of(header.tag))
             .map(|n| format!("`{n}`"))
             .unwrap_or_else(|| format!("an unknown type (tag {:#010x})", header.tag));
         return Err(CodecError::WrongType { expected: T::TYPE_NAME, found });

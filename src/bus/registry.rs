@@ -159,9 +159,12 @@ impl Registry {
 
 static INSTALLED: OnceLock<&'static Registry> = OnceLock::new();
 
-/// Makes `registry` the process's registry (the first call wins).
+/// Makes `registry` the process's registry (the first call wins): decoding errors then name
+/// the type a payload holds.
 pub fn install(registry: &'static Registry) {
-    let _ = INSTALLED.set(registry);
+    if INSTALLED.set(registry).is_ok() {
+        codec::set_type_namer(|tag| installed()?.type_name_of_tag(tag));
+    }
 }
 
 /// The process's registry, if one was installed.

@@ -4,8 +4,9 @@
 //! cell file), the `ambidex node KIND` subcommands with each kind's own flags
 //! ([`NodeCommand`]), and the dispatch that loads and starts a node of any kind.
 
-use super::kind::{NodeEnv, NodeHandle, NodeKind};
+use super::NodeHandle;
 use crate::bus::Bus;
+use crate::node_kind::{NodeEnv, NodeKind};
 
 macro_rules! node_kinds {
     ($( $(#[cfg($c:meta)])? $variant:ident => $ty:ty ),* $(,)?) => {

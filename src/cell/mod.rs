@@ -1,18 +1,20 @@
 //! Running the nodes of a cell: one node (distributed mode, `ambidex node KIND`) or all of a
 //! cell file's nodes in one process (embedded mode, `ambidex demo`), with the same node code.
 //!
-//! - [`kind`]: the [`NodeKind`] trait every kind implements, and the running [`NodeHandle`].
+//! - `crate::node_kind`: the [`NodeKind`] trait every kind implements (below the nodes);
+//!   [`handle`]: the running [`NodeHandle`] a start returns.
 //! - [`kinds`]: the list of kinds of this build (adding a kind is one line there).
 //! - [`file`]: the cell file, each node with its kind's typed settings.
 
 pub mod file;
-pub mod kind;
+pub mod handle;
 pub mod kinds;
 
 use std::sync::Arc;
 
+pub use crate::node_kind::{stop_signal, NodeEnv, NodeExit, NodeKind, Running, StopSignal};
 pub use file::{CellConfig, NodeSpec};
-pub use kind::{stop_signal, NodeEnv, NodeExit, NodeHandle, NodeKind, Running, StopSignal};
+pub use handle::NodeHandle;
 pub use kinds::{AnySettings, NodeCommand, KINDS};
 
 use crate::bus::{Bus, Node};

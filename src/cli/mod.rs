@@ -214,7 +214,7 @@ fn init_tracing(verbose: u8) {
 /// network and accept work runs on the application pool of two threads instead of pools of
 /// their own, which saves a thread hand-over (and a wake-up of an idle core) per message.
 /// The transmit runtime keeps its own thread: handing it over too deadlocks concurrent goals
-/// (`tests/bus_processes.rs::several_goals_run_at_once`). See docs/bus.md for the figures.
+/// (`tests/bus/processes.rs::several_goals_run_at_once`). See docs/bus.md for the figures.
 pub const ZENOH_RUNTIME_DEFAULT: &str =
     "(rx: (handover: app), net: (handover: app), acc: (handover: app), app: (worker_threads: 2))";
 

@@ -10,7 +10,7 @@ use serde::Deserialize;
 
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{keys, BusError, Node, SkillFailure};
-use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
 use crate::wire::diag::{
     Count, CountFeedback, CountResult, Echo, EchoResult, Stream, StreamGoal, StreamResult,
 };

@@ -28,8 +28,8 @@ use super::skills::{HandSkills, OpenOutcome};
 use super::ukr::UkrManifold;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, GoalContext, Node, Skill, SkillFailure};
-use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
 use crate::kinematics::Side;
+use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
 use crate::wire::hand::{self as wire, Grasp, Open, UkrCycle};
 use crate::wire::{topics, JointState};
 

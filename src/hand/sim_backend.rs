@@ -23,7 +23,7 @@ pub const CAP_TURNING_HAND: &str = "right_hand";
 /// camera), and the Shadow hand of `hand_urdf` (relative to `repo_root`) as joint group
 /// [`CAP_TURNING_HAND`] on a stand above it, palm down, placed so that the demonstrations' lid
 /// circle ([`LidGeometry::default`]) lies on the lid's rim at mid-height, fingers along the
-/// world's +x. `tests/hand_sim.rs` and `ambidex hand cycle --sim` run the cap-turning skill in
+/// world's +x. `tests/hand/sim.rs` and `ambidex hand cycle --sim` run the cap-turning skill in
 /// it.
 pub fn cap_turning_world(repo_root: &Path, hand_urdf: &Path, jar: JarSpec) -> Result<World, HandError> {
     let mut s = Scenario { name: "cap_turning".into(), jar, ..Scenario::default() };

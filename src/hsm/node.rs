@@ -27,7 +27,7 @@ use crate::bus::presence::{NodeWatcher, PresenceKind};
 use crate::bus::pubsub::Delivery;
 use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};
 use crate::bus::{codec, BusEvent, Node};
-use crate::cell::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
+use crate::node_kind::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
 use crate::wire::hsm::TraceRecord;
 use crate::wire::topics;
 

@@ -21,7 +21,7 @@ use super::touch::FingertipForce;
 use super::world::{GroundTruth, World};
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, Node};
-use crate::cell::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
+use crate::node_kind::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
 use crate::wire::sim::{FingertipForces, FingertipReading, GroundTruth as GroundTruthMsg, Step};
 use crate::wire::{topics, GrayFrame, JointState};
 

@@ -1,4 +1,4 @@
-//! The simulated world (issue 5): physics of the arms, the hands, the jar and its threaded
+//! The simulated world: physics of the arms, the hands, the jar and its threaded
 //! lid, the person who presents the jar, a camera and touch, on rapier3d.
 //!
 //! - [`scenario`]: scenario files with located errors.

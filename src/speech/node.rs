@@ -11,7 +11,7 @@ use super::espeak::{self, Voice};
 use super::queue::UtteranceQueue;
 use super::wav;
 use crate::bus::{BusError, GoalContext, Node, SkillFailure};
-use crate::cell::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
 use crate::wire::speech::{Say, SayFeedback, SayGoal, SayResult, SayState};
 
 /// Where utterances go.

@@ -163,6 +163,31 @@ async fn bad_goals_are_refused_with_a_reason() {
     assert!(ok.utterance_s > 0.2);
 }
 
+/// A flag of `ambidex node speech` overrides its cell-file setting; the other settings stay.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn flags_override_the_cell_files_settings() {
+    let dir = TempDir::new("speech5");
+    let cfg = cell_file(&dir.0, false);
+    let other = dir.0.join("other-wav");
+    let port = port();
+    let _node = spawn(
+        "speechtest",
+        port,
+        &["--cell-config", &cfg, "node", "speech", "--wav-dir", other.to_str().unwrap()],
+    );
+    let bus = bus("speechtest", port).await;
+    wait_skill(&bus, "speech.say").await;
+    let client = SkillClient::new(&bus, "test");
+    let r =
+        client.call::<Say>(&goal("over here", 0, false), CallOptions::timeout(Duration::from_secs(30))).await;
+    let r = r.unwrap();
+    // WAV output (the cell file's) into the flag's folder.
+    assert_eq!(r.output, "wav");
+    let wav = r.wav.unwrap();
+    assert!(Path::new(&wav).starts_with(&other), "{wav} not in {}", other.display());
+    assert!(!dir.0.join("wav").exists(), "the cell file's folder was used");
+}
+
 #[test]
 fn say_once_without_a_bus() {
     let dir = TempDir::new("say");

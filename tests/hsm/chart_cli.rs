@@ -155,3 +155,51 @@ fn import_and_export_commands_round_trip() {
     assert_eq!(run(Command::Import { file: xml, output: yaml.clone() }).unwrap(), 0);
     assert_eq!(run(Command::Check { files: vec![yaml], skills: None, json: false }).unwrap(), 0);
 }
+
+/// The binary run from a directory without `config/`: shipped files are found through
+/// `--root` or `AMBIDEX_ROOT`, and without either the error names the missing file.
+#[test]
+fn the_binary_finds_shipped_files_from_another_directory() {
+    let dir = TempDir::new("chart-root");
+    let exe = env!("CARGO_BIN_EXE_ambidex");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let check =
+        ["chart", "check", "statecharts/examples/pick_and_place.yaml", "--skills", "skills/catalogue.yaml"];
+    let out = Proc::new(exe)
+        .current_dir(&dir.0)
+        .env_remove("AMBIDEX_ROOT")
+        .args(["--root", root])
+        .args(check)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Proc::new(exe).current_dir(&dir.0).env("AMBIDEX_ROOT", root).args(check).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Proc::new(exe).current_dir(&dir.0).env_remove("AMBIDEX_ROOT").args(check).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(0));
+    assert!(err.contains("skills/catalogue.yaml") && err.contains("cannot read"), "{err}");
+    // A defaulted input resolves under the root too: the simulated world's cell geometry.
+    let out = Proc::new(exe)
+        .current_dir(&dir.0)
+        .env_remove("AMBIDEX_ROOT")
+        .args([
+            "--root",
+            root,
+            "sim",
+            "run",
+            "config/scenarios/handover.yaml",
+            "--script",
+            "config/scenarios/scripts/close_right_hand.yaml",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Proc::new(exe)
+        .current_dir(&dir.0)
+        .args(["--root", "/nonexistent/root", "chart", "check"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--root /nonexistent/root: not a directory"));
+}

@@ -3,7 +3,7 @@
 # (skills/grasps.yaml), a little less closed: without the grasp routine's stop on touch, the
 # full target pushes the jar up and tips it, and the person lets
 # go: the hand carries the jar. The arm postures are the kinematics' IK solutions for the
-# prototype's hand-object transform at the hand-over pose (tests/sim_cell_grasp.rs prints them).
+# prototype's hand-object transform at the hand-over pose (tests/sim/cell_grasp.rs prints them).
 duration_s: 9.0
 sample_every_s: 0.5
 commands:

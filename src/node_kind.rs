@@ -1,11 +1,12 @@
-//! The one abstraction every node kind implements, and the running handle it returns.
+//! The one abstraction every node kind implements.
 //!
 //! A kind has a name (`KIND`), typed settings read from the cell file (serde), command-line
 //! flags that override them, a `load` that does everything that can fail before the node
 //! joins the bus (files read and checked), and a `start` that declares its skills and topics
 //! on a [`Node`] and starts its work. Opening the bus, announcing the node once `start`
-//! returns, waiting for a stop and shutting down are written once, in [`super::start_node`]
-//! and the command line.
+//! returns, waiting for a stop and shutting down are written once, in `crate::cell` (which
+//! lists the kinds of this build) and the command line. The trait sits below the nodes and the
+//! cell sits above them, so that no node depends on the list of kinds.
 
 use std::fmt::Debug;
 use std::future::Future;
@@ -120,7 +121,7 @@ pub enum NodeExit {
 }
 
 /// A node's work in progress.
-pub struct Running(JoinHandle<anyhow::Result<NodeExit>>);
+pub struct Running(pub(crate) JoinHandle<anyhow::Result<NodeExit>>);
 
 impl Running {
     /// Work that runs until the node is asked to stop: a server whose skills and topics were
@@ -135,51 +136,5 @@ impl Running {
     /// Work of its own, which watches the stop signal itself.
     pub fn task(work: impl Future<Output = anyhow::Result<NodeExit>> + Send + 'static) -> Running {
         Running(tokio::spawn(work))
-    }
-}
-
-/// A started node: stop it with [`NodeHandle::stop`], or wait for its work to end.
-pub struct NodeHandle {
-    node: Arc<Node>,
-    kind: &'static str,
-    stop: StopSender,
-    /// `None` once the work was awaited to its end.
-    work: Option<JoinHandle<anyhow::Result<NodeExit>>>,
-}
-
-impl NodeHandle {
-    pub(super) fn new(node: Arc<Node>, kind: &'static str, stop: StopSender, work: Running) -> Self {
-        NodeHandle { node, kind, stop, work: Some(work.0) }
-    }
-
-    /// The node on the bus.
-    pub fn node(&self) -> &Arc<Node> {
-        &self.node
-    }
-
-    /// Its name on the bus.
-    pub fn name(&self) -> &str {
-        self.node.name()
-    }
-
-    /// Its kind.
-    pub fn kind(&self) -> &'static str {
-        self.kind
-    }
-
-    /// Resolves when the node's work ends by itself, with how it ended; the node then leaves
-    /// the cell. Cancel-safe: dropping the future leaves the work running.
-    pub async fn finished(&mut self) -> anyhow::Result<NodeExit> {
-        let Some(work) = self.work.as_mut() else { return Ok(NodeExit::Stopped) };
-        let r = work.await;
-        self.work = None;
-        self.node.shutdown();
-        r.map_err(|e| anyhow::anyhow!("node {} panicked: {e}", self.node.name()))?
-    }
-
-    /// Asks the node to stop, waits for its work to end, and leaves the cell.
-    pub async fn stop(mut self) -> anyhow::Result<NodeExit> {
-        self.stop.stop();
-        self.finished().await
     }
 }
