@@ -237,6 +237,8 @@ pub fn main() -> i32 {
     }
     let cli = Cli::parse();
     init_tracing(cli.global.verbose);
+    // Decoding errors of this process name the type a payload holds.
+    crate::wire::registry();
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
