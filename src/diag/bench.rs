@@ -131,7 +131,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     rtt_us.sort_by(f64::total_cmp);
 
     // The same round trip on bare Zenoh (a queryable that returns the payload), same processes.
-    let raw_key = keys::raw_echo(&cell, "bench/peer");
+    let raw_key = keys::raw_echo(cell, "bench/peer");
     let mut raw_us = Vec::with_capacity(options.rtt_samples);
     for i in 0..(options.rtt_samples + 200) {
         let t0 = Instant::now();
@@ -158,7 +158,7 @@ pub async fn run(options: &BenchOptions) -> anyhow::Result<BenchReport> {
     let bytes_sink = bytes_seen.clone();
     let _sub = bus
         .session()
-        .declare_subscriber(topics::diag_stream("bench/peer").key(&cell))
+        .declare_subscriber(topics::diag_stream("bench/peer").key(cell))
         .callback(move |sample| {
             let now = Instant::now();
             if let Ok(mut v) = sink.lock() {

@@ -215,8 +215,6 @@ impl HandModel {
     }
 }
 
-/// Reads `<limit velocity>` of every joint (urdf-rs keeps it; the kinematic tree does not).
-
 /// Position-only IK for each fingertip (palm frame), one solver per finger. The J1 = J2
 /// split of the URDF's mimic keeps the solution coupled; the thumb's redundancy is resolved
 /// towards the seed posture.

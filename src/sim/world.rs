@@ -149,11 +149,7 @@ impl World {
                         SimError::invalid(
                             &cell.geometry_path,
                             "robot.arm_start_q_rad",
-                            format!(
-                                "the start posture of `{}` is not safe: {}",
-                                side.arm_group(),
-                                e.to_string()
-                            ),
+                            format!("the start posture of `{}` is not safe: {}", side.arm_group(), e),
                         )
                     })?;
                 }

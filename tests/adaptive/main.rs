@@ -5,8 +5,7 @@
 
 #[path = "../common/mod.rs"]
 mod common;
-#[path = "../support/tempdir.rs"]
-mod tempdir;
+use common::tempdir;
 
 mod cli;
 mod model_o;

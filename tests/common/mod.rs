@@ -127,6 +127,6 @@ pub async fn wait_skill(bus: &Bus, skill: &str) {
 
 /// A temporary directory removed at the end of the test.
 #[path = "../support/tempdir.rs"]
-mod tempdir;
+pub mod tempdir;
 #[allow(unused_imports)]
 pub use tempdir::TempDir;

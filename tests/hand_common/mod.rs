@@ -30,6 +30,4 @@ pub fn scratch_dir(name: &str) -> TempDir {
     TempDir::new(&format!("hand-{name}"))
 }
 
-#[path = "../support/tempdir.rs"]
-mod tempdir;
-pub use tempdir::TempDir;
+pub use crate::common::TempDir;
