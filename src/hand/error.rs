@@ -30,4 +30,7 @@ pub enum HandError {
     /// A request that cannot be served (unknown prototype, bad parameter).
     #[error("{0}")]
     Invalid(String),
+    /// A routine that ran to its end without achieving its goal (a grasp that does not hold).
+    #[error("{0}")]
+    NotAchieved(String),
 }

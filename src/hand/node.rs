@@ -26,6 +26,7 @@ use super::model::{Finger, HandModel, RIGHT_HAND_URDF};
 use super::posture::{HandPosture, JOINT_NAMES};
 use super::skills::{HandSkills, OpenOutcome};
 use super::ukr::UkrManifold;
+use super::HandError;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, GoalContext, Node, Skill, SkillFailure};
 use crate::kinematics::Side;
@@ -197,10 +198,8 @@ impl From<GraspOutcome> for wire::GraspResult {
     fn from(o: GraspOutcome) -> Self {
         wire::GraspResult {
             prototype: o.prototype,
-            success: o.success,
             touching: o.touching.iter().map(Into::into).collect(),
             forces_n: o.forces_n,
-            reason: o.reason,
             elapsed_s: o.elapsed_s,
         }
     }
@@ -416,7 +415,13 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
     node.serve::<Grasp, _, _>(move |goal: wire::GraspGoal, ctx| {
         let (s, b) = (s.clone(), b.clone());
         run_routine(s, b, ctx, move |h, c, f| {
-            h.run_grasp(&goal.prototype, c, &mut |fb| f(&fb.into())).map(Into::into)
+            let o = h.run_grasp(&goal.prototype, c, &mut |fb| f(&fb.into()))?;
+            // A grasp that does not hold is a failure of the skill, not a result.
+            if !o.success {
+                let why = o.reason.as_deref().unwrap_or("too few fingers touched");
+                return Err(HandError::NotAchieved(format!("grasp `{}` does not hold: {why}", o.prototype)));
+            }
+            Ok(o.into())
         })
     })
     .await?;

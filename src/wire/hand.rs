@@ -52,15 +52,15 @@ crate::wire_messages! { family "hand";
         pub touching: usize,
     }
 
-    /// `hand.grasp` result: how the grasp ended.
+    /// `hand.grasp` result: the grasp holds. (One that does not is a failure of the skill,
+    /// kind `aborted`, with the reason: "grasp `power` does not hold: ...".)
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    [schema_version = 2]
     pub struct GraspResult {
         pub prototype: String,
-        pub success: bool,
         /// Fingers at or above the force threshold, with their force.
         pub touching: Vec<FingerContact>,
         pub forces_n: [f64; 5],
-        pub reason: Option<String>,
         pub elapsed_s: f64,
     }
 

@@ -9,6 +9,13 @@ use ambidex::wire::hand::{Grasp, GraspGoal, Open, OpenGoal, UkrCycle, UkrCycleGo
 use ambidex::wire::JointState;
 use common::*;
 
+fn failed_kind(e: &SkillError) -> Option<FailureKind> {
+    match e {
+        SkillError::Failed { failure, .. } => Some(failure.kind),
+        _ => None,
+    }
+}
+
 fn on(node: &str) -> CallOptions {
     CallOptions::timeout(Duration::from_secs(30)).on_node(node)
 }
@@ -46,12 +53,14 @@ fn grasp_open_cycle_and_cancel_over_the_bus() {
         // The right hand holds the power prototype's object: three or more fingers touch.
         let power = GraspGoal { prototype: "power".into() };
         let r = client.call::<Grasp>(&power, on("hand/right")).await.unwrap();
-        assert!(r.success, "{r:?}");
         assert!(r.touching.len() >= 3, "{r:?}");
-        // The left hand holds nothing: the grasp closes fully and says why it failed.
-        let r = client.call::<Grasp>(&power, on("hand/left")).await.unwrap();
-        assert!(!r.success);
-        assert!(r.reason.as_deref().unwrap_or("").contains("touched"), "{r:?}");
+        // The left hand holds nothing: the grasp closes fully and fails, saying why.
+        let e = client.call::<Grasp>(&power, on("hand/left")).await.unwrap_err();
+        assert_eq!(failed_kind(&e), Some(FailureKind::Aborted), "{e}");
+        assert!(
+            e.to_string().contains("grasp `power` does not hold") && e.to_string().contains("touched"),
+            "{e}"
+        );
         // An unknown prototype is a clear error naming it.
         let e = client
             .call::<Grasp>(&GraspGoal { prototype: "claw".into() }, on("hand/right"))
@@ -145,9 +154,9 @@ fn the_hand_node_drives_the_simulated_worlds_hand_over_the_bus() {
         // simulated fingers fully, feels nothing, and says so.
         let client = SkillClient::new(&bus, "test");
         let power = GraspGoal { prototype: "power".into() };
-        let r = client.call::<Grasp>(&power, on("hand/right")).await.unwrap();
-        assert!(!r.success && r.touching.is_empty(), "{r:?}");
-        assert!(r.reason.as_deref().unwrap_or("").contains("0 of 3"), "{r:?}");
+        let e = client.call::<Grasp>(&power, on("hand/right")).await.unwrap_err();
+        assert_eq!(failed_kind(&e), Some(FailureKind::Aborted), "{e}");
+        assert!(e.to_string().contains("0 of 3"), "{e}");
         // The simulator's hand closed: its index finger's middle joint is near the target.
         // (A debug build may simulate slower than real time: give the fingers time to arrive.)
         let mut closed = 0.0;
