@@ -77,5 +77,5 @@ states:
     on_done: done
     on_error: failed
 
-  done: { final: true }
-  failed: { final: true }
+  done: { final: success }
+  failed: { final: failure }

@@ -232,17 +232,22 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 struct Summary<'a> {
                     #[serde(rename = "final")]
                     final_state: Option<&'a str>,
+                    outcome: Option<super::model::Outcome>,
                     configuration: &'a [String],
                     macrosteps: u64,
                 }
                 let summary = Summary {
                     final_state: out.final_state.as_deref(),
+                    outcome: out.outcome,
                     configuration: &out.configuration,
                     macrosteps: out.macrosteps,
                 };
                 println!("{}", serde_json::to_string(&summary)?);
             } else {
-                println!("final: {}", out.final_state.as_deref().unwrap_or("(none)"));
+                match (&out.final_state, out.outcome) {
+                    (Some(f), Some(o)) => println!("final: {f} ({})", o.as_str()),
+                    _ => println!("final: (none)"),
+                }
                 println!("configuration: {}", out.configuration.join(" "));
                 println!(
                     "macrosteps: {}  simulated time: {:.3}s",
@@ -250,7 +255,8 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                     out.time_ms as f64 / 1000.0
                 );
             }
-            Ok(if out.final_state.is_some() { 0 } else { 1 })
+            // 0 only for a success final state; a failure final state or none reached is 1.
+            Ok(if out.outcome == Some(super::model::Outcome::Success) { 0 } else { 1 })
         }
         Command::Render { file, format, output } => {
             let loaded = match load_file(&file, None) {

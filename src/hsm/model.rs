@@ -44,6 +44,23 @@ pub enum StateKind {
     History(HistoryKind),
 }
 
+/// What a top-level final state says about the run: the chart achieved its goal, or not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    Success,
+    Failure,
+}
+
+impl Outcome {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Failure => "failure",
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct State {
     pub id: String,
@@ -58,6 +75,9 @@ pub struct State {
     /// For a history state: exactly its default transition (no event, no guard).
     pub transitions: Vec<Transition>,
     pub invokes: Vec<Invoke>,
+    /// A final state's outcome as written (`final: success | failure`); `None` for `final:
+    /// true` (a success) and for every other state.
+    pub outcome: Option<Outcome>,
     pub description: Option<String>,
 }
 
@@ -74,8 +94,16 @@ impl State {
             exit: Vec::new(),
             transitions: Vec::new(),
             invokes: Vec::new(),
+            outcome: None,
             description: None,
         }
+    }
+}
+
+impl State {
+    /// The outcome of a run that ends in this final state: as marked, else a success.
+    pub fn final_outcome(&self) -> Outcome {
+        self.outcome.unwrap_or(Outcome::Success)
     }
 }
 

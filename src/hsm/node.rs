@@ -127,8 +127,13 @@ impl NodeKind for HsmNode {
         let prepared = prepare(&node, loaded).await?;
         Ok(Running::task(async move {
             let outcome = run_prepared(node, prepared, stop.wait()).await?;
-            let code = if outcome.final_state.is_some() { 0 } else { 1 };
-            let summary = serde_json::json!({"final": outcome.final_state, "macrosteps": outcome.macrosteps});
+            // 0 only for a success final state; a failure final state or none reached is 1.
+            let code = if outcome.outcome == Some(super::model::Outcome::Success) { 0 } else { 1 };
+            let summary = serde_json::json!({
+                "final": outcome.final_state,
+                "outcome": outcome.outcome,
+                "macrosteps": outcome.macrosteps,
+            });
             Ok(NodeExit::Finished { code, summary: Some(summary) })
         }))
     }
@@ -138,6 +143,8 @@ impl NodeKind for HsmNode {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct HsmOutcome {
     pub final_state: Option<String>,
+    /// The final state's outcome; `None` when none was reached.
+    pub outcome: Option<super::model::Outcome>,
     pub macrosteps: u64,
 }
 
@@ -433,7 +440,11 @@ pub async fn run_prepared(
             sink.emit(t).await;
         }
     }
-    Ok(HsmOutcome { final_state: it.final_state().map(str::to_string), macrosteps: it.macrosteps() })
+    Ok(HsmOutcome {
+        final_state: it.final_state().map(str::to_string),
+        outcome: it.outcome(),
+        macrosteps: it.macrosteps(),
+    })
 }
 
 #[cfg(test)]

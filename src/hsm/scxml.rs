@@ -275,6 +275,19 @@ impl Importer<'_> {
         if let Some(i) = el.attr("initial") {
             self.chart.states[idx].initial = targets(i, el.pos);
         }
+        if kind == StateKind::Final {
+            // `<final ambidex:outcome="failure">`: the run did not achieve its goal.
+            self.chart.states[idx].outcome = match el.attr("outcome") {
+                None => None,
+                Some("success") => Some(Outcome::Success),
+                Some("failure") => Some(Outcome::Failure),
+                Some(other) => {
+                    self.d
+                        .error(el.pos, format!("`ambidex:outcome` is `success` or `failure`, not `{other}`"));
+                    None
+                }
+            };
+        }
         if let StateKind::History(_) = kind {
             let mut t = Transition::new(el.pos);
             for c in &el.children {
@@ -539,6 +552,9 @@ fn export_state(c: &Chart, s: StateIdx, depth: usize, o: &mut String) {
         StateKind::Normal => "state",
     };
     o.push_str(&format!("{pad}<{tag} id=\"{}\"", esc(&st.id)));
+    if let (StateKind::Final, Some(outcome)) = (st.kind, st.outcome) {
+        o.push_str(&format!(" ambidex:outcome=\"{}\"", outcome.as_str()));
+    }
     if let StateKind::History(h) = st.kind {
         o.push_str(&format!(" type=\"{}\">\n", if h == HistoryKind::Deep { "deep" } else { "shallow" }));
         if let Some(t) = st.transitions.first() {

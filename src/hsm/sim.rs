@@ -214,6 +214,8 @@ impl SkillRunner for SimSkillRunner {
 #[derive(Debug, Clone)]
 pub struct RunOutcome {
     pub final_state: Option<String>,
+    /// The final state's outcome; `None` when none was reached.
+    pub outcome: Option<super::model::Outcome>,
     pub configuration: Vec<String>,
     pub macrosteps: u64,
     pub time_ms: u64,
@@ -251,6 +253,7 @@ pub fn run_simulated(chart: Arc<Chart>, script: &Script, max_time_ms: u64) -> Re
     }
     Ok(RunOutcome {
         final_state: it.final_state().map(str::to_string),
+        outcome: it.outcome(),
         configuration: it.configuration().into_iter().map(str::to_string).collect(),
         macrosteps: it.macrosteps(),
         time_ms: it.now_ms(),

@@ -265,7 +265,13 @@ impl Loader<'_> {
         let flag = |key: &str| m.iter().find(|(k, _)| k.as_str() == Some(key));
         let is_true = |n: &YNode| n.to_json() == serde_json::json!(true);
         let parallel = flag("parallel").is_some_and(|(_, v)| is_true(v));
-        let final_ = flag("final").is_some_and(|(_, v)| is_true(v));
+        let outcome_of = |n: &YNode| match n.as_str() {
+            Some("success") => Some(Outcome::Success),
+            Some("failure") => Some(Outcome::Failure),
+            _ => None,
+        };
+        let final_ = flag("final").is_some_and(|(_, v)| is_true(v) || outcome_of(v).is_some());
+        let outcome = flag("final").and_then(|(_, v)| outcome_of(v));
         let history = flag("history");
         let kind = match (parallel, final_, history) {
             (_, _, Some((_, h))) => match h.as_str() {
@@ -285,6 +291,9 @@ impl Loader<'_> {
             _ => StateKind::Normal,
         };
         self.chart.states[idx].kind = kind;
+        if kind == StateKind::Final {
+            self.chart.states[idx].outcome = outcome;
+        }
         if let StateKind::History(_) = kind {
             let mut t = Transition::new(pos);
             for (k, v) in m {
@@ -312,9 +321,14 @@ impl Loader<'_> {
         for (k, v) in m {
             let Some(key) = self.key(k) else { continue };
             match key {
-                "parallel" | "final" => {
+                "parallel" => {
                     if !matches!(v.to_json(), serde_json::Value::Bool(_)) {
-                        self.d.error(v.pos, format!("`{key}` is true or false"));
+                        self.d.error(v.pos, "`parallel` is true or false");
+                    }
+                }
+                "final" => {
+                    if !matches!(v.to_json(), serde_json::Value::Bool(_)) && outcome_of(v).is_none() {
+                        self.d.error(v.pos, "`final` is true (a success), `success`, `failure` or false");
                     }
                 }
                 "description" => self.chart.states[idx].description = self.string(v, "`description`"),

@@ -192,7 +192,10 @@ fn state(c: &Chart, s: StateIdx) -> Y {
             return Y::Map(m);
         }
         StateKind::Parallel => put(&mut m, "parallel", json!(true)),
-        StateKind::Final => put(&mut m, "final", json!(true)),
+        StateKind::Final => match st.outcome {
+            Some(o) => put(&mut m, "final", json!(o.as_str())),
+            None => put(&mut m, "final", json!(true)),
+        },
         StateKind::Normal => {}
     }
     if !st.initial.is_empty() {

@@ -37,4 +37,4 @@ states:
   paused:
     on:
       operator.resume: resume
-  finished: { final: true }
+  finished: { final: success }

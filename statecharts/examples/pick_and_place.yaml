@@ -32,8 +32,8 @@ states:
         - { guard: "width_m > 0.01", target: done }
         - { target: failed }
   done:
-    final: true
+    final: success
     entry: [ { say: The cube is on the tray. } ]
   failed:
-    final: true
+    final: failure
     entry: [ { say: I could not move the cube. } ]

@@ -31,5 +31,5 @@ states:
     on:
       power.on: last
   done:
-    final: true
+    final: success
     entry: [ { say: Crossing closed. } ]

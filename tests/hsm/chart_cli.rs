@@ -56,6 +56,26 @@ fn run_exit_codes_final_not_final_and_load_error() {
         run(Command::Run { file: broken, events: None, max_time: "10s".into(), json: false }).unwrap(),
         2
     );
+    // A failure final state is a failed run: the same chart with the place failing ends in
+    // `failed` and exits 1.
+    let failing = tmp(
+        &dir,
+        "fail.events",
+        "skill arm.reach_grasp done after 1s\nskill hand.close_until_contact done after 1s {\"width_m\": 0.0}\nskill arm.place done after 1s\n",
+    );
+    let code = run(Command::Run {
+        file: repo("statecharts/examples/pick_and_place.yaml"),
+        events: Some(failing),
+        max_time: "1h".into(),
+        json: true,
+    });
+    assert_eq!(code.unwrap(), 1);
+    // `final:` takes true, success, failure or false; anything else is a located error.
+    let bad = tmp(&dir, "bad-final.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: maybe }\n");
+    assert_eq!(
+        run(Command::Run { file: bad, events: None, max_time: "10s".into(), json: false }).unwrap(),
+        2
+    );
 }
 
 #[test]
@@ -96,7 +116,7 @@ fn binary_json_summary_is_the_last_line() {
     assert_eq!(out.status.code(), Some(0));
     let stdout = String::from_utf8(out.stdout).unwrap();
     let last = stdout.lines().last().unwrap();
-    assert_eq!(last, r#"{"final":"done","configuration":["done"],"macrosteps":6}"#);
+    assert_eq!(last, r#"{"final":"done","outcome":"success","configuration":["done"],"macrosteps":6}"#);
 }
 
 #[test]

@@ -82,13 +82,15 @@ fn an_invoke_nobody_serves_raises_error_invoke() {
     let chart = dir.0.join("nobody.yaml");
     std::fs::write(
         &chart,
-        "statechart: nobody\nstates:\n  ask:\n    invoke: { id: s, skill: speech.say, with: { text: hello } }\n    on:\n      done.invoke.s: spoke\n      error.invoke.s: { target: failed, guard: \"event.data.kind == 'no_server'\" }\n  spoke: { final: true }\n  failed: { final: true }\n",
+        "statechart: nobody\nstates:\n  ask:\n    invoke: { id: s, skill: speech.say, with: { text: hello } }\n    on:\n      done.invoke.s: spoke\n      error.invoke.s: { target: failed, guard: \"event.data.kind == 'no_server'\" }\n  spoke: { final: success }\n  failed: { final: failure }\n",
     )
     .unwrap();
     let port = port();
-    let hsm = spawn("th2", port, &["node", "hsm", "--chart", chart.to_str().unwrap()]);
+    let mut hsm = spawn("th2", port, &["node", "hsm", "--chart", chart.to_str().unwrap()]);
     let out = hsm.wait_for("\"final\"", Duration::from_secs(30)).expect("the chart ends");
-    assert!(out.contains("\"final\":\"failed\""), "{out}");
+    assert!(out.contains("\"final\":\"failed\"") && out.contains("\"outcome\":\"failure\""), "{out}");
+    // A failure final state is a failed run.
+    assert_eq!(hsm.child.wait().unwrap().code(), Some(1));
 }
 
 #[test]

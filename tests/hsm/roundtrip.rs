@@ -126,3 +126,29 @@ fn byte_order_mark_and_garbage_do_not_panic() {
     let ok = "\u{feff}<scxml xmlns=\"http://www.w3.org/2005/07/scxml\"><final id=\"f\"/></scxml>";
     assert!(load_str(ok, "bom.scxml", SourceFormat::Scxml, None).is_ok());
 }
+
+/// A final state's outcome survives SCXML export and import and YAML writing.
+#[test]
+fn final_outcomes_round_trip() {
+    let (chart, _) = example("pick_and_place");
+    let outcome_of = |c: &Chart, id: &str| c.states.iter().find(|s| s.id == id).unwrap().outcome;
+    use ambidex::hsm::model::Outcome;
+    assert_eq!(outcome_of(&chart, "failed"), Some(Outcome::Failure));
+    assert_eq!(outcome_of(&chart, "done"), Some(Outcome::Success));
+    let xml = scxml::export(&chart);
+    assert!(xml.contains("<final id=\"failed\" ambidex:outcome=\"failure\""), "{xml}");
+    let back = load_str(&xml, "x.scxml", SourceFormat::Scxml, None).unwrap_or_else(|e| panic!("{e}")).chart;
+    assert_eq!(outcome_of(&back, "failed"), Some(Outcome::Failure));
+    let yaml = to_yaml(&back);
+    assert!(yaml.contains("final: \"failure\""), "{yaml}");
+    let again = load_str(&yaml, "w.yaml", SourceFormat::Yaml, None).unwrap_or_else(|e| panic!("{e}")).chart;
+    assert_eq!(outcome_of(&again, "failed"), Some(Outcome::Failure));
+    assert_eq!(outcome_of(&again, "done"), Some(Outcome::Success));
+    // An outcome SCXML cannot say is a located error.
+    let bad = r#"<scxml xmlns="http://www.w3.org/2005/07/scxml" xmlns:ambidex="urn:ambidex:statechart" version="1.0"><final id="f" ambidex:outcome="meh"/></scxml>"#;
+    let e = load_str(bad, "bad.scxml", SourceFormat::Scxml, None).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.scxml:1:") && e.contains("`ambidex:outcome` is `success` or `failure`, not `meh`"),
+        "{e}"
+    );
+}

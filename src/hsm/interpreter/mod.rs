@@ -136,6 +136,11 @@ impl Interpreter {
     pub fn final_state(&self) -> Option<&str> {
         self.final_state.map(|s| self.chart.states[s].id.as_str())
     }
+    /// The outcome of the top-level final state reached (`final: success | failure`; `final:
+    /// true` is a success), `None` while none is.
+    pub fn outcome(&self) -> Option<crate::hsm::model::Outcome> {
+        self.final_state.map(|s| self.chart.states[s].final_outcome())
+    }
     /// Active states in document order (at halt: the configuration when the final state was entered).
     pub fn configuration(&self) -> Vec<&str> {
         let c = if self.final_state.is_some() { &self.final_config } else { &self.config };
