@@ -195,3 +195,48 @@ fn a_sim_world_hand_without_a_simulator_says_what_is_missing() {
     assert_ne!(code, 0);
     assert!(err.contains("ambidex node sim") && err.contains("left_hand"), "{err}");
 }
+
+const TURN_CHART: &str = "statechart: turn_lid
+states:
+  grasp:
+    invoke: { id: grasp, skill: hand.grasp, with: { prototype: power } }
+    on_done: turn
+    on_error: failed
+  turn:
+    invoke: { id: turn, skill: hand.ukr_cycle, with: { radius_m: 0.025, speed: 0.25, cycles: 1 } }
+    on_done: release
+    on_error: failed
+  release:
+    invoke: { id: open, skill: hand.open, with: { prototype: power } }
+    on_done: done
+    on_error: failed
+  done: { final: success }
+  failed: { final: failure }
+";
+
+/// A chart that grasps, turns and opens: on the simulated hand, which touches nothing, the
+/// grasp fails, the chart ends in `failed` and `node hsm` exits 1; on the kinematic hand that
+/// holds the power prototype's object it ends in `done` and exits 0.
+#[test]
+fn a_chart_that_grasps_fails_when_the_grasp_does_not_hold() {
+    let dir = TempDir::new("hand-chart");
+    let chart = dir.0.join("turn.yaml");
+    std::fs::write(&chart, TURN_CHART).unwrap();
+    let chart = chart.to_str().unwrap().to_string();
+    let rt = tokio::runtime::Runtime::new().unwrap();
+
+    let sim_port = port();
+    let _sim = spawn("hn5", sim_port, &["node", "sim"]);
+    let _hand = spawn("hn5", sim_port, &["node", "hand", "--side", "right", "--sim-world"]);
+    rt.block_on(async { wait_skill(&bus("hn5", sim_port).await, "hand.grasp").await });
+    let (code, out, err) = run("hn5", sim_port, &["node", "hsm", "--chart", &chart]);
+    assert_eq!(code, 1, "{out}\n{err}");
+    assert!(out.contains("\"final\":\"failed\"") && out.contains("\"outcome\":\"failure\""), "{out}");
+
+    let held_port = port();
+    let _held = spawn("hn6", held_port, &["node", "hand", "--side", "right", "--hold", "power"]);
+    rt.block_on(async { wait_skill(&bus("hn6", held_port).await, "hand.ukr_cycle").await });
+    let (code, out, err) = run("hn6", held_port, &["node", "hsm", "--chart", &chart]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("\"final\":\"done\"") && out.contains("\"outcome\":\"success\""), "{out}");
+}
