@@ -21,7 +21,7 @@ pub enum RenderFormat {
 pub enum Command {
     /// Check charts: every problem with file:line:col; exit 1 on any error.
     #[command(
-        long_about = "Check YAML (or .scxml) statecharts and report every problem with file, line and column.\n\nExample:\n  ambidex chart check statecharts/jar_unscrew.yaml --skills skills/catalogue.yaml"
+        long_about = "Check YAML (or .scxml) statecharts and report every problem with file, line and column.\n\nExample:\n  ambidex chart check statecharts/examples/pick_and_place.yaml --skills skills/catalogue.yaml"
     )]
     Check {
         #[arg(value_parser = crate::assets::path_arg, required = true)]
@@ -52,7 +52,7 @@ pub enum Command {
     },
     /// Draw a chart as Graphviz dot, Mermaid or SVG.
     #[command(
-        long_about = "Draw a chart: nested states as clusters, parallel regions marked, transitions labelled `event [guard]`.\n\nExample:\n  ambidex chart render statecharts/jar_unscrew.yaml --format svg -o jar.svg"
+        long_about = "Draw a chart: nested states as clusters, parallel regions marked, transitions labelled `event [guard]`.\n\nExample:\n  ambidex chart render statecharts/examples/pick_and_place.yaml --format svg -o pick_and_place.svg"
     )]
     Render {
         #[arg(value_parser = crate::assets::path_arg)]
@@ -92,7 +92,7 @@ pub enum Command {
     },
     /// Convert a YAML chart to SCXML.
     #[command(
-        long_about = "Convert a YAML chart to an SCXML document.\n\nExample:\n  ambidex chart export statecharts/jar_unscrew.yaml -o jar_unscrew.scxml"
+        long_about = "Convert a YAML chart to an SCXML document.\n\nExample:\n  ambidex chart export statecharts/examples/pick_and_place.yaml -o pick_and_place.scxml"
     )]
     Export {
         #[arg(value_parser = crate::assets::path_arg)]
