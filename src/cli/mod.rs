@@ -241,6 +241,11 @@ pub fn main() -> i32 {
     crate::wire::registry();
     match run(cli) {
         Ok(code) => code,
+        // Chart problems carry their own `FILE:LINE:COL: error:` prefixes.
+        Err(e) if e.downcast_ref::<crate::hsm::node::Located>().is_some() => {
+            eprintln!("{e:#}");
+            2
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             2

@@ -323,15 +323,21 @@ fn perform(node: &Node, effects: &[Effect]) {
 /// error lists every problem with file, line and column.
 pub fn load_chart(path: &Path, skills: Option<&Path>) -> anyhow::Result<Chart> {
     let catalogue = match skills {
-        Some(p) => Some(super::load::load_catalogue(p).map_err(|e| anyhow::anyhow!("{e}"))?),
+        Some(p) => Some(super::load::load_catalogue(p).map_err(|e| Located(e.to_string()))?),
         None => None,
     };
-    let loaded = super::load::load_file(path, catalogue.as_ref()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let loaded = super::load::load_file(path, catalogue.as_ref()).map_err(|e| Located(e.to_string()))?;
     for w in &loaded.warnings {
         tracing::warn!("{w}");
     }
     Ok(loaded.chart)
 }
+
+/// Problems that each already say where and what (`FILE:LINE:COL: error: ...`, one a line):
+/// the command line prints them as they are.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Located(pub String);
 
 /// A chart with its subscriptions declared, ready to run.
 pub struct Prepared {

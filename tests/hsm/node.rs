@@ -106,4 +106,11 @@ fn a_broken_chart_is_refused_before_joining_the_bus() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("broken.yaml:5:"), "{err}");
     assert!(err.contains("nowhere"), "{err}");
+    // The located line as the checker writes it, without a second `error:` in front.
+    assert!(
+        err.lines()
+            .any(|l| l.ends_with("broken.yaml:5:11: error: unknown target `nowhere`")
+                && !l.starts_with("error:")),
+        "{err}"
+    );
 }
