@@ -17,7 +17,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use ambidex::hand::demos;
-use ambidex::hand::ukr::bench::ObjectiveFixture;
+use ambidex::hand::ukr::bench::{fill_kernel, ObjectiveFixture};
 use ambidex::hand::ukr::UkrManifold;
 use criterion::{criterion_group, criterion_main, Criterion};
 use faer::linalg::matmul::matmul;
@@ -39,6 +39,7 @@ struct Dense {
     y: Vec<f64>,
     w: Vec<f64>,
     x: Vec<[f64; 2]>,
+    h_t: f64,
     it2: f64,
     h_r: f64,
     k: Vec<f64>,
@@ -56,6 +57,7 @@ impl Dense {
             y: m.y.clone(),
             w: m.weights.clone(),
             x: m.latents.clone(),
+            h_t: m.h_t_rad,
             it2: 1.0 / (m.h_t_rad * m.h_t_rad),
             h_r: m.h_r_m,
             k: vec![0.0; n * n],
@@ -65,22 +67,9 @@ impl Dense {
         }
     }
 
-    /// The training objective's kernel fill, as in the library.
+    /// The training objective's kernel fill: the library's own.
     fn kernel(&mut self) {
-        let n = self.n;
-        let (it2, ir2) = (self.it2, 0.5 / (self.h_r * self.h_r));
-        let x = &self.x;
-        let cs: Vec<(f64, f64)> = x.iter().map(|p| (p[0].cos(), p[0].sin())).collect();
-        for i in 0..n {
-            self.k[i * n + i] = 0.0;
-            for j in (i + 1)..n {
-                let dr = x[i][1] - x[j][1];
-                let a = (1.0 - (cs[i].0 * cs[j].0 + cs[i].1 * cs[j].1)) * it2 + dr * dr * ir2;
-                let k = (-a).exp();
-                self.k[i * n + j] = k * self.w[j];
-                self.k[j * n + i] = k * self.w[i];
-            }
-        }
+        fill_kernel(&mut self.k, &self.x, &self.w, self.h_t, self.h_r);
     }
 
     /// `F = K Y` by faer, then the row normalisation and the error; the mean squared error.

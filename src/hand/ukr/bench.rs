@@ -5,6 +5,9 @@
 use super::config::UkrConfig;
 use super::manifold::UkrManifold;
 use super::training::{flatten, Objective, Sequences};
+
+/// The training's kernel fill, for the benchmark's dense variants to share.
+pub use super::training::fill_kernel;
 use crate::hand::demos::DemoSet;
 
 /// What the objective borrows: a manifold's postures, latents, weights and bandwidths, and the

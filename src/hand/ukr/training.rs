@@ -83,6 +83,25 @@ impl Sequences {
     }
 }
 
+/// The training objective's weighted LOO kernel at latents `x` (`n x n`, row-major, zero
+/// diagonal): `k[i][j] = w[j] exp(-(1 - cos(t_i - t_j)) / h_t^2 - (r_i - r_j)^2 / (2 h_r^2))`.
+/// Row i reconstructs posture i; contributor j enters with its weight.
+pub fn fill_kernel(k: &mut [f64], x: &[[f64; 2]], w: &[f64], h_t_rad: f64, h_r_m: f64) {
+    let n = x.len();
+    let (it2, ir2) = (1.0 / (h_t_rad * h_t_rad), 0.5 / (h_r_m * h_r_m));
+    let cs: Vec<(f64, f64)> = x.iter().map(|p| (p[0].cos(), p[0].sin())).collect();
+    for i in 0..n {
+        k[i * n + i] = 0.0;
+        for j in (i + 1)..n {
+            let dr = x[i][1] - x[j][1];
+            let a = (1.0 - (cs[i].0 * cs[j].0 + cs[i].1 * cs[j].1)) * it2 + dr * dr * ir2;
+            let kij = (-a).exp();
+            k[i * n + j] = kij * w[j];
+            k[j * n + i] = kij * w[i];
+        }
+    }
+}
+
 /// Cost pieces and gradient for the current latents.
 pub(super) struct Objective<'a> {
     y: &'a [f64],
@@ -137,20 +156,7 @@ impl<'a> Objective<'a> {
     }
 
     fn kernel(&mut self, x: &[[f64; 2]]) {
-        let n = self.n;
-        let (it2, ir2) = (1.0 / (self.h_t * self.h_t), 0.5 / (self.h_r * self.h_r));
-        let cs: Vec<(f64, f64)> = x.iter().map(|p| (p[0].cos(), p[0].sin())).collect();
-        for i in 0..n {
-            self.k[i * n + i] = 0.0;
-            for j in (i + 1)..n {
-                let dr = x[i][1] - x[j][1];
-                let a = (1.0 - (cs[i].0 * cs[j].0 + cs[i].1 * cs[j].1)) * it2 + dr * dr * ir2;
-                let k = (-a).exp();
-                // Row i reconstructs posture i: contributor j enters with its weight.
-                self.k[i * n + j] = k * self.w[j];
-                self.k[j * n + i] = k * self.w[i];
-            }
-        }
+        fill_kernel(&mut self.k, x, self.w, self.h_t, self.h_r);
     }
 
     /// From `self.k`: `f`, `e` and the LOO error. Returns the mean squared error.
