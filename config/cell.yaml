@@ -7,7 +7,6 @@ nodes:
   - kind: speech
     settings:
       output: auto          # auto | device | wav: auto plays on a sound card when there is one
-      wav_dir: target/ambidex/speech
       voice: en
       words_per_minute: 160
       realtime: true

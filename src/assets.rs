@@ -8,6 +8,37 @@
 
 use std::path::{Path, PathBuf};
 
+/// The environment variable that names the data directory.
+pub const DATA_ENV: &str = "AMBIDEX_DATA";
+
+/// Where commands write what they make when not told where (trial stores, primitives, plots):
+/// `AMBIDEX_DATA`, else `$XDG_DATA_HOME/ambidex`, else `~/.local/share/ambidex`, else
+/// `ambidex` in the temporary directory. Never the checkout, so that nothing made lands beside
+/// the shipped files. The directory is not created here.
+pub fn data_dir() -> PathBuf {
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    if let Some(d) = var(DATA_ENV) {
+        return d;
+    }
+    if let Some(x) = var("XDG_DATA_HOME").filter(|p| p.is_absolute()) {
+        return x.join("ambidex");
+    }
+    match var("HOME") {
+        Some(h) => h.join(".local/share/ambidex"),
+        None => std::env::temp_dir().join("ambidex"),
+    }
+}
+
+/// A file under [`data_dir`], its folder created (an error says which folder could not be).
+pub fn data_file(rel: impl AsRef<Path>) -> std::io::Result<PathBuf> {
+    let p = data_dir().join(rel);
+    if let Some(dir) = p.parent() {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| std::io::Error::new(e.kind(), format!("cannot create {}: {e}", dir.display())))?;
+    }
+    Ok(p)
+}
+
 /// The environment variable that names the root.
 pub const ROOT_ENV: &str = "AMBIDEX_ROOT";
 

@@ -102,3 +102,46 @@ fn model_o_explore_collect_eval_primitives() {
     assert_eq!(f.object_shape, "sphere");
     assert_eq!(f.synergy_sets[0].components[0].len(), 4);
 }
+
+/// Without `--db` and `--out`, what the commands make goes to the data directory
+/// (`AMBIDEX_DATA`), not beside the shipped files of the checkout.
+#[test]
+fn default_outputs_go_to_the_data_directory_not_the_checkout() {
+    let dir = TempDir::new("adaptive-data");
+    let data = dir.join("data");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shipped = root.join("skills/primitives/t42_pp.yaml");
+    let before = std::fs::read(&shipped).unwrap();
+    let listing = |d: &std::path::Path| {
+        let mut v: Vec<_> = std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        v.sort();
+        v
+    };
+    let shipped_dir = listing(&root.join("skills/primitives"));
+    let strays = ["adaptive_trials.sqlite", "adaptive_primitives.png"];
+    let strays_before: Vec<bool> = strays.iter().map(|f| root.join(f).exists()).collect();
+    for args in [
+        vec!["explore", "--trials", "30"],
+        vec!["collect", "--limit", "30"],
+        vec!["primitives", "--skip-ranges"],
+        vec!["plot"],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambidex"))
+            .arg("adaptive")
+            .args(&args)
+            .args(["--hand", "t42_pp", "--diameter-mm", "30"])
+            .current_dir(root)
+            .env("AMBIDEX_DATA", &data)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert!(data.join("adaptive_trials.sqlite").is_file());
+    let made = ambidex::adaptive::primitives::SynergyLibrary::load(&data.join("primitives/t42_pp.yaml")).unwrap();
+    assert_eq!(made.hand, "t42_pp");
+    assert!(data.join("plots/adaptive_primitives.png").is_file());
+    assert_eq!(std::fs::read(&shipped).unwrap(), before, "the shipped library was overwritten");
+    assert_eq!(listing(&root.join("skills/primitives")), shipped_dir);
+    let strays_after: Vec<bool> = strays.iter().map(|f| root.join(f).exists()).collect();
+    assert_eq!(strays_after, strays_before, "a default output was written into the checkout");
+}

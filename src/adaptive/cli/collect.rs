@@ -21,7 +21,7 @@ pub(super) fn run(
     tracker_jitter_deg: f64,
 ) -> anyhow::Result<i32> {
     let s = setup(&common)?;
-    let mut store = TrialStore::open(&common.db)?;
+    let mut store = TrialStore::open(&common.db_path()?)?;
     let hid = store.hand_id(&s.model.hand)?;
     for d in diameter_mm {
         let start = start_for(&s, d)?;
@@ -31,7 +31,7 @@ pub(super) fn run(
             anyhow::bail!(
                 "no explored trials for {} / {d} mm in {}: run `ambidex adaptive explore` first",
                 s.model.hand,
-                common.db.display()
+                common.db_path()?.display()
             );
         }
         if let Some(l) = limit {

@@ -22,7 +22,7 @@ pub(super) fn run(
     json: bool,
 ) -> anyhow::Result<i32> {
     let s = setup(&common)?;
-    let store = TrialStore::open(&common.db)?;
+    let store = TrialStore::open(&common.db_path()?)?;
     let (mut trials, _) = load(&s, &store, &common, diameter_mm, TrialSource::Experiment)?;
     if let Some(l) = limit {
         trials.truncate(l);

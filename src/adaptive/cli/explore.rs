@@ -20,7 +20,7 @@ pub(super) fn run(
     if let Some(m) = lock_motors.iter().find(|m| **m >= s.model.motors.len()) {
         anyhow::bail!("--lock-motors {m}: hand '{}' has {} motors", s.model.hand, s.model.motors.len());
     }
-    let mut store = TrialStore::open(&common.db)?;
+    let mut store = TrialStore::open(&common.db_path()?)?;
     let hid = store.upsert_hand(&s.model.hand, s.model.motors.len(), &s.yaml)?;
     let params = ExploreParams {
         stability_threshold,

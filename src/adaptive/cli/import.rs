@@ -9,7 +9,7 @@ pub(super) fn run(common: Common, diameter_mm: f64, csv: PathBuf) -> anyhow::Res
     let dir = common.config_dir.clone().unwrap_or_else(HandModel::default_dir);
     let model = HandModel::load_named(&dir, &common.hand)?;
     let yaml = std::fs::read_to_string(dir.join(format!("{}.yaml", common.hand)))?;
-    let mut store = TrialStore::open(&common.db)?;
+    let mut store = TrialStore::open(&common.db_path()?)?;
     let hid = store.upsert_hand(&model.hand, model.motors.len(), &yaml)?;
     let shape = if model.kind == HandKind::Spatial { "sphere" } else { "cylinder" };
     let oid = store.object_id(shape, diameter_mm * 1e-3)?;

@@ -29,12 +29,23 @@ pub struct Common {
     /// Directory of hand files.
     #[arg(long)]
     pub config_dir: Option<PathBuf>,
-    /// Trials database (SQLite).
-    #[arg(long, default_value = "adaptive_trials.sqlite")]
-    pub db: PathBuf,
+    /// Trials database (SQLite); default: adaptive_trials.sqlite in the data directory
+    /// (AMBIDEX_DATA, else ~/.local/share/ambidex).
+    #[arg(long)]
+    pub db: Option<PathBuf>,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+impl Common {
+    /// The trials database: `--db`, else adaptive_trials.sqlite in the data directory (created).
+    pub fn db_path(&self) -> anyhow::Result<PathBuf> {
+        match &self.db {
+            Some(p) => Ok(p.clone()),
+            None => Ok(crate::assets::data_file("adaptive_trials.sqlite")?),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -136,7 +147,8 @@ Example: ambidex adaptive primitives --hand t42_pp --diameter-mm 30,50,70,90 --d
         diameter_mm: Vec<f64>,
         #[arg(long, value_enum, default_value = "experiment")]
         source: Source,
-        /// Output file (default skills/primitives/HAND.yaml).
+        /// Output file (default: primitives/HAND.yaml in the data directory, AMBIDEX_DATA or
+        /// ~/.local/share/ambidex; the shipped library is skills/primitives/HAND.yaml).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not measure the ranges of object motion (Table II), which drives every component
@@ -156,8 +168,9 @@ Example: ambidex adaptive plot --hand t42_pp --diameter-mm 50 --db trials.sqlite
         diameter_mm: f64,
         #[arg(long, value_enum, default_value = "experiment")]
         source: Source,
-        #[arg(long, default_value = "adaptive_primitives.png")]
-        out: PathBuf,
+        /// Output PNG (default: plots/adaptive_primitives.png in the data directory).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Execute one primitive from skills/primitives/HAND.yaml on the simulated or the real hand.
     #[command(long_about = "Plan a primitive (synergy set, component, amplitude) from the grasp start \

@@ -9,9 +9,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::PathBuf;
 
-pub(super) fn run(common: Common, diameter_mm: f64, source: Source, out: PathBuf) -> anyhow::Result<i32> {
+pub(super) fn run(common: Common, diameter_mm: f64, source: Source, out: Option<PathBuf>) -> anyhow::Result<i32> {
+    let out = match out {
+        Some(p) => p,
+        None => crate::assets::data_file("plots/adaptive_primitives.png")?,
+    };
     let s = setup(&common)?;
-    let store = TrialStore::open(&common.db)?;
+    let store = TrialStore::open(&common.db_path()?)?;
     let (trials, g) = load(&s, &store, &common, diameter_mm, source.into())?;
     let mut rng = ChaCha8Rng::seed_from_u64(common.seed);
     let file = extract_synergies(

@@ -34,7 +34,7 @@ pub(super) fn run(
     skip_ranges: bool,
 ) -> anyhow::Result<i32> {
     let s = setup(common)?;
-    let store = TrialStore::open(&common.db)?;
+    let store = TrialStore::open(&common.db_path()?)?;
     let mut files = Vec::new();
     for &d in diameters {
         let (trials, start) = load(&s, &store, common, d, source)?;
@@ -121,13 +121,16 @@ pub(super) fn run(
             f.synergy_sets.iter().map(|set| format!("{}-PC1 {:.4?}", set.name, set.components[0])).collect();
         println!("{:>6.0} mm  {}", f.object_diameter_m * 1e3, pcs.join("  "));
     }
-    let path =
-        out.unwrap_or_else(|| crate::assets::resolve(format!("skills/primitives/{}.yaml", s.model.hand)));
+    // Not into the shipped library of the checkout: a data directory, unless told where.
+    let path = match out {
+        Some(p) => p,
+        None => crate::assets::data_file(format!("primitives/{}.yaml", s.model.hand))?,
+    };
     if let Some(p) = path.parent() {
         std::fs::create_dir_all(p)?;
     }
     let lib = SynergyLibrary { hand: s.model.hand.clone(), sizes: files };
     std::fs::write(&path, serde_yaml::to_string(&lib)?)?;
-    println!("\nwrote {}", path.display());
+    println!("\nwrote {} (use it with `adaptive run --primitives` or the adaptive node's `primitives`)", path.display());
     Ok(0)
 }

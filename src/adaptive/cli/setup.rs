@@ -134,7 +134,7 @@ pub(super) fn load(
             source.as_str(),
             s.model.hand,
             s.shape(),
-            common.db.display()
+            common.db_path()?.display()
         );
     }
     Ok((trials, start_for(s, diameter_mm)?))
