@@ -1,5 +1,9 @@
 //! Pictures of a chart: Graphviz dot (nested states as clusters, parallel regions dashed),
 //! Mermaid `stateDiagram-v2`, and SVG through the `dot` program when it is installed.
+//!
+//! A state's box shows what it does, under its id: the skills it invokes (`⚙ hand.grasp
+//! {prototype: power}`), its entry and exit actions (`entry / say "…"`); every compound state
+//! has its initial arrow, from a dot inside it; a final state says its outcome.
 
 use super::model::*;
 use std::fmt::Write;
@@ -19,6 +23,85 @@ fn label(t: &Transition) -> String {
     s
 }
 
+/// At most `n` characters of `s`, with `…` when cut.
+fn clip(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        format!("{}…", s.chars().take(n - 1).collect::<String>())
+    }
+}
+
+fn value_text(v: &ValueSpec) -> String {
+    match v {
+        ValueSpec::Literal(serde_json::Value::String(s)) => s.clone(),
+        ValueSpec::Literal(l) => l.to_string(),
+        ValueSpec::Expr(e) => e.source.clone(),
+    }
+}
+
+fn action_text(a: &Action) -> String {
+    match &a.kind {
+        ActionKind::Raise { event } => format!("raise {event}"),
+        ActionKind::Send { event, target, .. } => match target {
+            Some(t) => format!("send {event} to {t}"),
+            None => format!("send {event}"),
+        },
+        ActionKind::Cancel { id } => format!("cancel {id}"),
+        ActionKind::Assign { location, value } => format!("{location} = {}", value_text(value)),
+        ActionKind::Log { label, value } => match label {
+            Some(l) => format!("log {l}: {}", value_text(value)),
+            None => format!("log {}", value_text(value)),
+        },
+        ActionKind::If { branches, .. } => {
+            format!("if {} …", branches.first().map(|(c, _)| c.source.as_str()).unwrap_or(""))
+        }
+        ActionKind::Say { text } => format!("say \"{text}\""),
+    }
+}
+
+/// What a state does, one line each: invoked skills, entry and exit actions, its outcome.
+pub fn state_lines(st: &State) -> Vec<String> {
+    let mut out = Vec::new();
+    for inv in &st.invokes {
+        let with: Vec<String> = inv.with.iter().map(|(k, _, v)| format!("{k}: {}", value_text(v))).collect();
+        let args = if with.is_empty() { String::new() } else { format!("{{{}}}", with.join(", ")) };
+        let one_line = format!("⚙ {} {args}", inv.skill);
+        if args.is_empty() || one_line.chars().count() <= 56 {
+            out.push(one_line.trim_end().to_string());
+        } else {
+            out.push(format!("⚙ {}", inv.skill));
+            out.push(clip(&format!("    {args}"), 64));
+        }
+    }
+    for a in &st.entry {
+        out.push(clip(&format!("entry / {}", action_text(a)), 48));
+    }
+    for a in &st.exit {
+        out.push(clip(&format!("exit / {}", action_text(a)), 48));
+    }
+    if st.kind == StateKind::Final {
+        if let Some(o) = st.outcome {
+            out.push(format!("({})", o.as_str()));
+        }
+    }
+    out
+}
+
+/// A dot label: the id centred, then the state's lines left-aligned.
+fn dot_label(st: &State) -> String {
+    let mut l = esc(&st.id);
+    let lines = state_lines(st);
+    if !lines.is_empty() {
+        l.push_str("\\n");
+        for line in lines {
+            l.push_str(&esc(&line));
+            l.push_str("\\l");
+        }
+    }
+    l
+}
+
 fn esc(s: &str) -> String {
     s.replace('\\', "\\\\").replace('"', "\\\"")
 }
@@ -30,38 +113,47 @@ fn node_name(c: &Chart, s: StateIdx) -> String {
 /// Graphviz dot. Compound states are clusters; edges into a cluster end at its anchor point.
 pub fn to_dot(c: &Chart) -> String {
     let mut o = String::new();
-    let _ = writeln!(o, "digraph \"{}\" {{\n  compound=true; rankdir=LR; node [shape=box, style=rounded, fontname=Helvetica]; edge [fontname=Helvetica, fontsize=10];", esc(&c.name));
+    let _ = writeln!(o, "digraph \"{}\" {{\n  compound=true; rankdir=LR; fontname=Helvetica; node [shape=box, style=rounded, fontname=Helvetica]; edge [fontname=Helvetica, fontsize=10];", esc(&c.name));
     let _ = writeln!(o, "  \"__start\" [shape=point, width=0.15];");
     fn emit(c: &Chart, s: StateIdx, depth: usize, o: &mut String) {
         let st = &c.states[s];
         let pad = "  ".repeat(depth + 1);
         if st.children.is_empty() {
             let shape = match st.kind {
-                StateKind::Final => "shape=doublecircle, style=\"\"".to_string(),
+                StateKind::Final => {
+                    let failure = st.outcome == Some(Outcome::Failure);
+                    // A double-bordered box: a circle grows with its label.
+                    format!(
+                        "peripheries=2, style=\"rounded{}\", label=\"{}\"{}",
+                        if failure { ",bold" } else { "" },
+                        dot_label(st),
+                        if failure { ", color=firebrick" } else { "" }
+                    )
+                }
                 StateKind::History(HistoryKind::Shallow) => {
                     "shape=circle, style=\"\", label=\"H\"".to_string()
                 }
                 StateKind::History(HistoryKind::Deep) => "shape=circle, style=\"\", label=\"H*\"".to_string(),
-                _ => format!("label=\"{}\"", esc(&st.id)),
+                _ => format!("label=\"{}\"", dot_label(st)),
             };
-            let extra = if matches!(st.kind, StateKind::Final) {
-                format!(", label=\"{}\"", esc(&st.id))
-            } else {
-                String::new()
-            };
-            let _ = writeln!(o, "{pad}{} [{shape}{extra}];", node_name(c, s));
+            let _ = writeln!(o, "{pad}{} [{shape}];", node_name(c, s));
             return;
         }
         let par = st.kind == StateKind::Parallel;
         let _ = writeln!(o, "{pad}subgraph \"cluster_{}\" {{", esc(&st.id));
+        let mut title = st.clone();
+        title.id = format!("{}{}", st.id, if par { " (parallel)" } else { "" });
         let _ = writeln!(
             o,
-            "{pad}  label=\"{}{}\"; style={};",
-            esc(&st.id),
-            if par { " (parallel)" } else { "" },
+            "{pad}  label=\"{}\"; labeljust=l; style={};",
+            dot_label(&title),
             if par { "dashed" } else { "rounded" }
         );
         let _ = writeln!(o, "{pad}  {} [shape=point, style=invis, width=0];", node_name(c, s));
+        if !par {
+            // The initial arrow of a compound state: from a dot inside it to its initial child.
+            let _ = writeln!(o, "{pad}  \"__init_{}\" [shape=point, width=0.1];", esc(&st.id));
+        }
         for &ch in &st.children {
             emit(c, ch, depth + 1, o);
         }
@@ -89,7 +181,30 @@ pub fn to_dot(c: &Chart) -> String {
         .and_then(|t| c.index_of(&t.name))
         .or_else(|| c.states[ROOT].children.first().copied());
     if let Some(f) = first {
-        let _ = writeln!(o, "  \"__start\" -> {};", node_name(c, f));
+        let lhead = if c.states[f].children.is_empty() {
+            String::new()
+        } else {
+            format!(" [lhead=\"cluster_{}\"]", esc(&c.states[f].id))
+        };
+        let _ = writeln!(o, "  \"__start\" -> {}{lhead};", node_name(c, f));
+    }
+    for (i, st) in c.states.iter().enumerate().skip(1) {
+        if st.children.is_empty() || st.kind == StateKind::Parallel {
+            continue;
+        }
+        let init = st
+            .initial
+            .first()
+            .and_then(|t| c.index_of(&t.name))
+            .or_else(|| st.children.iter().copied().find(|&x| !matches!(c.states[x].kind, StateKind::History(_))));
+        if let Some(to) = init {
+            let lhead = if c.states[to].children.is_empty() {
+                String::new()
+            } else {
+                format!(" [lhead=\"cluster_{}\"]", esc(&c.states[to].id))
+            };
+            let _ = writeln!(o, "  \"__init_{}\" -> {}{lhead};", esc(&c.states[i].id), node_name(c, to));
+        }
     }
     for (s, t) in c.transitions() {
         if s == ROOT {
@@ -163,6 +278,15 @@ pub fn to_mermaid(c: &Chart) -> String {
         }
     }
     emit(c, ROOT, 0, &mut o);
+    for st in c.states.iter().skip(1) {
+        // Mermaid shows descriptions on simple states only.
+        if matches!(st.kind, StateKind::History(_)) || !st.children.is_empty() {
+            continue;
+        }
+        for line in state_lines(st) {
+            let _ = writeln!(o, "  {} : {}", mid(&st.id), line.replace(':', "#58;"));
+        }
+    }
     for (s, t) in c.transitions() {
         let lbl = label(t);
         let tail = if lbl.is_empty() { String::new() } else { format!(" : {}", lbl.replace(':', "#58;")) };

@@ -1,5 +1,7 @@
-//! Chart model → YAML text (used by `ambidex chart import`). States are block mappings;
-//! transitions, actions and values are written in JSON flow style, which is valid YAML.
+//! Chart model → YAML text (used by `ambidex chart import`), written as a person would: block
+//! mappings and lists, with short values (a target, `{ target: b, guard: "n > 2" }`) on one
+//! line in YAML flow style, plain scalars where YAML reads them back as the same string, and
+//! the shorthands `on_done`, `on_error` and `after` where they apply.
 //! Mappings whose order is document order (states, `on`, `after`, `data`) are kept in
 //! ordered vectors ([`Y::Map`]), so nothing depends on serde_json's map ordering; the loader
 //! does not depend on key order inside transitions and actions.
@@ -8,14 +10,66 @@ use super::duration::format_duration_ms;
 use super::model::*;
 use serde_json::{json, Map, Value};
 
-/// A YAML node to write: an ordered block mapping, or a value written in flow style.
+/// A YAML node to write: an ordered block mapping, a block list, or a value on one line.
 enum Y {
     Map(Vec<(String, Y)>),
+    Seq(Vec<Y>),
     Flow(Value),
 }
 
+/// Values longer than this on one line are written as block mappings and lists.
+const FLOW_WIDTH: usize = 72;
+
 fn put(m: &mut Vec<(String, Y)>, k: &str, v: Value) {
-    m.push((k.to_string(), Y::Flow(v)));
+    m.push((k.to_string(), block(v)));
+}
+
+/// A value on one line when it is short, else as blocks (recursively).
+fn block(v: Value) -> Y {
+    if flow(&v, false).len() <= FLOW_WIDTH {
+        return Y::Flow(v);
+    }
+    match v {
+        Value::Object(m) => Y::Map(m.into_iter().map(|(k, v)| (k, block(v))).collect()),
+        Value::Array(a) => Y::Seq(a.into_iter().map(block).collect()),
+        v => Y::Flow(v),
+    }
+}
+
+/// YAML flow style: `{ target: b, guard: "n > 2" }`, `[a, b]`, plain scalars where safe.
+fn flow(v: &Value, in_flow: bool) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(_) | Value::Number(_) => v.to_string(),
+        Value::String(s) => scalar(s, in_flow),
+        Value::Array(a) if a.is_empty() => "[]".into(),
+        Value::Array(a) => format!("[{}]", a.iter().map(|x| flow(x, true)).collect::<Vec<_>>().join(", ")),
+        Value::Object(m) if m.is_empty() => "{}".into(),
+        Value::Object(m) => format!(
+            "{{ {} }}",
+            m.iter().map(|(k, x)| format!("{}: {}", key(k), flow(x, true))).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// A string as a plain scalar where the loader reads it back as the same string, else quoted.
+fn scalar(s: &str, in_flow: bool) -> String {
+    let reads_back = matches!(super::yaml_tree::plain_scalar_json(s), Value::String(ref x) if x == s);
+    let plain = !s.is_empty()
+        && reads_back
+        && s.trim() == s
+        && !s.starts_with(|c: char| "-?:,[]{}#&*!|>'\"%@`=".contains(c))
+        && !s.contains(": ")
+        && !s.contains(" #")
+        && !s.ends_with(':')
+        && !s.chars().any(|c| c.is_control())
+        && !(in_flow && s.contains(|c: char| ",[]{}".contains(c)))
+        && !["yes", "no", "on", "off", "y", "n"].contains(&s.to_ascii_lowercase().as_str());
+    if plain {
+        s.to_string()
+    } else {
+        serde_json::to_string(s).unwrap_or_default()
+    }
 }
 
 pub fn to_yaml(c: &Chart) -> String {
@@ -154,6 +208,21 @@ fn transition(t: &Transition) -> Value {
     Value::Object(m)
 }
 
+/// SCXML's event descriptor match: `*`, the name itself, or a prefix of it by whole tokens
+/// (`done`, `done.invoke`, `done.*`).
+fn descriptor_matches(descriptor: &str, name: &str) -> bool {
+    let d = descriptor.trim_end_matches(".*");
+    descriptor == "*" || name == d || name.starts_with(&format!("{d}."))
+}
+
+/// A grouped transition value, laid out once its group is complete.
+fn reflow(y: Y) -> Y {
+    match y {
+        Y::Flow(v) => block(v),
+        y => y,
+    }
+}
+
 fn children(c: &Chart, s: StateIdx) -> Y {
     Y::Map(c.states[s].children.iter().map(|&ch| (c.states[ch].id.clone(), state(c, ch))).collect())
 }
@@ -167,8 +236,8 @@ fn push_grouped(m: &mut Vec<(String, Y)>, key: String, v: Value) {
             let first = existing.take();
             *existing = Value::Array(vec![first, v]);
         }
-        Some((_, Y::Map(_))) => {}
-        None => put(m, &key, v),
+        Some((_, Y::Map(_) | Y::Seq(_))) => {}
+        None => m.push((key, Y::Flow(v))),
     }
 }
 
@@ -207,27 +276,6 @@ fn state(c: &Chart, s: StateIdx) -> Y {
     if !st.exit.is_empty() {
         put(&mut m, "exit", actions(&st.exit));
     }
-    let mut on = Vec::new();
-    let mut after = Vec::new();
-    let mut always = Vec::new();
-    for t in &st.transitions {
-        if let Some(ms) = t.after_ms {
-            push_grouped(&mut after, format_duration_ms(ms), transition(t));
-        } else if t.events.is_empty() {
-            always.push(transition(t));
-        } else {
-            push_grouped(&mut on, t.events.join(" "), transition(t));
-        }
-    }
-    if !on.is_empty() {
-        m.push(("on".into(), Y::Map(on)));
-    }
-    if !always.is_empty() {
-        put(&mut m, "always", if always.len() == 1 { always.remove(0) } else { Value::Array(always) });
-    }
-    if !after.is_empty() {
-        m.push(("after".into(), Y::Map(after)));
-    }
     if !st.invokes.is_empty() {
         let mut list: Vec<Value> = st
             .invokes
@@ -257,6 +305,63 @@ fn state(c: &Chart, s: StateIdx) -> Y {
         let v = if list.len() == 1 { list.remove(0) } else { Value::Array(list) };
         put(&mut m, "invoke", v);
     }
+    let mut on = Vec::new();
+    let mut after = Vec::new();
+    let mut always = Vec::new();
+    // `on_done` / `on_error`: the completion of a state's one invoke.
+    let mut done = Vec::new();
+    let mut failed = Vec::new();
+    // The shorthand puts the completion's transitions after the others (as the loader reads
+    // them), so it is used only when no other transition of the state takes the same event.
+    let sole = match st.invokes.as_slice() {
+        [one] => {
+            let takes = |name: &str| {
+                st.transitions
+                    .iter()
+                    .filter(|t| t.events.len() != 1 || t.events[0] != name)
+                    .any(|t| t.events.iter().any(|d| descriptor_matches(d, name)))
+            };
+            let id = one.id.as_str();
+            Some((id, !takes(&format!("done.invoke.{id}")), !takes(&format!("error.invoke.{id}"))))
+        }
+        _ => None,
+    };
+    for t in &st.transitions {
+        let completion = |prefix: &str| match (sole, t.events.as_slice()) {
+            (Some((id, done_ok, error_ok)), [e]) => {
+                let ok = if prefix == "done.invoke." { done_ok } else { error_ok };
+                ok && t.after_ms.is_none() && e.strip_prefix(prefix) == Some(id)
+            }
+            _ => false,
+        };
+        if completion("done.invoke.") {
+            done.push(transition(t));
+        } else if completion("error.invoke.") {
+            failed.push(transition(t));
+        } else if let Some(ms) = t.after_ms {
+            push_grouped(&mut after, format_duration_ms(ms), transition(t));
+        } else if t.events.is_empty() {
+            always.push(transition(t));
+        } else {
+            push_grouped(&mut on, t.events.join(" "), transition(t));
+        }
+    }
+    let one_or_list = |mut v: Vec<Value>| if v.len() == 1 { v.remove(0) } else { Value::Array(v) };
+    if !done.is_empty() {
+        put(&mut m, "on_done", one_or_list(done));
+    }
+    if !failed.is_empty() {
+        put(&mut m, "on_error", one_or_list(failed));
+    }
+    if !on.is_empty() {
+        m.push(("on".into(), Y::Map(on.into_iter().map(|(k, y)| (k, reflow(y))).collect())));
+    }
+    if !always.is_empty() {
+        put(&mut m, "always", if always.len() == 1 { always.remove(0) } else { Value::Array(always) });
+    }
+    if !after.is_empty() {
+        m.push(("after".into(), Y::Map(after.into_iter().map(|(k, y)| (k, reflow(y))).collect())));
+    }
     if !st.children.is_empty() {
         m.push(("states".into(), children(c, s)));
     }
@@ -284,10 +389,33 @@ fn emit(m: &[(String, Y)], indent: usize, out: &mut String) {
                 out.push_str(&format!("{pad}{}:\n", key(k)));
                 emit(inner, indent + 2, out);
             }
-            Y::Flow(Value::Null) => out.push_str(&format!("{pad}{}:\n", key(k))),
-            Y::Flow(v) => {
-                out.push_str(&format!("{pad}{}: {}\n", key(k), serde_json::to_string(v).unwrap_or_default()))
+            Y::Seq(items) => {
+                out.push_str(&format!("{pad}{}:\n", key(k)));
+                emit_seq(items, indent + 2, out);
             }
+            Y::Flow(Value::Null) => out.push_str(&format!("{pad}{}:\n", key(k))),
+            Y::Flow(v) => out.push_str(&format!("{pad}{}: {}\n", key(k), flow(v, false))),
+        }
+    }
+}
+
+/// A block list: `- value`, or `- key: ...` with the rest of the mapping under it.
+fn emit_seq(items: &[Y], indent: usize, out: &mut String) {
+    let pad = " ".repeat(indent);
+    for y in items {
+        match y {
+            Y::Map(inner) if !inner.is_empty() => {
+                let mut first = String::new();
+                emit(&inner[..1], indent + 2, &mut first);
+                out.push_str(&format!("{pad}- {}", first.trim_start()));
+                emit(&inner[1..], indent + 2, out);
+            }
+            Y::Map(_) => out.push_str(&format!("{pad}- {{}}\n")),
+            Y::Seq(inner) => {
+                out.push_str(&format!("{pad}-\n"));
+                emit_seq(inner, indent + 2, out);
+            }
+            Y::Flow(v) => out.push_str(&format!("{pad}- {}\n", flow(v, false))),
         }
     }
 }

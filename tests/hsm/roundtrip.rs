@@ -140,7 +140,7 @@ fn final_outcomes_round_trip() {
     let back = load_str(&xml, "x.scxml", SourceFormat::Scxml, None).unwrap_or_else(|e| panic!("{e}")).chart;
     assert_eq!(outcome_of(&back, "failed"), Some(Outcome::Failure));
     let yaml = to_yaml(&back);
-    assert!(yaml.contains("final: \"failure\""), "{yaml}");
+    assert!(yaml.contains("final: failure"), "{yaml}");
     let again = load_str(&yaml, "w.yaml", SourceFormat::Yaml, None).unwrap_or_else(|e| panic!("{e}")).chart;
     assert_eq!(outcome_of(&again, "failed"), Some(Outcome::Failure));
     assert_eq!(outcome_of(&again, "done"), Some(Outcome::Success));
