@@ -66,9 +66,11 @@ impl NodeEnv {
         NodeEnv { root: crate::assets::root() }
     }
 
-    /// `path` resolved against the root, unless absolute.
+    /// `path` resolved against the root, unless absolute or a file that exists from the
+    /// current directory (the rule of [`crate::assets::resolve`]: `node hsm --chart my.yaml`
+    /// takes the user's file).
     pub fn resolve(&self, path: &std::path::Path) -> PathBuf {
-        if path.is_absolute() {
+        if path.is_absolute() || path.exists() {
             path.to_path_buf()
         } else {
             self.root.join(path)

@@ -50,7 +50,9 @@ impl TypeEntry {
     }
 }
 
-/// A skill known to a registry: its name and how to move its goal between JSON and the wire.
+/// A skill known to a registry: its name, how to move its goal between JSON and the wire, and
+/// the JSON schemas of its goal, feedback and result (as their JSON appears on the bus tools
+/// and in a chart's `event.data`).
 pub struct SkillEntry {
     pub name: &'static str,
     pub goal_type: &'static str,
@@ -59,12 +61,38 @@ pub struct SkillEntry {
     /// An example goal, shown in help and errors.
     pub goal_example: &'static str,
     goal_from_json: fn(Value) -> Result<Vec<u8>, String>,
+    schemas: fn() -> SkillSchemas,
+}
+
+/// JSON schemas (draft 2020-12, as `schemars` writes them) of a skill and its three types.
+#[derive(Debug, Clone)]
+pub struct SkillSchemas {
+    /// The skill's own schema: its doc comment is the `description`.
+    pub skill: Value,
+    pub goal: Value,
+    pub feedback: Value,
+    pub result: Value,
+}
+
+fn schema_of<T: schemars::JsonSchema>() -> Value {
+    schemars::schema_for!(T).to_value()
 }
 
 impl SkillEntry {
     /// Turns a JSON goal into the encoded goal of this skill.
     pub fn encode_goal(&self, goal: Value) -> Result<Vec<u8>, String> {
         (self.goal_from_json)(goal)
+    }
+
+    /// The JSON schemas of the skill's goal, feedback and result.
+    pub fn schemas(&self) -> SkillSchemas {
+        (self.schemas)()
+    }
+
+    /// The skill's description (the first paragraph of its doc comment), if it has one.
+    pub fn description(&self) -> Option<String> {
+        let s = self.schemas().skill;
+        s.get("description").and_then(Value::as_str).map(|d| d.split("\n\n").next().unwrap_or(d).replace('\n', " "))
     }
 }
 
@@ -102,7 +130,13 @@ impl Registry {
     }
 
     /// Adds a skill and its three types, with an example goal (JSON) for help and errors.
-    pub fn add_skill<S: Skill>(&mut self, goal_example: &'static str) -> &mut Self {
+    pub fn add_skill<S>(&mut self, goal_example: &'static str) -> &mut Self
+    where
+        S: Skill + schemars::JsonSchema,
+        S::Goal: schemars::JsonSchema,
+        S::Feedback: schemars::JsonSchema,
+        S::Result: schemars::JsonSchema,
+    {
         self.add_type::<S::Goal>().add_type::<S::Feedback>().add_type::<S::Result>();
         if !self.skills.iter().any(|s| s.name == S::NAME) {
             self.skills.push(SkillEntry {
@@ -114,6 +148,12 @@ impl Registry {
                 goal_from_json: |value| {
                     let goal: S::Goal = serde_json::from_value(value).map_err(|e| e.to_string())?;
                     Ok(codec::encode(&goal))
+                },
+                schemas: || SkillSchemas {
+                    skill: schema_of::<S>(),
+                    goal: schema_of::<S::Goal>(),
+                    feedback: schema_of::<S::Feedback>(),
+                    result: schema_of::<S::Result>(),
                 },
             });
         }

@@ -200,8 +200,10 @@ impl GlobalArgs {
 const DEFAULT_CELL: &str = include_str!("../../config/cell.yaml");
 
 fn init_tracing(verbose: u8) {
+    // Zenoh's own warnings at shutdown ("sending on a closed channel") and start-up are not the
+    // user's problems; what fails to connect comes back as our own error.
     let default = match verbose {
-        0 => "warn",
+        0 => "warn,zenoh=error",
         1 => "info,zenoh=warn",
         _ => "debug,zenoh=info",
     };
@@ -392,7 +394,7 @@ async fn demo_hello(global: &GlobalArgs, cell: &CellConfig, args: &DemoArgs) -> 
             crate::bus::skill::GoalEvent::Done(r) => {
                 println!(
                     "  spoke {:.2} s to {}{}",
-                    r.spoken_s,
+                    r.utterance_s,
                     r.output,
                     r.wav.as_deref().map(|w| format!(" ({w})")).unwrap_or_default()
                 );

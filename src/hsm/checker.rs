@@ -4,7 +4,8 @@
 use super::diagnostic::{nearest, Diagnostics, Pos};
 use super::expr::Expr;
 use super::model::*;
-use super::skill_catalogue::SkillCatalogue;
+use super::expr::json_type;
+use super::skill_catalogue::{error_fields, lookup, mismatches, FieldType, Fields, SkillCatalogue};
 use std::collections::{HashMap, HashSet};
 
 pub fn check(chart: &Chart, catalogue: Option<&SkillCatalogue>, d: &mut Diagnostics) {
@@ -337,15 +338,28 @@ impl<'a> Checker<'a> {
     }
 
     fn skills(&mut self, cat: &SkillCatalogue) {
+        let var_types = self.variable_types(cat);
+        let var = |v: &str| var_types.get(v).copied().unwrap_or(FieldType::Any);
         for s in &self.chart.states {
             for inv in &s.invokes {
                 let Some(spec) = cat.skills.get(&inv.skill) else {
                     let hint = nearest(&inv.skill, cat.skills.keys().map(String::as_str));
-                    self.d.error_hint(
-                        inv.skill_pos,
-                        format!("skill `{}` is not in the skill catalogue", inv.skill),
-                        hint,
-                    );
+                    if cat.complete {
+                        self.d.error_hint(
+                            inv.skill_pos,
+                            format!("skill `{}` is not served by this build nor in the skill catalogue", inv.skill),
+                            hint,
+                        );
+                    } else {
+                        self.d.warning(
+                            inv.skill_pos,
+                            format!(
+                                "skill `{}` is not served by this build{}; give the catalogue that declares it with --skills to check its goal",
+                                inv.skill,
+                                hint.map(|h| format!(" (did you mean `{h}`?)")).unwrap_or_default()
+                            ),
+                        );
+                    }
                     continue;
                 };
                 for (name, pos, value) in &inv.with {
@@ -358,9 +372,28 @@ impl<'a> Checker<'a> {
                         );
                         continue;
                     };
-                    let ValueSpec::Literal(v) = value else {
-                        continue;
+                    let v = match value {
+                        ValueSpec::Literal(v) => v,
+                        ValueSpec::Expr(e) => {
+                            let found = e.static_type(&var);
+                            if !field.ty.admits(found) {
+                                self.d.error(
+                                    *pos,
+                                    format!(
+                                        "goal field `{name}` of skill `{}` must be {}, but `{}` gives {}",
+                                        inv.skill,
+                                        field.ty.name(),
+                                        e.source,
+                                        found.name()
+                                    ),
+                                );
+                            }
+                            continue;
+                        }
                     };
+                    if v.is_null() && field.nullable {
+                        continue;
+                    }
                     if !field.ty.accepts(v) {
                         self.d.error(
                             *pos,
@@ -387,6 +420,10 @@ impl<'a> Checker<'a> {
                                 hint,
                             );
                         }
+                    } else if let Some(inner) = &field.fields {
+                        for m in mismatches(inner, v, name) {
+                            self.d.error(*pos, format!("goal of skill `{}`: {m}", inv.skill));
+                        }
                     }
                 }
                 for (fname, f) in &spec.goal {
@@ -399,6 +436,146 @@ impl<'a> Checker<'a> {
                 }
             }
         }
+        self.event_data_reads(cat);
+    }
+
+    /// What `event.data` holds in a transition, where its events say: the result of the skill
+    /// of `done.invoke.ID`, its feedback for `feedback.invoke.ID`, the failure for
+    /// `error.invoke.ID`. `None` where it is not known or the events disagree.
+    fn event_fields(&self, tr: &Transition, cat: &SkillCatalogue) -> Option<(Fields, String)> {
+        let mut found: Option<(Fields, String)> = None;
+        for ev in &tr.events {
+            let (fields, what) = if let Some(id) = ev.strip_prefix("error.invoke.") {
+                self.invoke_skill(id)?;
+                (error_fields(), format!("the failure of invoke `{id}` ({ev})"))
+            } else {
+                let (id, feedback) = match (ev.strip_prefix("done.invoke."), ev.strip_prefix("feedback.invoke.")) {
+                    (Some(id), _) => (id, false),
+                    (_, Some(id)) => (id, true),
+                    _ => return None,
+                };
+                let skill = self.invoke_skill(id)?;
+                let spec = cat.skills.get(skill)?;
+                let fields = if feedback { spec.feedback.clone()? } else { spec.result.clone()? };
+                let part = if feedback { "feedback" } else { "result" };
+                (fields, format!("the {part} of `{skill}` ({ev})"))
+            };
+            match &found {
+                Some((f, _)) if *f != fields => return None,
+                Some(_) => {}
+                None => found = Some((fields, what)),
+            }
+        }
+        found
+    }
+
+    /// The skill invoked under `id` (an exact id, no wildcard).
+    fn invoke_skill(&self, id: &str) -> Option<&'a str> {
+        if id.contains('*') {
+            return None;
+        }
+        self.chart.states.iter().flat_map(|s| &s.invokes).find(|i| i.id == id).map(|i| i.skill.as_str())
+    }
+
+    /// Guards and actions that read a field of `event.data` that the event cannot carry.
+    fn event_data_reads(&mut self, cat: &SkillCatalogue) {
+        for s in &self.chart.states {
+            for tr in &s.transitions {
+                let Some((fields, what)) = self.event_fields(tr, cat) else {
+                    continue;
+                };
+                let mut exprs: Vec<(&Expr, &str)> = Vec::new();
+                if let Some(g) = &tr.guard {
+                    exprs.push((g, "guard"));
+                }
+                let mut assigned = Vec::new();
+                collect_exprs(&tr.actions, &mut exprs, &mut assigned);
+                for (e, kind) in exprs {
+                    for v in e.variables() {
+                        let Some(path) = v.strip_prefix("event.data.") else {
+                            continue;
+                        };
+                        let parts: Vec<&str> = path.split('.').collect();
+                        if let Err(why) = lookup(&fields, &parts) {
+                            self.d.error(
+                                e.pos,
+                                format!("{kind} `{}` reads `{v}`, but {what} {why}", e.source),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The type of each variable: its initial value's, joined with what every assignment
+    /// stores (`any` where they disagree or cannot be told).
+    fn variable_types(&self, cat: &SkillCatalogue) -> HashMap<String, FieldType> {
+        let mut types: HashMap<String, FieldType> = HashMap::new();
+        for dd in &self.chart.data {
+            let mut flat = vec![(dd.name.clone(), &dd.value)];
+            let mut i = 0;
+            while i < flat.len() {
+                if let serde_json::Value::Object(o) = flat[i].1 {
+                    let base = flat[i].0.clone();
+                    flat.extend(o.iter().map(|(k, v)| (format!("{base}.{k}"), v)));
+                }
+                i += 1;
+            }
+            for (name, v) in flat {
+                types.insert(name, json_type(v));
+            }
+        }
+        // Assignments, with the event data their transition carries.
+        let mut stores: Vec<(&str, &ValueSpec, Option<Fields>)> = Vec::new();
+        for s in &self.chart.states {
+            let mut plain = Vec::new();
+            collect_exprs(&s.entry, &mut Vec::new(), &mut plain);
+            collect_exprs(&s.exit, &mut Vec::new(), &mut plain);
+            stores.extend(plain.into_iter().map(|(l, v)| (l, v, None)));
+            for tr in &s.transitions {
+                let fields = self.event_fields(tr, cat).map(|(f, _)| f);
+                let mut assigned = Vec::new();
+                collect_exprs(&tr.actions, &mut Vec::new(), &mut assigned);
+                stores.extend(assigned.into_iter().map(|(l, v)| (l, v, fields.clone())));
+            }
+        }
+        for _ in 0..4 {
+            let mut changed = false;
+            for (loc, value, fields) in &stores {
+                let found = match value {
+                    ValueSpec::Literal(v) => json_type(v),
+                    ValueSpec::Expr(e) => e.static_type(&|v| {
+                        if let (Some(path), Some(f)) = (v.strip_prefix("event.data."), fields) {
+                            let parts: Vec<&str> = path.split('.').collect();
+                            return match lookup(f, &parts) {
+                                Ok(Some(field)) if !field.nullable => field.ty,
+                                _ => FieldType::Any,
+                            };
+                        }
+                        types.get(v).copied().unwrap_or(FieldType::Any)
+                    }),
+                };
+                let joined = match types.get(*loc).copied() {
+                    None => found,
+                    Some(t) if t == found => t,
+                    Some(FieldType::Integer | FieldType::Number)
+                        if matches!(found, FieldType::Integer | FieldType::Number) =>
+                    {
+                        FieldType::Number
+                    }
+                    Some(_) => FieldType::Any,
+                };
+                if types.get(*loc) != Some(&joined) {
+                    types.insert(loc.to_string(), joined);
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        types
     }
 
     /// Warns about states that no initial, default entry or transition can enter.
@@ -458,6 +635,44 @@ impl<'a> Checker<'a> {
                     ),
                 );
             }
+        }
+    }
+}
+
+/// The expressions of some actions (with what they are, for messages), and the assignments
+/// (location, value) among them.
+fn collect_exprs<'c>(
+    acts: &'c [Action],
+    exprs: &mut Vec<(&'c Expr, &'static str)>,
+    assigned: &mut Vec<(&'c str, &'c ValueSpec)>,
+) {
+    for a in acts {
+        match &a.kind {
+            ActionKind::Assign { location, value } => {
+                assigned.push((location, value));
+                if let ValueSpec::Expr(e) = value {
+                    exprs.push((e, "assignment"));
+                }
+            }
+            ActionKind::Log { value: ValueSpec::Expr(e), .. } => exprs.push((e, "log expression")),
+            ActionKind::Send { delay, data, .. } => {
+                if let Some(Delay::Expr(e)) = delay {
+                    exprs.push((e, "delay expression"));
+                }
+                for (_, v) in data {
+                    if let ValueSpec::Expr(e) = v {
+                        exprs.push((e, "send data"));
+                    }
+                }
+            }
+            ActionKind::If { branches, otherwise } => {
+                for (c, body) in branches {
+                    exprs.push((c, "condition"));
+                    collect_exprs(body, exprs, assigned);
+                }
+                collect_exprs(otherwise, exprs, assigned);
+            }
+            _ => {}
         }
     }
 }

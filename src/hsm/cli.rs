@@ -3,7 +3,8 @@
 //! [`Command`] is a `clap::Subcommand` enum; [`run`] returns the process exit code.
 
 use super::duration::parse_duration_ms;
-use super::load::{load_catalogue, load_file};
+use super::load::load_file;
+use super::node::catalogue_with;
 use super::sim::{run_simulated, Script};
 use anyhow::Context;
 use clap::{Subcommand, ValueEnum};
@@ -21,12 +22,13 @@ pub enum RenderFormat {
 pub enum Command {
     /// Check charts: every problem with file:line:col; exit 1 on any error.
     #[command(
-        long_about = "Check YAML (or .scxml) statecharts and report every problem with file, line and column.\n\nExample:\n  ambidex chart check statecharts/examples/pick_and_place.yaml --skills skills/catalogue.yaml"
+        long_about = "Check YAML (or .scxml) statecharts and report every problem with file, line and column.\nInvokes of the skills this build serves are checked against their wire types: goal fields, and what guards and assignments read of `event.data` in `done.invoke.ID`, `feedback.invoke.ID` and `error.invoke.ID`. With --skills, the catalogue adds the skills served elsewhere, and any other skill is an error.\n\nExample:\n  ambidex chart check statecharts/examples/pick_and_place.yaml --skills skills/catalogue.yaml"
     )]
     Check {
         #[arg(value_parser = crate::assets::path_arg, required = true)]
         files: Vec<PathBuf>,
-        /// Skill catalogue (YAML) to check invoked skills and their `with:` arguments against.
+        /// Skill catalogue (YAML) of the skills served outside this build; with it, a skill in
+        /// neither is an error.
         #[arg(value_parser = crate::assets::path_arg, long)]
         skills: Option<PathBuf>,
         /// Print diagnostics as JSON lines.
@@ -35,7 +37,7 @@ pub enum Command {
     },
     /// Run a chart headless on simulated time and print the final configuration.
     #[command(
-        long_about = "Run a chart headless on simulated time (delays elapse at once, in order), feeding events from a script of `at TIME EVENT [JSON]` lines; invoked skills complete per `skill NAME done|error [after DURATION] [JSON]` lines (default: done after 1s).\nExit 0 when a top-level final state is reached, 1 when not, 2 on a load error.\n\nExample:\n  ambidex chart run statecharts/examples/traffic_light.yaml --events events.txt --max-time 5m --json"
+        long_about = "Run a chart headless on simulated time (delays elapse at once, in order), feeding events from a script of `at TIME EVENT [JSON]` lines; invoked skills complete per `skill NAME done|error [after DURATION] [JSON]` lines (default: done after 1s, with no data).\nThe chart is checked as `chart check` does (with --skills, against that catalogue too), and each `skill` line's JSON against the skill's result type (`done`) or the failure's fields `error` and `kind` (`error`).\nExit 0 when a success final state is reached, 1 for a failure final state or none, 2 on a load error.\n\nExample:\n  ambidex chart run statecharts/examples/traffic_light.yaml --events events.txt --max-time 5m --json"
     )]
     Run {
         #[arg(value_parser = crate::assets::path_arg)]
@@ -43,12 +45,27 @@ pub enum Command {
         /// Events script.
         #[arg(value_parser = crate::assets::path_arg, long)]
         events: Option<PathBuf>,
+        /// Skill catalogue (YAML) of the skills served outside this build; with it, a skill in
+        /// neither is an error.
+        #[arg(value_parser = crate::assets::path_arg, long)]
+        skills: Option<PathBuf>,
         /// Simulated time limit (e.g. 90s, 10m). Default 1h.
         #[arg(long, default_value = "1h")]
         max_time: String,
         /// Print each macrostep as a JSON line; the last line is the summary.
         #[arg(long)]
         json: bool,
+    },
+    /// Print the skill catalogue: this build's skills with goal, result and feedback types.
+    #[command(
+        long_about = "Print the skill catalogue as YAML: every skill this build serves, with the goal it takes, the result `done.invoke.ID` carries as `event.data` and the feedback of `feedback.invoke.ID`, all taken from the wire types; with --skills, the skills that catalogue adds.\n\nExample:\n  ambidex chart skills hand.grasp"
+    )]
+    Skills {
+        /// Only these skills.
+        names: Vec<String>,
+        /// Skill catalogue (YAML) to add.
+        #[arg(value_parser = crate::assets::path_arg, long)]
+        skills: Option<PathBuf>,
     },
     /// Draw a chart as Graphviz dot, Mermaid or SVG.
     #[command(
@@ -105,15 +122,12 @@ pub enum Command {
 pub fn run(cmd: Command) -> anyhow::Result<i32> {
     match cmd {
         Command::Check { files, skills, json } => {
-            let cat = match &skills {
-                Some(p) => match load_catalogue(p) {
-                    Ok(c) => Some(c),
-                    Err(e) => {
-                        eprintln!("{e}");
-                        return Ok(1);
-                    }
-                },
-                None => None,
+            let cat = match catalogue_with(skills.as_deref(), skills.is_some()) {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(1);
+                }
             };
             let mut failed = false;
             for f in &files {
@@ -145,14 +159,24 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             }
             Ok(if failed { 1 } else { 0 })
         }
-        Command::Run { file, events, max_time, json } => {
-            let loaded = match load_file(&file, None) {
+        Command::Run { file, events, skills, max_time, json } => {
+            let cat = match catalogue_with(skills.as_deref(), skills.is_some()) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(2);
+                }
+            };
+            let loaded = match load_file(&file, Some(&cat)) {
                 Ok(l) => l,
                 Err(e) => {
                     eprintln!("{e}");
                     return Ok(2);
                 }
             };
+            for w in &loaded.warnings {
+                eprintln!("{w}");
+            }
             let script = match &events {
                 Some(p) => {
                     let text = std::fs::read_to_string(p)
@@ -164,13 +188,25 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                             return Ok(2);
                         }
                     };
-                    match Script::parse(&text, &p.display().to_string()) {
+                    let name = p.display().to_string();
+                    let script = match Script::parse(&text, &name) {
                         Ok(s) => s,
                         Err(e) => {
                             eprintln!("{e}");
                             return Ok(2);
                         }
+                    };
+                    let (errors, warnings) = script.validate(&cat, &name);
+                    for w in warnings {
+                        eprintln!("{w}");
                     }
+                    if !errors.is_empty() {
+                        for e in errors {
+                            eprintln!("{e}");
+                        }
+                        return Ok(2);
+                    }
+                    script
                 }
                 None => Script::default(),
             };
@@ -257,6 +293,31 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             }
             // 0 only for a success final state; a failure final state or none reached is 1.
             Ok(if out.outcome == Some(super::model::Outcome::Success) { 0 } else { 1 })
+        }
+        Command::Skills { names, skills } => {
+            let mut cat = match catalogue_with(skills.as_deref(), false) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return Ok(1);
+                }
+            };
+            for n in &names {
+                if !cat.skills.contains_key(n) {
+                    let hint = super::diagnostic::nearest(n, cat.skills.keys().map(String::as_str));
+                    eprintln!(
+                        "error: no skill `{n}`{}; this build serves {}",
+                        hint.map(|h| format!(" (did you mean `{h}`?)")).unwrap_or_default(),
+                        cat.skills.keys().cloned().collect::<Vec<_>>().join(", ")
+                    );
+                    return Ok(1);
+                }
+            }
+            if !names.is_empty() {
+                cat.skills.retain(|k, _| names.contains(k));
+            }
+            print!("{}", cat.to_yaml());
+            Ok(0)
         }
         Command::Render { file, format, output } => {
             let loaded = match load_file(&file, None) {

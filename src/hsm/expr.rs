@@ -12,6 +12,7 @@
 //! `event.data` (and `event.data.FIELD` for an object payload) are the current event.
 
 use super::diagnostic::Pos;
+use super::skill_catalogue::FieldType;
 use evalexpr::{Context, DefaultNumericTypes, EvalexprError, EvalexprResult, Node};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -200,6 +201,12 @@ impl Expr {
         out
     }
 
+    /// The type the expression evaluates to, where it can be told without running it (`Any`
+    /// where it cannot). `var` gives a variable's type.
+    pub fn static_type(&self, var: &dyn Fn(&str) -> FieldType) -> FieldType {
+        static_type(&self.node, var)
+    }
+
     pub fn eval(&self, scope: &Scope<'_>) -> EvalexprResultValue<DefaultNumericTypes> {
         if let Some(v) = self.fast.as_ref().and_then(|f| f.eval(scope)) {
             return Ok(v);
@@ -215,6 +222,53 @@ impl Expr {
             }
             Err(e) => Err(format!("`{}`: {e}", self.source)),
         }
+    }
+}
+
+/// The JSON type of a value (`Any` for null).
+pub fn json_type(v: &serde_json::Value) -> FieldType {
+    match v {
+        serde_json::Value::Null => FieldType::Any,
+        serde_json::Value::Bool(_) => FieldType::Boolean,
+        serde_json::Value::Number(n) if n.is_i64() || n.is_u64() => FieldType::Integer,
+        serde_json::Value::Number(_) => FieldType::Number,
+        serde_json::Value::String(_) => FieldType::String,
+        serde_json::Value::Array(_) => FieldType::Array,
+        serde_json::Value::Object(_) => FieldType::Object,
+    }
+}
+
+/// evalexpr's typing: integers stay integers under `+ - * / %` and become floats with a float
+/// operand; `+` of strings concatenates; `^` gives a float; comparisons and logic give booleans.
+fn static_type(node: &Node<DefaultNumericTypes>, var: &dyn Fn(&str) -> FieldType) -> FieldType {
+    use evalexpr::Operator as O;
+    use FieldType as T;
+    let child = |i: usize| node.children().get(i).map_or(T::Any, |c| static_type(c, var));
+    match node.operator() {
+        O::RootNode if node.children().len() == 1 => child(0),
+        O::Const { value } => match value {
+            Value::Int(_) => T::Integer,
+            Value::Float(_) => T::Number,
+            Value::String(_) => T::String,
+            Value::Boolean(_) => T::Boolean,
+            Value::Tuple(_) => T::Array,
+            Value::Empty => T::Any,
+        },
+        O::VariableIdentifierRead { identifier } => var(identifier),
+        O::Add | O::Sub | O::Mul | O::Div | O::Mod => match (child(0), child(1)) {
+            (T::Integer, T::Integer) => T::Integer,
+            (T::String, T::String) if matches!(node.operator(), O::Add) => T::String,
+            (T::Integer | T::Number, T::Integer | T::Number) => T::Number,
+            _ => T::Any,
+        },
+        O::Exp => T::Number,
+        O::Neg => match child(0) {
+            t @ (T::Integer | T::Number) => t,
+            _ => T::Any,
+        },
+        O::Eq | O::Neq | O::Gt | O::Lt | O::Geq | O::Leq | O::And | O::Or | O::Not => T::Boolean,
+        O::Tuple => T::Array,
+        _ => T::Any,
     }
 }
 
@@ -432,6 +486,29 @@ mod tests {
                 assert_eq!(e.eval(&scope).ok(), full, "{src} with {v:?}");
             }
         }
+    }
+
+    #[test]
+    fn static_types_follow_evalexpr() {
+        use FieldType as T;
+        let ty = |src: &str| {
+            let var = |v: &str| match v {
+                "n" => T::Integer,
+                "r" => T::Number,
+                "s" => T::String,
+                _ => T::Any,
+            };
+            Expr::parse(src, Pos::default()).unwrap().static_type(&var)
+        };
+        assert_eq!(ty("n + 1"), T::Integer);
+        assert_eq!(ty("n / 2"), T::Integer);
+        assert_eq!(ty("r * 2"), T::Number);
+        assert_eq!(ty("n + 0.5"), T::Number);
+        assert_eq!(ty("s + 'x'"), T::String);
+        assert_eq!(ty("n > r && true"), T::Boolean);
+        assert_eq!(ty("-r"), T::Number);
+        assert_eq!(ty("u + 1"), T::Any);
+        assert_eq!(ty("floor(r)"), T::Any);
     }
 
     #[test]

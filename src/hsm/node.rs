@@ -23,6 +23,8 @@ use tokio::sync::{mpsc, oneshot};
 use super::interpreter::{Clock, Interpreter, SkillRunner, SystemClock};
 use super::model::Chart;
 use super::trace::{Effect, Event, MacrostepTrace};
+use super::diagnostic::{Diagnostics, LoadError};
+use super::skill_catalogue::{BuildSkill, Origin, SkillCatalogue, SkillSpec};
 use crate::bus::presence::{NodeWatcher, PresenceKind};
 use crate::bus::pubsub::Delivery;
 use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};
@@ -277,7 +279,9 @@ impl TraceSink {
 }
 
 /// Carries out the effects of a macrostep that leave the interpreter.
-fn perform(node: &Node, effects: &[Effect]) {
+/// Utterances and sends still on their way are tracked in `in_flight`, so that a run that ends
+/// waits for the last `say` to be spoken instead of cutting it off.
+fn perform(node: &Node, effects: &[Effect], in_flight: &mut tokio::task::JoinSet<()>) {
     for effect in effects {
         match effect {
             Effect::Say { text } => {
@@ -288,10 +292,16 @@ fn perform(node: &Node, effects: &[Effect]) {
                     priority: 0,
                     interrupt: false,
                 };
-                tokio::spawn(async move {
+                in_flight.spawn(async move {
                     let opts = CallOptions::timeout(Duration::from_secs(120));
-                    if let Err(e) = client.call::<crate::wire::speech::Say>(&goal, opts).await {
-                        tracing::warn!(error = %e, text = %goal.text, "could not say");
+                    match client.call::<crate::wire::speech::Say>(&goal, opts).await {
+                        Ok(_) => {}
+                        // A cell without a speech node is a choice: the chart's words are in its
+                        // trace and the log, not lost.
+                        Err(e @ SkillError::NoServer { .. }) => {
+                            tracing::info!(text = %goal.text, "not spoken: {e}")
+                        }
+                        Err(e) => tracing::warn!(error = %e, text = %goal.text, "could not say"),
                     }
                 });
             }
@@ -304,7 +314,7 @@ fn perform(node: &Node, effects: &[Effect]) {
                     data_json: data.to_string(),
                 };
                 let session = node.bus().session().clone();
-                tokio::spawn(async move {
+                in_flight.spawn(async move {
                     if let Err(e) = session.put(key.clone(), codec::encode(&msg)).await {
                         tracing::warn!(error = %e, %key, "send not delivered");
                     }
@@ -319,14 +329,63 @@ fn perform(node: &Node, effects: &[Effect]) {
     }
 }
 
-/// Loads a chart (YAML or SCXML), checked against the catalogue when one is given; the
-/// error lists every problem with file, line and column.
+/// The skills this build serves, with their goal, feedback and result types taken from the
+/// wire types (the registry's JSON schemas of them).
+pub fn build_catalogue() -> SkillCatalogue {
+    let mut cat = SkillCatalogue::default();
+    for s in crate::wire::registry().skills() {
+        let schemas = s.schemas();
+        cat.add_schemas(
+            s.name,
+            BuildSkill {
+                description: s.description(),
+                goal_type: s.goal_type,
+                feedback_type: s.feedback_type,
+                result_type: s.result_type,
+                goal: &schemas.goal,
+                feedback: &schemas.feedback,
+                result: &schemas.result,
+            },
+        );
+    }
+    cat
+}
+
+/// This build's skills plus those a catalogue file declares. `complete`: a skill in neither
+/// is an error when a chart invokes it (else a warning).
+pub fn catalogue_with(file: Option<&Path>, complete: bool) -> Result<SkillCatalogue, LoadError> {
+    let mut cat = build_catalogue();
+    if let Some(p) = file {
+        let extra = super::load::load_catalogue(p)?;
+        let mut d = Diagnostics::new(&p.display().to_string());
+        cat.merge(extra, &mut d);
+        if d.has_errors() {
+            return Err(LoadError { diagnostics: d.list });
+        }
+    }
+    cat.complete = complete;
+    Ok(cat)
+}
+
+/// Loads a chart (YAML or SCXML) for a live run, checked against the skills this build can
+/// invoke (and the declarations of `skills`, if given); the error lists every problem with
+/// file, line and column.
 pub fn load_chart(path: &Path, skills: Option<&Path>) -> anyhow::Result<Chart> {
-    let catalogue = match skills {
-        Some(p) => Some(super::load::load_catalogue(p).map_err(|e| Located(e.to_string()))?),
-        None => None,
-    };
-    let loaded = super::load::load_file(path, catalogue.as_ref()).map_err(|e| Located(e.to_string()))?;
+    let catalogue = catalogue_with(skills, true).map_err(|e| Located(e.to_string()))?;
+    let loaded = super::load::load_file(path, Some(&catalogue)).map_err(|e| Located(e.to_string()))?;
+    // A skill only a file declares has no wire type here: the bus runner could not send its goal.
+    let mut d = Diagnostics::new(&path.display().to_string());
+    for inv in loaded.chart.states.iter().flat_map(|s| &s.invokes) {
+        if let Some(SkillSpec { origin: Origin::File { file, .. }, .. }) = catalogue.skills.get(&inv.skill) {
+            d.error(
+                inv.skill_pos,
+                format!("this build cannot invoke skill `{}` (declared in {file}, served by no wire type of this build)", inv.skill),
+            );
+        }
+    }
+    if d.has_errors() {
+        return Err(Located(LoadError { diagnostics: d.list }.to_string()).into());
+    }
     for w in &loaded.warnings {
         tracing::warn!("{w}");
     }
@@ -415,10 +474,12 @@ pub async fn run_prepared(
     // Learn about the cell's other processes before the first invoke.
     node.bus().settle(Duration::from_secs(2)).await;
     let mut clock = SystemClock::default();
+    let mut in_flight = tokio::task::JoinSet::new();
     let first = it.start(&mut runner);
-    perform(&node, &first.actions);
+    perform(&node, &first.actions, &mut in_flight);
     sink.emit(&first).await;
     tokio::pin!(shutdown);
+    let mut stopped = false;
     loop {
         if !it.is_running() || (exit_on_final && it.final_state().is_some()) {
             break;
@@ -439,11 +500,25 @@ pub async fn run_prepared(
             _ = async { match wait { Some(w) => tokio::time::sleep(w).await, None => std::future::pending().await } } => {
                 traces.extend(it.advance_to(clock.now_ms(), &mut runner));
             }
-            _ = &mut shutdown => break,
+            _ = &mut shutdown => {
+                stopped = true;
+                break;
+            }
         }
         for t in &traces {
-            perform(&node, &t.actions);
+            perform(&node, &t.actions, &mut in_flight);
             sink.emit(t).await;
+        }
+        while in_flight.try_join_next().is_some() {}
+    }
+    // The chart ended: let the last words be spoken (and sends leave) before the node does,
+    // unless the node is being stopped.
+    if stopped {
+        in_flight.abort_all();
+    } else if !in_flight.is_empty() {
+        tokio::select! {
+            _ = async { while in_flight.join_next().await.is_some() {} } => {}
+            _ = &mut shutdown => in_flight.abort_all(),
         }
     }
     Ok(HsmOutcome {

@@ -13,6 +13,7 @@
 use super::duration::parse_duration_ms;
 use super::interpreter::{Interpreter, SkillRunner};
 use super::model::Chart;
+use super::skill_catalogue::{error_fields, mismatches, SkillCatalogue};
 use super::skill_run::{RunEvent, RunOutcome as SkillOutcome, SkillRun};
 use super::trace::{Event, MacrostepTrace};
 use statig::blocking::{IntoStateMachineExt, StateMachine};
@@ -37,6 +38,8 @@ pub struct ScriptEvent {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct SkillRule {
+    /// The script line it came from (1-based; 0 for the default rule).
+    pub line: u32,
     pub ok: bool,
     pub after_ms: u64,
     pub data: serde_json::Value,
@@ -106,13 +109,58 @@ impl Script {
                         k = 5;
                     }
                     let data = json_at(k)?;
-                    s.skills.entry(name.to_string()).or_default().push(SkillRule { ok, after_ms, data });
+                    s.skills.entry(name.to_string()).or_default().push(SkillRule { line: n as u32 + 1, ok, after_ms, data });
                 }
                 _ => return Err(err(c0, format!("unknown command `{cmd}`; expected `at` or `skill`"))),
             }
         }
         s.events.sort_by_key(|e| e.time_ms);
         Ok(s)
+    }
+}
+
+impl Script {
+    /// Checks the `skill` rules against a catalogue: a `done` rule's data against the skill's
+    /// result type, an `error` rule's against the failure's fields (`error`, `kind`), and, when
+    /// the catalogue is complete, that the skill exists. Errors and warnings (`FILE:LINE:1:
+    /// warning: ...`) name the script line.
+    pub fn validate(&self, catalogue: &SkillCatalogue, file: &str) -> (Vec<ScriptError>, Vec<String>) {
+        let mut out = Vec::new();
+        let mut warnings = Vec::new();
+        let mut errors = error_fields();
+        for f in errors.values_mut() {
+            f.required = false;
+        }
+        for (name, rules) in &self.skills {
+            let spec = catalogue.skills.get(name);
+            for r in rules {
+                let err = |message: String| ScriptError { file: file.to_string(), line: r.line, col: 1, message };
+                let Some(spec) = spec else {
+                    if catalogue.complete {
+                        out.push(err(format!("skill `{name}` is not served by this build nor in the skill catalogue")));
+                    }
+                    break;
+                };
+                let (fields, what) = if r.ok { (spec.result.as_ref(), "result") } else { (Some(&errors), "failure") };
+                let Some(fields) = fields else { continue };
+                if r.data.is_null() {
+                    if r.ok && fields.values().any(|f| f.required) {
+                        let names: Vec<&str> = fields.keys().map(String::as_str).collect();
+                        warnings.push(format!(
+                            "{file}:{}:1: warning: `skill {name} done` gives no result, but `{name}` always returns one ({}); give it as JSON so that what the chart reads of it is checked",
+                            r.line,
+                            names.join(", ")
+                        ));
+                    }
+                    continue;
+                }
+                for m in mismatches(fields, &r.data, what) {
+                    out.push(err(format!("`skill {name}`: {m}")));
+                }
+            }
+        }
+        out.sort_by_key(|e| e.line);
+        (out, warnings)
     }
 }
 
@@ -191,7 +239,7 @@ impl SkillRunner for SimSkillRunner {
             Some(q) => q.front().cloned(),
             None => None,
         }
-        .unwrap_or(SkillRule { ok: true, after_ms: DEFAULT_SKILL_MS, data: serde_json::Value::Null });
+        .unwrap_or(SkillRule { line: 0, ok: true, after_ms: DEFAULT_SKILL_MS, data: serde_json::Value::Null });
         let name = format!("{}.invoke.{invoke_id}", if rule.ok { "done" } else { "error" });
         self.seq += 1;
         self.pending.push((
@@ -297,7 +345,7 @@ mod tests {
         assert_eq!(s.events[1].event.data, serde_json::json!({"x": 1}));
         assert_eq!(
             s.skills["arm.reach"][0],
-            SkillRule { ok: false, after_ms: 3000, data: serde_json::json!({"why": "blocked"}) }
+            SkillRule { line: 4, ok: false, after_ms: 3000, data: serde_json::json!({"why": "blocked"}) }
         );
         let e = Script::parse("at soon go\n", "e.txt").unwrap_err();
         assert_eq!((e.line, e.col), (1, 4));

@@ -44,7 +44,7 @@ impl Default for SpeechConfig {
     fn default() -> Self {
         SpeechConfig {
             output: Output::Auto,
-            wav_dir: std::env::temp_dir().join("ambidex-speech"),
+            wav_dir: crate::assets::data_dir().join("speech"),
             voice: "en".into(),
             words_per_minute: 160,
             realtime: true,
@@ -172,10 +172,15 @@ impl Speaker {
             // What a listener would have heard: the WAV ends where the speaker was cut.
             wav::truncate(&file, spoken_s).map_err(|e| SkillFailure::aborted(e.to_string()))?;
         }
+        if interrupted {
+            // Not all of it was said: a failure, not a result with a flag.
+            return Err(SkillFailure::aborted(format!(
+                "interrupted after {spoken_s:.2} of {utterance_s:.2} s by a more urgent utterance{}",
+                if self.device { String::new() } else { format!(" (what was said: {})", file.display()) }
+            )));
+        }
         Ok(SayResult {
-            spoken_s,
             utterance_s,
-            interrupted,
             output: if self.device { "device".into() } else { "wav".into() },
             wav: Some(file.display().to_string()),
         })
@@ -265,7 +270,8 @@ pub struct SpeechArgs {
     /// Where utterances go: auto (the sound card when there is one, else WAV files), device, wav.
     #[arg(long, value_enum)]
     pub output: Option<Output>,
-    /// Folder for the WAV files (default: `ambidex-speech` in the temporary directory).
+    /// Folder for the WAV files (default: `speech` in the data directory, AMBIDEX_DATA or
+    /// ~/.local/share/ambidex).
     #[arg(long)]
     pub wav_dir: Option<PathBuf>,
     /// Default espeak-ng voice.

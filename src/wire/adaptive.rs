@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::bus::registry::Registry;
 
 /// A planar object pose in the hand frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Pose2 {
     pub x_m: f64,
     pub y_m: f64,

@@ -12,7 +12,7 @@ use crate::bus::registry::Registry;
 pub const HAND_JOINTS: usize = 24;
 
 /// A finger, in the order of fingertip arrays.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Finger {
     Thumb,
@@ -23,14 +23,14 @@ pub enum Finger {
 }
 
 /// A finger touching with a force (N).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FingerContact {
     pub finger: Finger,
     pub force_n: f64,
 }
 
 /// 24 joint angles (rad) in the canonical order.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct HandPosture {
     pub q_rad: [f64; HAND_JOINTS],
 }

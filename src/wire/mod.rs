@@ -18,7 +18,8 @@ use crate::bus::registry::Registry;
 
 /// Declares wire messages of one family: each struct or enum gets `impl Message` with the
 /// wire name `<family>.<Name>` and a schema version (default 1; after the attributes,
-/// `[schema_version = 2]` sets another).
+/// `[schema_version = 2]` sets another), and a JSON schema (`schemars`, from its doc comments
+/// and serde attributes) that the skill catalogue and the tools read.
 ///
 /// ```ignore
 /// wire_messages! { family "hand";
@@ -32,6 +33,7 @@ macro_rules! wire_messages {
     (family $family:literal; $( $(#[$m:meta])* $([schema_version = $v:literal])? pub $what:ident $name:ident $body:tt $(;)? )*) => {
         $(
             $(#[$m])*
+            #[derive(schemars::JsonSchema)]
             pub $what $name $body
             impl $crate::bus::Message for $name {
                 const TYPE_NAME: &'static str = concat!($family, ".", stringify!($name));
@@ -41,7 +43,8 @@ macro_rules! wire_messages {
     };
 }
 
-/// Declares a skill: a unit struct named after it with `impl Skill`.
+/// Declares a skill: a unit struct named after it with `impl Skill`. Its doc comment is the
+/// skill's description in the catalogue (`ambidex chart skills`).
 ///
 /// ```ignore
 /// wire_skill!(/// `hand.grasp`: close a prototype.
@@ -51,7 +54,7 @@ macro_rules! wire_messages {
 macro_rules! wire_skill {
     ($(#[$m:meta])* $name:ident = $skill:literal, $goal:ty, $feedback:ty, $result:ty) => {
         $(#[$m])*
-        #[derive(Debug, Clone, Copy)]
+        #[derive(Debug, Clone, Copy, schemars::JsonSchema)]
         pub struct $name;
         impl $crate::bus::Skill for $name {
             const NAME: &'static str = $skill;

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::bus::registry::Registry;
 
 /// One fingertip's touch reading.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FingertipReading {
     /// `<group>/<link>`, e.g. `right_hand/thdistal`.
     pub name: String,

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::bus::registry::Registry;
 
 /// Where an utterance is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum SayState {
     Queued,
@@ -36,14 +36,13 @@ crate::wire_messages! { family "speech";
         pub ahead: u32,
     }
 
-    /// Result of `speech.say`.
+    /// Result of `speech.say`: all of it was said. (An utterance cut by a more urgent one is
+    /// a failure of the skill, kind `aborted`, saying how much was spoken.)
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    [schema_version = 2]
     pub struct SayResult {
-        /// How long it spoke, seconds (less than `utterance_s` when interrupted).
-        pub spoken_s: f64,
-        /// Length of the whole utterance, seconds.
+        /// Length of the utterance, seconds.
         pub utterance_s: f64,
-        pub interrupted: bool,
         /// `device` or `wav`.
         pub output: String,
         /// The WAV file (cut to what was spoken when interrupted).

@@ -59,7 +59,6 @@ async fn say_writes_a_wav_whose_length_fits_the_text() {
         let file = r.wav.as_deref().unwrap();
         assert!(Path::new(file).exists());
         assert_eq!(r.output, "wav");
-        assert!(!r.interrupted);
         // 160 words per minute: 0.375 s a word, give or take pauses and short words.
         let expected = words * 60.0 / 160.0;
         assert!(
@@ -68,7 +67,6 @@ async fn say_writes_a_wav_whose_length_fits_the_text() {
             r.utterance_s
         );
         assert!((soxi_seconds(file) - r.utterance_s).abs() < 0.01, "sox and the node disagree");
-        assert!((r.spoken_s - r.utterance_s).abs() < 1e-9);
     }
     assert!(long.utterance_s > 3.0 * short.utterance_s);
 }
@@ -96,12 +94,18 @@ async fn an_interrupting_utterance_cuts_the_current_one() {
     }
     tokio::time::sleep(Duration::from_millis(700)).await;
     let urgent = client.call::<Say>(&goal("Stop.", -5, true), opts.clone()).await.unwrap();
-    let cut = first.result().await.unwrap();
-    assert!(cut.interrupted);
-    assert!(cut.spoken_s > 0.5 && cut.spoken_s < cut.utterance_s - 1.0, "{cut:?}");
-    let on_disk = wav::read_info(Path::new(cut.wav.as_deref().unwrap())).unwrap().duration_s();
-    assert!((on_disk - cut.spoken_s).abs() < 0.05, "WAV {on_disk} s vs spoken {}", cut.spoken_s);
-    assert!(!urgent.interrupted);
+    // The cut utterance is a failure that says how much was spoken, and the WAV holds that much.
+    let cut = first.result().await.unwrap_err();
+    assert_eq!(cut.kind(), "aborted", "{cut}");
+    let msg = cut.to_string();
+    let after = msg.split("interrupted after ").nth(1).unwrap_or_else(|| panic!("{msg}"));
+    let nums: Vec<f64> = after.split_whitespace().filter_map(|w| w.parse().ok()).take(2).collect();
+    let (spoken_s, utterance_s) = (nums[0], nums[1]);
+    assert!(spoken_s > 0.5 && spoken_s < utterance_s - 1.0, "{msg}");
+    let wav_path = after.split("(what was said: ").nth(1).unwrap_or_else(|| panic!("{msg}")).trim_end_matches(')');
+    let on_disk = wav::read_info(Path::new(wav_path)).unwrap().duration_s();
+    assert!((on_disk - spoken_s).abs() < 0.06, "WAV {on_disk} s vs spoken {spoken_s}");
+    assert!(urgent.utterance_s > 0.1);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

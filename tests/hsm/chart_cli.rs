@@ -42,18 +42,19 @@ fn run_exit_codes_final_not_final_and_load_error() {
     let ok = run(Command::Run {
         file: repo("statecharts/examples/pick_and_place.yaml"),
         events: Some(repo("statecharts/examples/pick_and_place.events")),
+        skills: None,
         max_time: "1h".into(),
         json: true,
     });
     assert_eq!(ok.unwrap(), 0);
     let stuck = tmp(&dir, "stuck.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
     assert_eq!(
-        run(Command::Run { file: stuck, events: None, max_time: "10s".into(), json: false }).unwrap(),
+        run(Command::Run { file: stuck, events: None, skills: None, max_time: "10s".into(), json: false }).unwrap(),
         1
     );
     let broken = tmp(&dir, "broken.yaml", "states:\n  a: { on: { go: c } }\n");
     assert_eq!(
-        run(Command::Run { file: broken, events: None, max_time: "10s".into(), json: false }).unwrap(),
+        run(Command::Run { file: broken, events: None, skills: None, max_time: "10s".into(), json: false }).unwrap(),
         2
     );
     // A failure final state is a failed run: the same chart with the place failing ends in
@@ -66,6 +67,7 @@ fn run_exit_codes_final_not_final_and_load_error() {
     let code = run(Command::Run {
         file: repo("statecharts/examples/pick_and_place.yaml"),
         events: Some(failing),
+        skills: None,
         max_time: "1h".into(),
         json: true,
     });
@@ -73,7 +75,7 @@ fn run_exit_codes_final_not_final_and_load_error() {
     // `final:` takes true, success, failure or false; anything else is a located error.
     let bad = tmp(&dir, "bad-final.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: maybe }\n");
     assert_eq!(
-        run(Command::Run { file: bad, events: None, max_time: "10s".into(), json: false }).unwrap(),
+        run(Command::Run { file: bad, events: None, skills: None, max_time: "10s".into(), json: false }).unwrap(),
         2
     );
 }
@@ -87,6 +89,7 @@ fn max_time_stops_a_run_before_a_late_event() {
         run(Command::Run {
             file: chart.clone(),
             events: Some(ev.clone()),
+            skills: None,
             max_time: "1m".into(),
             json: false
         })
@@ -94,7 +97,7 @@ fn max_time_stops_a_run_before_a_late_event() {
         1
     );
     assert_eq!(
-        run(Command::Run { file: chart, events: Some(ev), max_time: "3m".into(), json: false }).unwrap(),
+        run(Command::Run { file: chart, events: Some(ev), skills: None, max_time: "3m".into(), json: false }).unwrap(),
         0
     );
 }
@@ -127,7 +130,7 @@ fn render_dot_and_mermaid() {
         .chart;
     let dot = ambidex::hsm::render::to_dot(&chart);
     assert!(dot.contains("subgraph \"cluster_both_arms\""));
-    assert!(dot.contains("label=\"both_arms (parallel)\"; style=dashed;"));
+    assert!(dot.contains("label=\"both_arms (parallel)\"; labeljust=l; style=dashed;"), "{dot}");
     assert!(dot.contains("label=\"right.reached [In('left_hold') || In('left_done')]\""), "{dot}");
     let mm = ambidex::hsm::render::to_mermaid(&chart);
     assert!(mm.starts_with("stateDiagram-v2\n"));
@@ -222,4 +225,44 @@ fn the_binary_finds_shipped_files_from_another_directory() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--root /nonexistent/root: not a directory"));
+}
+
+/// A render shows what each state does: the skills it invokes (with their arguments), its entry
+/// actions, the outcome of a final state, and the initial arrow inside a compound state.
+#[test]
+fn a_render_shows_invoked_skills_entry_actions_and_initial_arrows() {
+    let dir = TempDir::new("chart-render");
+    let svg = dir.0.join("pick_and_place.svg");
+    assert_eq!(
+        run(Command::Render {
+            file: repo("statecharts/examples/pick_and_place.yaml"),
+            format: RenderFormat::Svg,
+            output: Some(svg.clone())
+        })
+        .unwrap(),
+        0
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for want in [
+        "⚙ arm.reach_grasp",
+        "{arm: right, object: cube, grasp: pinch}",
+        "⚙ hand.close_until_contact",
+        "{hand: right, grasp: pinch, force_n: 2.0 + attempts}",
+        "⚙ arm.place {arm: right, at: tray}",
+        "entry / attempts = attempts + 1",
+        "entry / say &quot;I could not move the cube.&quot;",
+        "(failure)",
+    ] {
+        assert!(text.contains(want), "the SVG lacks {want:?}");
+    }
+    // Every compound (non-parallel) state has its initial arrow from a dot inside it.
+    let chart = ambidex::hsm::load::load_file(&repo("statecharts/examples/bimanual_handover.yaml"), None)
+        .unwrap()
+        .chart;
+    let dot = ambidex::hsm::render::to_dot(&chart);
+    for (compound, first) in [("work", "both_arms"), ("left", "left_reach"), ("right", "right_reach")] {
+        assert!(dot.contains(&format!("\"__init_{compound}\" [shape=point")), "{dot}");
+        assert!(dot.contains(&format!("\"__init_{compound}\" -> \"s_{first}\"")), "{dot}");
+    }
+    assert!(!dot.contains("\"__init_both_arms\""), "a parallel state has no initial arrow");
 }

@@ -134,14 +134,15 @@ skills:
 #[test]
 fn skill_not_in_catalogue_and_arguments_that_do_not_fit() {
     let mut d = ambidex::hsm::diagnostic::Diagnostics::new("skills.yaml");
-    let cat = SkillCatalogue::from_yaml(CATALOGUE, &mut d).unwrap();
+    let mut cat = SkillCatalogue::from_yaml(CATALOGUE, &mut d).unwrap();
     assert!(!d.has_errors());
+    cat.complete = true;
     let chart = "states:\n  a:\n    invoke: { skill: arm.reach_grsp }\n  b:\n    invoke:\n      skill: arm.reach_grasp\n      with: { arm: rihgt, speed: fast, objet: jar }\n";
     let e = errors_with(chart, Some(&cat));
     assert_eq!(
         e,
         vec![
-            "bad.yaml:3:22: error: skill `arm.reach_grsp` is not in the skill catalogue (did you mean `arm.reach_grasp`?)",
+            "bad.yaml:3:22: error: skill `arm.reach_grsp` is not served by this build nor in the skill catalogue (did you mean `arm.reach_grasp`?)",
             "bad.yaml:7:15: error: goal field `arm` of skill `arm.reach_grasp` must be one of left, right, found \"rihgt\" (did you mean `right`?)",
             "bad.yaml:7:27: error: goal field `speed` of skill `arm.reach_grasp` must be a number, found \"fast\"",
             "bad.yaml:7:40: error: skill `arm.reach_grasp` has no goal field `objet` (did you mean `object`?)",
@@ -175,4 +176,65 @@ fn deep_nesting_is_rejected_not_a_stack_overflow() {
     );
     let e = errors(&expr);
     assert!(e[0].contains("parentheses nested deeper than 32 levels"), "{}", e[0]);
+}
+
+/// The build's skills come with their result types: a guard or an assignment that reads a field
+/// the event cannot carry is an error on its line, and so is an expression-valued goal field of
+/// the wrong type.
+#[test]
+fn reads_of_event_data_and_goal_expressions_are_checked_against_the_wire_types() {
+    let cat = ambidex::hsm::node::build_catalogue();
+    let chart = concat!(
+        "data: { radius_m: 0.03, n: 0, k: 2 }\n",
+        "states:\n",
+        "  grasp:\n",
+        "    invoke: { id: g, skill: hand.grasp, with: { prototype: power } }\n",
+        "    on:\n",
+        "      done.invoke.g: { target: turn, guard: \"event.data.success\" }\n",
+        "      error.invoke.g: { target: failed, guard: \"event.data.kind == 'aborted'\", actions: [ { assign: { n: \"event.data.reason\" } } ] }\n",
+        "      feedback.invoke.g: { actions: [ { log: { expr: \"event.data.touching + event.data.phase\" } } ] }\n",
+        "  turn:\n",
+        "    invoke: { id: t, skill: hand.ukr_cycle, with: { radius_m: \"=radius_m\", speed: 0.2, cycles: \"=radius_m * 100\" } }\n",
+        "    on_done: { target: again, actions: [ { assign: { k: \"event.data.cycles_done\" } } ] }\n",
+        "  again:\n",
+        "    invoke: { id: t2, skill: hand.ukr_cycle, with: { radius_m: 0.03, speed: 0.2, cycles: \"=k + 1\" } }\n",
+        "    on_done: ok\n",
+        "  ok: { final: success }\n",
+        "  failed: { final: failure }\n",
+    );
+    let e = errors_with(chart, Some(&cat));
+    assert_eq!(
+        e,
+        vec![
+            "bad.yaml:10:88: error: goal field `cycles` of skill `hand.ukr_cycle` must be an integer, but `radius_m * 100` gives a number",
+            "bad.yaml:6:45: error: guard `event.data.success` reads `event.data.success`, but the result of `hand.grasp` (done.invoke.g) has no field `success` (it has elapsed_s, forces_n, prototype, touching)",
+            "bad.yaml:7:106: error: assignment `event.data.reason` reads `event.data.reason`, but the failure of invoke `g` (error.invoke.g) has no field `reason` (it has error, kind)",
+        ],
+        "{e:#?}"
+    );
+}
+
+/// Without `--skills`, a skill this build does not serve is a warning; with a catalogue, an
+/// error; and a catalogue cannot redefine a skill whose types are wire types.
+#[test]
+fn unknown_skills_warn_without_a_catalogue_and_a_catalogue_cannot_redefine_the_build() {
+    let cat = ambidex::hsm::node::build_catalogue();
+    let chart = "states:\n  a:\n    invoke: { skill: hand.grsp, with: { prototype: power } }\n    on_done: b\n  b: { final: success }\n";
+    let l = load_str(chart, "w.yaml", SourceFormat::Yaml, Some(&cat)).unwrap_or_else(|e| panic!("{e}"));
+    let w: Vec<String> = l.warnings.iter().map(|d| d.to_string()).collect();
+    assert!(w.iter().any(|w| w.contains("skill `hand.grsp` is not served by this build (did you mean `hand.grasp`?)")), "{w:?}");
+    let dir = std::env::temp_dir().join(format!("ambidex-cat-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("mine.yaml");
+    std::fs::write(&file, "skills:\n  my.wave:\n    goal: { times: integer }\n  hand.grasp:\n    goal: { prototype: number }\n").unwrap();
+    let e = ambidex::hsm::node::catalogue_with(Some(&file), true).unwrap_err().to_string();
+    assert!(e.contains("mine.yaml:4:3: error: skill `hand.grasp` is served by this build, whose wire types give its goal, feedback and result (hand.GraspGoal, hand.GraspFeedback, hand.GraspResult)"), "{e}");
+    std::fs::write(&file, "skills:\n  my.wave:\n    goal: { times: integer }\n").unwrap();
+    let full = ambidex::hsm::node::catalogue_with(Some(&file), true).unwrap();
+    let e = errors_with(chart, Some(&full));
+    assert!(e[0].contains("error: skill `hand.grsp` is not served by this build nor in the skill catalogue"), "{e:?}");
+    let wave = "states:\n  a:\n    invoke: { skill: my.wave, with: { times: 1.5 } }\n";
+    let e = errors_with(wave, Some(&full));
+    assert!(e[0].contains("goal field `times` of skill `my.wave` must be an integer, found 1.5"), "{e:?}");
+    std::fs::remove_dir_all(&dir).ok();
 }

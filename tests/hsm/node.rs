@@ -114,3 +114,77 @@ fn a_broken_chart_is_refused_before_joining_the_bus() {
         "{err}"
     );
 }
+
+/// A chart that greets, says goodbye and ends in success, run live on `node speech` and `node
+/// hsm` as a user runs them (no RUST_LOG): it prints no warning or error, in either process,
+/// and the last words are spoken before the hsm leaves (their WAV is whole).
+#[test]
+fn a_clean_run_is_quiet_and_ends_after_its_last_words() {
+    use std::process::{Command, Stdio};
+    let dir = TempDir::new("hsm-quiet");
+    let wav = dir.0.join("wav");
+    let cell = dir.0.join("cell.yaml");
+    std::fs::write(
+        &cell,
+        format!(
+            "cell: quiet\nnodes:\n  - kind: speech\n    settings: {{ output: wav, wav_dir: {}, realtime: true }}\n",
+            wav.display()
+        ),
+    )
+    .unwrap();
+    let chart = dir.0.join("greet.yaml");
+    std::fs::write(
+        &chart,
+        concat!(
+            "statechart: greet\n",
+            "states:\n",
+            "  hello:\n",
+            "    invoke: { id: s, skill: speech.say, with: { text: Hello. } }\n",
+            "    on_done: bye\n",
+            "    on_error: failed\n",
+            "  bye:\n",
+            "    entry: [ { say: \"Goodbye, and thank you for the jar.\" } ]\n",
+            "    always: done\n",
+            "  done: { final: success }\n",
+            "  failed: { final: failure }\n",
+        ),
+    )
+    .unwrap();
+    let port = port().to_string();
+    let ambidex = |args: &[&str]| {
+        let mut c = Command::new(exe());
+        c.args(["--cell", "quiet", "--port", &port, "--cell-config", cell.to_str().unwrap()])
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env_remove("RUST_LOG")
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
+        c
+    };
+    let speech = ambidex(&["node", "speech"]).spawn().unwrap();
+    let speech = Proc { child: speech, lines: None };
+    let hsm = ambidex(&["node", "hsm", "--chart", chart.to_str().unwrap()]).output().unwrap();
+    let hsm_err = String::from_utf8_lossy(&hsm.stderr);
+    assert_eq!(hsm.status.code(), Some(0), "{hsm_err}\n{}", String::from_utf8_lossy(&hsm.stdout));
+    // The goodbye was spoken to its end: its WAV is as long as the whole sentence.
+    let files: Vec<_> = std::fs::read_dir(&wav).unwrap().map(|e| e.unwrap().path()).collect();
+    let bye = files.iter().find(|p| p.to_string_lossy().contains("goodbye")).unwrap_or_else(|| panic!("{files:?}"));
+    let whole = dir.0.join("whole.wav");
+    let (code, _, err) = run("quiet", 1, &["say", "Goodbye, and thank you for the jar.", "--wav", whole.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let secs = |p: &std::path::Path| ambidex::speech::wav::read_info(p).unwrap().duration_s();
+    assert!((secs(bye) - secs(&whole)).abs() < 0.02, "spoken {} s of {} s", secs(bye), secs(&whole));
+    speech.signal(libc::SIGTERM);
+    let mut speech = speech;
+    let _ = speech.child.wait();
+    let mut out = String::new();
+    if let Some(mut e) = speech.child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut out);
+    }
+    for (who, err) in [("hsm", hsm_err.to_string()), ("speech", out)] {
+        let noisy: Vec<&str> = err.lines().filter(|l| l.contains("WARN") || l.contains("ERROR")).collect();
+        assert!(noisy.is_empty(), "{who} printed:\n{}", noisy.join("\n"));
+    }
+}

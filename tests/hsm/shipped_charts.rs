@@ -1,9 +1,10 @@
-//! Every shipped chart checks against the shipped skill catalogue, and the catalogue knows
-//! every skill the bus serves with the goal fields the bus expects.
+//! Every shipped chart checks against the build's skills and the shipped catalogue, and the
+//! build's catalogue knows every skill the bus serves, with the types of its wire types.
 
 use std::path::Path;
 
-use ambidex::hsm::load;
+use ambidex::hsm::skill_catalogue::{mismatches, FieldType};
+use ambidex::hsm::{load, node};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -11,7 +12,7 @@ fn root() -> &'static Path {
 
 #[test]
 fn shipped_charts_check_against_the_catalogue() {
-    let catalogue = load::load_catalogue(&root().join("skills/catalogue.yaml")).unwrap();
+    let catalogue = node::catalogue_with(Some(&root().join("skills/catalogue.yaml")), true).unwrap();
     let mut charts = vec![root().join("statecharts/adaptive_primitives.yaml")];
     for e in std::fs::read_dir(root().join("statecharts/examples")).unwrap() {
         let p = e.unwrap().path();
@@ -27,33 +28,26 @@ fn shipped_charts_check_against_the_catalogue() {
     }
 }
 
+/// The build's catalogue comes from the wire types: every skill the bus serves is there with
+/// a result type, and its example goal fits the goal type the catalogue derived.
 #[test]
 fn the_catalogue_covers_the_bus_skills() {
-    let catalogue = load::load_catalogue(&root().join("skills/catalogue.yaml")).unwrap();
+    let catalogue = node::build_catalogue();
     for skill in ambidex::wire::registry().skills() {
         let spec = catalogue
             .skills
             .get(skill.name)
             .unwrap_or_else(|| panic!("{} is not in the catalogue", skill.name));
         let example: serde_json::Value = serde_json::from_str(skill.goal_example).unwrap();
-        for (field, value) in example.as_object().unwrap() {
-            let f =
-                spec.goal.get(field).unwrap_or_else(|| panic!("{}: catalogue lacks `{field}`", skill.name));
-            assert!(
-                f.ty.accepts(value),
-                "{}.{field}: catalogue says {}, example has {value}",
-                skill.name,
-                f.ty.name()
-            );
-        }
-        for (field, f) in &spec.goal {
-            if f.required {
-                assert!(
-                    example.get(field).is_some(),
-                    "{}: required `{field}` missing from the example",
-                    skill.name
-                );
-            }
-        }
+        let wrong = mismatches(&spec.goal, &example, "goal");
+        assert!(wrong.is_empty(), "{}: {wrong:?}", skill.name);
+        assert!(spec.result.is_some() && spec.feedback.is_some(), "{}", skill.name);
+        assert!(spec.description.is_some(), "{}: no description", skill.name);
     }
+    // The grasp result has what the hand server returns, and no `success` flag.
+    let grasp = catalogue.skills["hand.grasp"].result.as_ref().unwrap();
+    assert!(grasp.contains_key("touching") && grasp.contains_key("forces_n") && !grasp.contains_key("success"));
+    let ukr = &catalogue.skills["hand.ukr_cycle"].goal;
+    assert_eq!(ukr["cycles"].ty, FieldType::Integer);
+    assert!(!ukr["squeeze_m"].required);
 }
