@@ -1,7 +1,8 @@
 //! The layers of DESIGN.md, checked on the source: what each module may import.
 //!
 //! - the bus imports nothing of the project but itself;
-//! - the wire types import only the bus, themselves, serde and std;
+//! - the wire types import only the bus, themselves, serde (and schemars, whose derive gives
+//!   each a JSON schema) and std;
 //! - a core (a file of a domain module that is not its node) imports no bus, wire type, cell
 //!   runner or command line; the kinematics import nothing but themselves;
 //! - a node (a domain file that talks to the bus) imports the node trait (`node_kind`), not

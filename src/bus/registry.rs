@@ -92,7 +92,9 @@ impl SkillEntry {
     /// The skill's description (the first paragraph of its doc comment), if it has one.
     pub fn description(&self) -> Option<String> {
         let s = self.schemas().skill;
-        s.get("description").and_then(Value::as_str).map(|d| d.split("\n\n").next().unwrap_or(d).replace('\n', " "))
+        s.get("description")
+            .and_then(Value::as_str)
+            .map(|d| d.split("\n\n").next().unwrap_or(d).replace('\n', " "))
     }
 }
 

@@ -2,9 +2,9 @@
 //! Every problem is pinned to the YAML (or SCXML) node it came from.
 
 use super::diagnostic::{nearest, Diagnostics, Pos};
+use super::expr::json_type;
 use super::expr::Expr;
 use super::model::*;
-use super::expr::json_type;
 use super::skill_catalogue::{error_fields, lookup, mismatches, FieldType, Fields, SkillCatalogue};
 use std::collections::{HashMap, HashSet};
 
@@ -250,50 +250,15 @@ impl<'a> Checker<'a> {
         }
         let data_names: Vec<&str> = ch.data.iter().map(|x| x.name.as_str()).collect();
         let mut exprs: Vec<(&Expr, &str)> = Vec::new();
-        let mut locations: Vec<(&str, Pos)> = Vec::new();
-        fn walk<'c>(
-            acts: &'c [Action],
-            exprs: &mut Vec<(&'c Expr, &'static str)>,
-            locs: &mut Vec<(&'c str, Pos)>,
-        ) {
-            for a in acts {
-                match &a.kind {
-                    ActionKind::Assign { location, value } => {
-                        locs.push((location, a.pos));
-                        if let ValueSpec::Expr(e) = value {
-                            exprs.push((e, "assignment"));
-                        }
-                    }
-                    ActionKind::Log { value: ValueSpec::Expr(e), .. } => exprs.push((e, "log expression")),
-                    ActionKind::Send { delay, data, .. } => {
-                        if let Some(Delay::Expr(e)) = delay {
-                            exprs.push((e, "delay expression"));
-                        }
-                        for (_, v) in data {
-                            if let ValueSpec::Expr(e) = v {
-                                exprs.push((e, "send data"));
-                            }
-                        }
-                    }
-                    ActionKind::If { branches, otherwise } => {
-                        for (c, body) in branches {
-                            exprs.push((c, "condition"));
-                            walk(body, exprs, locs);
-                        }
-                        walk(otherwise, exprs, locs);
-                    }
-                    _ => {}
-                }
-            }
-        }
+        let mut assigned = Vec::new();
         for s in &ch.states {
-            walk(&s.entry, &mut exprs, &mut locations);
-            walk(&s.exit, &mut exprs, &mut locations);
+            collect_exprs(&s.entry, &mut exprs, &mut assigned);
+            collect_exprs(&s.exit, &mut exprs, &mut assigned);
             for t in &s.transitions {
                 if let Some(g) = &t.guard {
                     exprs.push((g, "guard"));
                 }
-                walk(&t.actions, &mut exprs, &mut locations);
+                collect_exprs(&t.actions, &mut exprs, &mut assigned);
             }
             for inv in &s.invokes {
                 for (_, _, v) in &inv.with {
@@ -303,7 +268,7 @@ impl<'a> Checker<'a> {
                 }
             }
         }
-        for (loc, pos) in locations {
+        for (loc, pos, _) in assigned {
             if !data_names.contains(&loc) {
                 self.d.error_hint(
                     pos,
@@ -347,7 +312,10 @@ impl<'a> Checker<'a> {
                     if cat.complete {
                         self.d.error_hint(
                             inv.skill_pos,
-                            format!("skill `{}` is not served by this build nor in the skill catalogue", inv.skill),
+                            format!(
+                                "skill `{}` is not served by this build nor in the skill catalogue",
+                                inv.skill
+                            ),
                             hint,
                         );
                     } else {
@@ -449,11 +417,12 @@ impl<'a> Checker<'a> {
                 self.invoke_skill(id)?;
                 (error_fields(), format!("the failure of invoke `{id}` ({ev})"))
             } else {
-                let (id, feedback) = match (ev.strip_prefix("done.invoke."), ev.strip_prefix("feedback.invoke.")) {
-                    (Some(id), _) => (id, false),
-                    (_, Some(id)) => (id, true),
-                    _ => return None,
-                };
+                let (id, feedback) =
+                    match (ev.strip_prefix("done.invoke."), ev.strip_prefix("feedback.invoke.")) {
+                        (Some(id), _) => (id, false),
+                        (_, Some(id)) => (id, true),
+                        _ => return None,
+                    };
                 let skill = self.invoke_skill(id)?;
                 let spec = cat.skills.get(skill)?;
                 let fields = if feedback { spec.feedback.clone()? } else { spec.result.clone()? };
@@ -497,10 +466,8 @@ impl<'a> Checker<'a> {
                         };
                         let parts: Vec<&str> = path.split('.').collect();
                         if let Err(why) = lookup(&fields, &parts) {
-                            self.d.error(
-                                e.pos,
-                                format!("{kind} `{}` reads `{v}`, but {what} {why}", e.source),
-                            );
+                            self.d
+                                .error(e.pos, format!("{kind} `{}` reads `{v}`, but {what} {why}", e.source));
                         }
                     }
                 }
@@ -532,12 +499,12 @@ impl<'a> Checker<'a> {
             let mut plain = Vec::new();
             collect_exprs(&s.entry, &mut Vec::new(), &mut plain);
             collect_exprs(&s.exit, &mut Vec::new(), &mut plain);
-            stores.extend(plain.into_iter().map(|(l, v)| (l, v, None)));
+            stores.extend(plain.into_iter().map(|(l, _, v)| (l, v, None)));
             for tr in &s.transitions {
                 let fields = self.event_fields(tr, cat).map(|(f, _)| f);
                 let mut assigned = Vec::new();
                 collect_exprs(&tr.actions, &mut Vec::new(), &mut assigned);
-                stores.extend(assigned.into_iter().map(|(l, v)| (l, v, fields.clone())));
+                stores.extend(assigned.into_iter().map(|(l, _, v)| (l, v, fields.clone())));
             }
         }
         for _ in 0..4 {
@@ -640,16 +607,16 @@ impl<'a> Checker<'a> {
 }
 
 /// The expressions of some actions (with what they are, for messages), and the assignments
-/// (location, value) among them.
+/// (location, position, value) among them.
 fn collect_exprs<'c>(
     acts: &'c [Action],
     exprs: &mut Vec<(&'c Expr, &'static str)>,
-    assigned: &mut Vec<(&'c str, &'c ValueSpec)>,
+    assigned: &mut Vec<(&'c str, Pos, &'c ValueSpec)>,
 ) {
     for a in acts {
         match &a.kind {
             ActionKind::Assign { location, value } => {
-                assigned.push((location, value));
+                assigned.push((location, a.pos, value));
                 if let ValueSpec::Expr(e) = value {
                     exprs.push((e, "assignment"));
                 }

@@ -20,11 +20,11 @@ use std::time::Duration;
 use serde::Deserialize;
 use tokio::sync::{mpsc, oneshot};
 
+use super::diagnostic::{Diagnostics, LoadError};
 use super::interpreter::{Clock, Interpreter, SkillRunner, SystemClock};
 use super::model::Chart;
-use super::trace::{Effect, Event, MacrostepTrace};
-use super::diagnostic::{Diagnostics, LoadError};
 use super::skill_catalogue::{BuildSkill, Origin, SkillCatalogue, SkillSpec};
+use super::trace::{Effect, Event, MacrostepTrace};
 use crate::bus::presence::{NodeWatcher, PresenceKind};
 use crate::bus::pubsub::Delivery;
 use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};

@@ -192,11 +192,9 @@ pub fn to_dot(c: &Chart) -> String {
         if st.children.is_empty() || st.kind == StateKind::Parallel {
             continue;
         }
-        let init = st
-            .initial
-            .first()
-            .and_then(|t| c.index_of(&t.name))
-            .or_else(|| st.children.iter().copied().find(|&x| !matches!(c.states[x].kind, StateKind::History(_))));
+        let init = st.initial.first().and_then(|t| c.index_of(&t.name)).or_else(|| {
+            st.children.iter().copied().find(|&x| !matches!(c.states[x].kind, StateKind::History(_)))
+        });
         if let Some(to) = init {
             let lhead = if c.states[to].children.is_empty() {
                 String::new()

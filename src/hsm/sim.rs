@@ -109,7 +109,12 @@ impl Script {
                         k = 5;
                     }
                     let data = json_at(k)?;
-                    s.skills.entry(name.to_string()).or_default().push(SkillRule { line: n as u32 + 1, ok, after_ms, data });
+                    s.skills.entry(name.to_string()).or_default().push(SkillRule {
+                        line: n as u32 + 1,
+                        ok,
+                        after_ms,
+                        data,
+                    });
                 }
                 _ => return Err(err(c0, format!("unknown command `{cmd}`; expected `at` or `skill`"))),
             }
@@ -134,14 +139,18 @@ impl Script {
         for (name, rules) in &self.skills {
             let spec = catalogue.skills.get(name);
             for r in rules {
-                let err = |message: String| ScriptError { file: file.to_string(), line: r.line, col: 1, message };
+                let err =
+                    |message: String| ScriptError { file: file.to_string(), line: r.line, col: 1, message };
                 let Some(spec) = spec else {
                     if catalogue.complete {
-                        out.push(err(format!("skill `{name}` is not served by this build nor in the skill catalogue")));
+                        out.push(err(format!(
+                            "skill `{name}` is not served by this build nor in the skill catalogue"
+                        )));
                     }
                     break;
                 };
-                let (fields, what) = if r.ok { (spec.result.as_ref(), "result") } else { (Some(&errors), "failure") };
+                let (fields, what) =
+                    if r.ok { (spec.result.as_ref(), "result") } else { (Some(&errors), "failure") };
                 let Some(fields) = fields else { continue };
                 if r.data.is_null() {
                     if r.ok && fields.values().any(|f| f.required) {
@@ -239,7 +248,12 @@ impl SkillRunner for SimSkillRunner {
             Some(q) => q.front().cloned(),
             None => None,
         }
-        .unwrap_or(SkillRule { line: 0, ok: true, after_ms: DEFAULT_SKILL_MS, data: serde_json::Value::Null });
+        .unwrap_or(SkillRule {
+            line: 0,
+            ok: true,
+            after_ms: DEFAULT_SKILL_MS,
+            data: serde_json::Value::Null,
+        });
         let name = format!("{}.invoke.{invoke_id}", if rule.ok { "done" } else { "error" });
         self.seq += 1;
         self.pending.push((

@@ -89,7 +89,10 @@ impl FieldType {
     }
     /// Whether a value of type `found` fits where `self` is expected (an integer is a number).
     pub fn admits(self, found: FieldType) -> bool {
-        self == Self::Any || found == Self::Any || self == found || self == Self::Number && found == Self::Integer
+        self == Self::Any
+            || found == Self::Any
+            || self == found
+            || self == Self::Number && found == Self::Integer
     }
 }
 
@@ -111,7 +114,15 @@ pub struct Field {
 
 impl Field {
     pub fn of(ty: FieldType) -> Self {
-        Field { ty, required: true, nullable: false, allowed: None, fields: None, items: None, description: None }
+        Field {
+            ty,
+            required: true,
+            nullable: false,
+            allowed: None,
+            fields: None,
+            items: None,
+            description: None,
+        }
     }
 }
 
@@ -191,7 +202,10 @@ impl SkillCatalogue {
         for (k, v) in skills {
             let name = k.as_str().unwrap_or_default().to_string();
             if v.as_map().is_none() {
-                d.error(v.pos, format!("skill `{name}` needs a mapping with `goal:` (and `result:`, `feedback:`)"));
+                d.error(
+                    v.pos,
+                    format!("skill `{name}` needs a mapping with `goal:` (and `result:`, `feedback:`)"),
+                );
                 continue;
             }
             if let Some(m) = v.as_map() {
@@ -208,7 +222,10 @@ impl SkillCatalogue {
                     Some(_) => Some(parse_fields(node, &format!("{what} of skill `{name}`"), d)),
                     None if node.to_json().is_null() => Some(Fields::new()),
                     None => {
-                        d.error(node.pos, format!("the {what} of skill `{name}` is a mapping of field names to types"));
+                        d.error(
+                            node.pos,
+                            format!("the {what} of skill `{name}` is a mapping of field names to types"),
+                        );
                         None
                     }
                 }
@@ -229,7 +246,12 @@ impl SkillCatalogue {
     pub fn add_schemas(&mut self, name: &str, skill: BuildSkill<'_>) {
         let description = skill
             .description
-            .map(|d| d.trim_start_matches(&format!("`{name}`:")).trim_start_matches(&format!("`{name}`")).trim().to_string())
+            .map(|d| {
+                d.trim_start_matches(&format!("`{name}`:"))
+                    .trim_start_matches(&format!("`{name}`"))
+                    .trim()
+                    .to_string()
+            })
             .filter(|d| !d.is_empty());
         let spec = SkillSpec {
             description,
@@ -249,8 +271,10 @@ impl SkillCatalogue {
     /// refused (its types are the wire types; a file cannot say otherwise).
     pub fn merge(&mut self, other: SkillCatalogue, d: &mut Diagnostics) {
         for (name, spec) in other.skills {
-            if let (Some(SkillSpec { origin: Origin::Build { goal_type, feedback_type, result_type }, .. }), Origin::File { pos, .. }) =
-                (self.skills.get(&name), &spec.origin)
+            if let (
+                Some(SkillSpec { origin: Origin::Build { goal_type, feedback_type, result_type }, .. }),
+                Origin::File { pos, .. },
+            ) = (self.skills.get(&name), &spec.origin)
             {
                 d.error(*pos, format!("skill `{name}` is served by this build, whose wire types give its goal, feedback and result ({goal_type}, {feedback_type}, {result_type}); remove it from the catalogue"));
                 continue;
@@ -265,7 +289,9 @@ impl SkillCatalogue {
         for (name, spec) in &self.skills {
             out.push_str(&format!("  {name}:\n"));
             if let Origin::Build { goal_type, feedback_type, result_type } = &spec.origin {
-                out.push_str(&format!("    # served by this build: {goal_type}, {feedback_type}, {result_type}\n"));
+                out.push_str(&format!(
+                    "    # served by this build: {goal_type}, {feedback_type}, {result_type}\n"
+                ));
             }
             if let Some(d) = &spec.description {
                 out.push_str(&format!("    description: {}\n", yaml_string(d)));
@@ -344,7 +370,9 @@ fn parse_field(fv: &YNode, what: &str, d: &mut Diagnostics) -> Option<Field> {
         type_error(d, fv.get("type").map(|t| t.pos).unwrap_or(fv.pos));
         return None;
     };
-    let flag = |key: &str, default: bool| fv.get(key).map(|r| r.to_json().as_bool().unwrap_or(default)).unwrap_or(default);
+    let flag = |key: &str, default: bool| {
+        fv.get(key).map(|r| r.to_json().as_bool().unwrap_or(default)).unwrap_or(default)
+    };
     let mut field = Field::of(ty);
     field.required = flag("required", true);
     field.nullable = flag("nullable", false);
@@ -467,8 +495,13 @@ fn field_of_schema(schema: &Value, defs: &Map<String, Value>, depth: usize) -> F
     f.description = description;
     if ty == FieldType::Object {
         if let Some(props) = obj.get("properties").and_then(Value::as_object) {
-            let required: Vec<&str> =
-                obj.get("required").and_then(Value::as_array).into_iter().flatten().filter_map(Value::as_str).collect();
+            let required: Vec<&str> = obj
+                .get("required")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+                .filter_map(Value::as_str)
+                .collect();
             let mut fields = Fields::new();
             for (k, s) in props {
                 let mut field = field_of_schema(s, defs, depth + 1);
@@ -607,7 +640,12 @@ mod tests {
         assert!(mismatches(&f, &ok, "result").is_empty(), "{:?}", mismatches(&f, &ok, "result"));
         let bad = json!({"prototype": 3, "touching": [{"finger": "toe", "force_n": 1.0}], "forces_n": [], "extra": 1});
         let m = mismatches(&f, &bad, "result").join("\n");
-        for want in ["result.prototype must be a string", "result.touching[0].finger must be one of", "no field `extra`", "lacks the field `count`"] {
+        for want in [
+            "result.prototype must be a string",
+            "result.touching[0].finger must be one of",
+            "no field `extra`",
+            "lacks the field `count`",
+        ] {
             assert!(m.contains(want), "{want} not in {m}");
         }
     }
@@ -656,12 +694,28 @@ mod tests {
         let s = schema();
         cat.add_schemas(
             "hand.grasp",
-            BuildSkill { description: None, goal_type: "g", feedback_type: "f", result_type: "r", goal: &s, feedback: &s, result: &s },
+            BuildSkill {
+                description: None,
+                goal_type: "g",
+                feedback_type: "f",
+                result_type: "r",
+                goal: &s,
+                feedback: &s,
+                result: &s,
+            },
         );
         let mut d = Diagnostics::new("mine.yaml");
-        let file = SkillCatalogue::from_yaml("skills:\n  hand.grasp:\n    goal: { x: number }\n  my.skill:\n    goal: {}\n", &mut d).unwrap();
+        let file = SkillCatalogue::from_yaml(
+            "skills:\n  hand.grasp:\n    goal: { x: number }\n  my.skill:\n    goal: {}\n",
+            &mut d,
+        )
+        .unwrap();
         cat.merge(file, &mut d);
-        assert!(d.list.iter().any(|e| e.pos.line == 2 && e.message.contains("served by this build")), "{:?}", d.list);
+        assert!(
+            d.list.iter().any(|e| e.pos.line == 2 && e.message.contains("served by this build")),
+            "{:?}",
+            d.list
+        );
         assert!(cat.skills.contains_key("my.skill"));
     }
 }

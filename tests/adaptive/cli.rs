@@ -137,7 +137,8 @@ fn default_outputs_go_to_the_data_directory_not_the_checkout() {
         assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
     }
     assert!(data.join("adaptive_trials.sqlite").is_file());
-    let made = ambidex::adaptive::primitives::SynergyLibrary::load(&data.join("primitives/t42_pp.yaml")).unwrap();
+    let made =
+        ambidex::adaptive::primitives::SynergyLibrary::load(&data.join("primitives/t42_pp.yaml")).unwrap();
     assert_eq!(made.hand, "t42_pp");
     assert!(data.join("plots/adaptive_primitives.png").is_file());
     assert_eq!(std::fs::read(&shipped).unwrap(), before, "the shipped library was overwritten");

@@ -102,7 +102,8 @@ async fn an_interrupting_utterance_cuts_the_current_one() {
     let nums: Vec<f64> = after.split_whitespace().filter_map(|w| w.parse().ok()).take(2).collect();
     let (spoken_s, utterance_s) = (nums[0], nums[1]);
     assert!(spoken_s > 0.5 && spoken_s < utterance_s - 1.0, "{msg}");
-    let wav_path = after.split("(what was said: ").nth(1).unwrap_or_else(|| panic!("{msg}")).trim_end_matches(')');
+    let wav_path =
+        after.split("(what was said: ").nth(1).unwrap_or_else(|| panic!("{msg}")).trim_end_matches(')');
     let on_disk = wav::read_info(Path::new(wav_path)).unwrap().duration_s();
     assert!((on_disk - spoken_s).abs() < 0.06, "WAV {on_disk} s vs spoken {spoken_s}");
     assert!(urgent.utterance_s > 0.1);

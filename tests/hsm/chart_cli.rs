@@ -49,12 +49,14 @@ fn run_exit_codes_final_not_final_and_load_error() {
     assert_eq!(ok.unwrap(), 0);
     let stuck = tmp(&dir, "stuck.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: true }\n");
     assert_eq!(
-        run(Command::Run { file: stuck, events: None, skills: None, max_time: "10s".into(), json: false }).unwrap(),
+        run(Command::Run { file: stuck, events: None, skills: None, max_time: "10s".into(), json: false })
+            .unwrap(),
         1
     );
     let broken = tmp(&dir, "broken.yaml", "states:\n  a: { on: { go: c } }\n");
     assert_eq!(
-        run(Command::Run { file: broken, events: None, skills: None, max_time: "10s".into(), json: false }).unwrap(),
+        run(Command::Run { file: broken, events: None, skills: None, max_time: "10s".into(), json: false })
+            .unwrap(),
         2
     );
     // A failure final state is a failed run: the same chart with the place failing ends in
@@ -75,7 +77,8 @@ fn run_exit_codes_final_not_final_and_load_error() {
     // `final:` takes true, success, failure or false; anything else is a located error.
     let bad = tmp(&dir, "bad-final.yaml", "states:\n  a: { on: { go: b } }\n  b: { final: maybe }\n");
     assert_eq!(
-        run(Command::Run { file: bad, events: None, skills: None, max_time: "10s".into(), json: false }).unwrap(),
+        run(Command::Run { file: bad, events: None, skills: None, max_time: "10s".into(), json: false })
+            .unwrap(),
         2
     );
 }
@@ -97,7 +100,8 @@ fn max_time_stops_a_run_before_a_late_event() {
         1
     );
     assert_eq!(
-        run(Command::Run { file: chart, events: Some(ev), skills: None, max_time: "3m".into(), json: false }).unwrap(),
+        run(Command::Run { file: chart, events: Some(ev), skills: None, max_time: "3m".into(), json: false })
+            .unwrap(),
         0
     );
 }

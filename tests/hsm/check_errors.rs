@@ -226,13 +226,20 @@ fn unknown_skills_warn_without_a_catalogue_and_a_catalogue_cannot_redefine_the_b
     let dir = std::env::temp_dir().join(format!("ambidex-cat-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("mine.yaml");
-    std::fs::write(&file, "skills:\n  my.wave:\n    goal: { times: integer }\n  hand.grasp:\n    goal: { prototype: number }\n").unwrap();
+    std::fs::write(
+        &file,
+        "skills:\n  my.wave:\n    goal: { times: integer }\n  hand.grasp:\n    goal: { prototype: number }\n",
+    )
+    .unwrap();
     let e = ambidex::hsm::node::catalogue_with(Some(&file), true).unwrap_err().to_string();
     assert!(e.contains("mine.yaml:4:3: error: skill `hand.grasp` is served by this build, whose wire types give its goal, feedback and result (hand.GraspGoal, hand.GraspFeedback, hand.GraspResult)"), "{e}");
     std::fs::write(&file, "skills:\n  my.wave:\n    goal: { times: integer }\n").unwrap();
     let full = ambidex::hsm::node::catalogue_with(Some(&file), true).unwrap();
     let e = errors_with(chart, Some(&full));
-    assert!(e[0].contains("error: skill `hand.grsp` is not served by this build nor in the skill catalogue"), "{e:?}");
+    assert!(
+        e[0].contains("error: skill `hand.grsp` is not served by this build nor in the skill catalogue"),
+        "{e:?}"
+    );
     let wave = "states:\n  a:\n    invoke: { skill: my.wave, with: { times: 1.5 } }\n";
     let e = errors_with(wave, Some(&full));
     assert!(e[0].contains("goal field `times` of skill `my.wave` must be an integer, found 1.5"), "{e:?}");

@@ -169,9 +169,11 @@ fn a_clean_run_is_quiet_and_ends_after_its_last_words() {
     assert_eq!(hsm.status.code(), Some(0), "{hsm_err}\n{}", String::from_utf8_lossy(&hsm.stdout));
     // The goodbye was spoken to its end: its WAV is as long as the whole sentence.
     let files: Vec<_> = std::fs::read_dir(&wav).unwrap().map(|e| e.unwrap().path()).collect();
-    let bye = files.iter().find(|p| p.to_string_lossy().contains("goodbye")).unwrap_or_else(|| panic!("{files:?}"));
+    let bye =
+        files.iter().find(|p| p.to_string_lossy().contains("goodbye")).unwrap_or_else(|| panic!("{files:?}"));
     let whole = dir.0.join("whole.wav");
-    let (code, _, err) = run("quiet", 1, &["say", "Goodbye, and thank you for the jar.", "--wav", whole.to_str().unwrap()]);
+    let (code, _, err) =
+        run("quiet", 1, &["say", "Goodbye, and thank you for the jar.", "--wav", whole.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let secs = |p: &std::path::Path| ambidex::speech::wav::read_info(p).unwrap().duration_s();
     assert!((secs(bye) - secs(&whole)).abs() < 0.02, "spoken {} s of {} s", secs(bye), secs(&whole));

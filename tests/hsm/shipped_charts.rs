@@ -46,7 +46,9 @@ fn the_catalogue_covers_the_bus_skills() {
     }
     // The grasp result has what the hand server returns, and no `success` flag.
     let grasp = catalogue.skills["hand.grasp"].result.as_ref().unwrap();
-    assert!(grasp.contains_key("touching") && grasp.contains_key("forces_n") && !grasp.contains_key("success"));
+    assert!(
+        grasp.contains_key("touching") && grasp.contains_key("forces_n") && !grasp.contains_key("success")
+    );
     let ukr = &catalogue.skills["hand.ukr_cycle"].goal;
     assert_eq!(ukr["cycles"].ty, FieldType::Integer);
     assert!(!ukr["squeeze_m"].required);

@@ -9,7 +9,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::PathBuf;
 
-pub(super) fn run(common: Common, diameter_mm: f64, source: Source, out: Option<PathBuf>) -> anyhow::Result<i32> {
+pub(super) fn run(
+    common: Common,
+    diameter_mm: f64,
+    source: Source,
+    out: Option<PathBuf>,
+) -> anyhow::Result<i32> {
     let out = match out {
         Some(p) => p,
         None => crate::assets::data_file("plots/adaptive_primitives.png")?,

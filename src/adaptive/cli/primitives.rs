@@ -131,6 +131,9 @@ pub(super) fn run(
     }
     let lib = SynergyLibrary { hand: s.model.hand.clone(), sizes: files };
     std::fs::write(&path, serde_yaml::to_string(&lib)?)?;
-    println!("\nwrote {} (use it with `adaptive run --primitives` or the adaptive node's `primitives`)", path.display());
+    println!(
+        "\nwrote {} (use it with `adaptive run --primitives` or the adaptive node's `primitives`)",
+        path.display()
+    );
     Ok(0)
 }
