@@ -608,7 +608,7 @@ impl<'a> Checker<'a> {
 
 /// The expressions of some actions (with what they are, for messages), and the assignments
 /// (location, position, value) among them.
-fn collect_exprs<'c>(
+pub(super) fn collect_exprs<'c>(
     acts: &'c [Action],
     exprs: &mut Vec<(&'c Expr, &'static str)>,
     assigned: &mut Vec<(&'c str, Pos, &'c ValueSpec)>,

@@ -210,6 +210,9 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 }
                 None => Script::default(),
             };
+            for w in unscripted_reads(&loaded.chart, &script, &cat, &file.display().to_string()) {
+                eprintln!("{w}");
+            }
             let max_ms = match parse_duration_ms(&max_time) {
                 Ok(m) => m,
                 Err(e) => {
@@ -395,4 +398,35 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
             Ok(0)
         }
     }
+}
+
+/// Warnings for invoked skills that the script gives no rule: they complete `done` with no
+/// data, so what a transition on their `done.invoke.ID` reads of `event.data` is not there.
+fn unscripted_reads(
+    chart: &super::model::Chart,
+    script: &Script,
+    cat: &super::skill_catalogue::SkillCatalogue,
+    file: &str,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    for inv in chart.states.iter().flat_map(|s| &s.invokes) {
+        if script.skills.contains_key(&inv.skill) {
+            continue;
+        }
+        let done = format!("done.invoke.{}", inv.id);
+        let reads = chart.transitions().filter(|(_, t)| t.events.contains(&done)).any(|(_, t)| {
+            let mut exprs: Vec<(&super::expr::Expr, &str)> = t.guard.iter().map(|g| (g, "guard")).collect();
+            super::checker::collect_exprs(&t.actions, &mut exprs, &mut Vec::new());
+            exprs.iter().any(|(e, _)| e.variables().iter().any(|v| v.starts_with("event.data")))
+        });
+        let has_result =
+            cat.skills.get(&inv.skill).and_then(|s| s.result.as_ref()).is_some_and(|r| !r.is_empty());
+        if reads && has_result {
+            out.push(format!(
+                "{file}: warning: no `skill {}` line: invoke `{}` completes `done` with no result, and what its `{done}` transitions read of `event.data` will not be there",
+                inv.skill, inv.id
+            ));
+        }
+    }
+    out
 }

@@ -270,3 +270,51 @@ fn a_render_shows_invoked_skills_entry_actions_and_initial_arrows() {
     }
     assert!(!dot.contains("\"__init_both_arms\""), "a parallel state has no initial arrow");
 }
+
+/// `chart run --skills` checks the chart as `chart check` does and the script's completions
+/// against the result types, with the script's line; a skill the script gives no rule whose
+/// result a transition reads is a warning.
+#[test]
+fn chart_run_checks_scripted_completions_against_result_types() {
+    let dir = TempDir::new("chart-run-skills");
+    let exe = env!("CARGO_BIN_EXE_ambidex");
+    let chart = repo("statecharts/examples/pick_and_place.yaml");
+    let catalogue = repo("skills/catalogue.yaml");
+    let go = |events: Option<&std::path::Path>| {
+        let mut c = Proc::new(exe);
+        c.args(["chart", "run", chart.to_str().unwrap(), "--skills", catalogue.to_str().unwrap()]);
+        if let Some(e) = events {
+            c.args(["--events", e.to_str().unwrap()]);
+        }
+        let out = c.output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let bad = tmp(
+        &dir,
+        "bad.events",
+        "skill arm.reach_grasp done\nskill hand.close_until_contact done {\"width\": 0.04}\n",
+    );
+    let (code, err) = go(Some(&bad));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("bad.events:2:1: error: `skill hand.close_until_contact`: result has no field `width` (it has width_m)"), "{err}");
+    let (code, err) = go(None);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("warning: no `skill hand.close_until_contact` line: invoke `grasp` completes `done` with no result"), "{err}");
+    // Without the catalogue, the arm skills are unknown to this build: warnings, not errors.
+    let out = Proc::new(exe).args(["chart", "run", chart.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning: skill `arm.reach_grasp` is not served by this build"), "{err}");
+    let typo = tmp(&dir, "typo.yaml", "states:\n  a:\n    invoke: { skill: arm.reach_grasp, with: { arm: middle, object: cube, grasp: pinch } }\n    on_done: b\n  b: { final: success }\n");
+    let out = Proc::new(exe)
+        .args(["chart", "run", typo.to_str().unwrap(), "--skills", catalogue.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains(
+            "typo.yaml:3:47: error: goal field `arm` of skill `arm.reach_grasp` must be one of left, right"
+        ),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
