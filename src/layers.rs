@@ -11,10 +11,11 @@
 
 use std::path::{Path, PathBuf};
 
-const DOMAINS: &[&str] = &["adaptive", "hand", "hsm", "kinematics", "sim", "speech", "vision", "diag"];
+const DOMAINS: &[&str] = &["adaptive", "arm", "hand", "hsm", "kinematics", "sim", "speech", "vision", "diag"];
 /// Files of a domain that are its node: the adapters between its core and the bus.
 const NODE_FILES: &[&str] = &[
     "adaptive/node.rs",
+    "arm/node.rs",
     "diag/node.rs",
     "diag/bench.rs",
     "hand/node.rs",

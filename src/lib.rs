@@ -13,6 +13,7 @@
 //! - [`cli`]: the `ambidex` command. [`config`] and [`assets`]: located YAML and asset paths.
 
 pub mod adaptive;
+pub mod arm;
 pub mod assets;
 pub mod bus;
 pub mod cell;

@@ -102,4 +102,5 @@ node_kinds! {
     Sim => crate::sim::bus_adapter::SimNode,
     Adaptive => crate::adaptive::node::AdaptiveNode,
     Hand => crate::hand::node::HandNode,
+    Arm => crate::arm::node::ArmNode,
 }

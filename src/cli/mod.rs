@@ -306,8 +306,9 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                         return Err(e);
                     }
                 };
+                let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
                 eprintln!(
-                    "node {} up in cell {} (a {kind} node); Ctrl-C stops it",
+                    "node {} up in cell {} ({article} {kind} node); Ctrl-C stops it",
                     handle.name(),
                     bus.cell()
                 );

@@ -66,6 +66,7 @@ macro_rules! wire_skill {
 }
 
 pub mod adaptive;
+pub mod arm;
 pub mod common;
 pub mod diag;
 #[cfg(test)]
@@ -90,6 +91,7 @@ pub fn registry() -> &'static Registry {
         speech::register(&mut r);
         hand::register(&mut r);
         adaptive::register(&mut r);
+        arm::register(&mut r);
         sim::register(&mut r);
         vision::register(&mut r);
         hsm::register(&mut r);

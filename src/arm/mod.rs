@@ -1,0 +1,13 @@
+//! The robot server: both arms of the cell as one node, with checked trajectories, a
+//! prediction horizon against the other arm, the security box and a deadman.
+//!
+//! - [`trajectory`]: joint paths timed by one synchronised trapezoidal profile;
+//! - [`planner`]: joint goals (given, or by IK with the seed's redundancy strategies), and the
+//!   whole-path check against the scene before anything moves;
+//! - [`controller`]: one arm's motion stepped at the control rate, stopping along its path;
+//! - [`node`]: `ambidex node arm` on the bus, with the kinematic and simulated-world backends.
+
+pub mod controller;
+pub mod node;
+pub mod planner;
+pub mod trajectory;

@@ -1,0 +1,591 @@
+//! The robot server on the bus: `ambidex node arm`, both arms of the cell in one node (it owns
+//! the scene model of both).
+//!
+//! Skills: `arm.move_joints`, `arm.move_pose`, `arm.retract`, `arm.stop` ([`crate::wire::arm`]).
+//! A goal is planned and its whole path checked before anything moves ([`super::planner`]);
+//! a control loop then streams set-points at `control_hz` to the backend, checking
+//! `horizon_s` ahead against the other arm ([`super::controller`]). Backends: `kinematic`
+//! (the commanded posture is the measured one: tests and chart development) and `sim_world`
+//! (the arms of `ambidex node sim` in the same cell, `sim/cmd/<side>_arm` and
+//! `sim/joints/<side>_arm`); a real arm implements [`ArmDriver`].
+//!
+//! Deadman: with the simulated world, when no joint state of an arm has arrived for
+//! `deadman_ms`, its motion decelerates to a hold and fails `deadman: ...`.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+use tokio::sync::oneshot;
+
+use super::controller::{ArmController, MotionEnd, StopReason};
+use super::planner::{PlanError, Planner, PoseTarget};
+use crate::bus::pubsub::{Delivery, Publisher};
+use crate::bus::{GoalContext, Node, Skill, SkillFailure};
+use crate::kinematics::cell::{Cell, Side};
+use crate::kinematics::symmetry::Strategy;
+use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::wire::arm::{self as wire, ArmSide, IkStrategy, PoseKind, ToolAxis};
+use crate::wire::{topics, JointState};
+
+/// The robot server kind.
+pub struct ArmNode;
+
+/// What the robot server drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmBackendChoice {
+    /// Commanded = measured, no physics.
+    #[default]
+    Kinematic,
+    /// The arms of `ambidex node sim` (same cell) over the bus.
+    SimWorld,
+}
+
+/// Settings of the robot server (its `settings:` in the cell file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArmSettings {
+    pub backend: ArmBackendChoice,
+    /// Set-points per second.
+    pub control_hz: f64,
+    /// Acceleration limit of every joint (rad/s^2); velocities are the URDF's.
+    pub acceleration_rad_s2: f64,
+    /// Default fraction of the velocity limits.
+    pub speed_scale: f64,
+    /// How far ahead each set-point's posture is checked against the other arm (s).
+    pub horizon_s: f64,
+    /// With the simulated world: joint states older than this stop a motion (ms).
+    pub deadman_ms: u64,
+    /// With the simulated world: how long to wait for its first joint states (s).
+    pub sim_wait_s: f64,
+    /// A goal is reached when the measured joints are this near it (rad) ...
+    pub settle_rad: f64,
+    /// ... within this long after the last set-point (s).
+    pub settle_s: f64,
+}
+
+impl Default for ArmSettings {
+    fn default() -> Self {
+        ArmSettings {
+            backend: ArmBackendChoice::Kinematic,
+            control_hz: 100.0,
+            acceleration_rad_s2: 2.0,
+            speed_scale: 0.5,
+            horizon_s: 0.2,
+            deadman_ms: 300,
+            sim_wait_s: 30.0,
+            settle_rad: 0.02,
+            settle_s: 3.0,
+        }
+    }
+}
+
+/// `ambidex node arm` flags (override the cell file's settings).
+#[derive(clap::Args, Debug)]
+pub struct ArmArgs {
+    /// Drive the arms of `ambidex node sim` (same cell) instead of the kinematic arms.
+    #[arg(long)]
+    pub sim_world: bool,
+    /// Set-points per second (default 100).
+    #[arg(long)]
+    pub control_hz: Option<f64>,
+    /// Default fraction of the velocity limits (default 0.5).
+    #[arg(long)]
+    pub speed_scale: Option<f64>,
+}
+
+/// A driver of the cell's two arms: what a real arm's driver implements.
+pub trait ArmDriver: Send {
+    /// The measured joints of an arm (rad, chain order), and how old they are; `None` before
+    /// the first reading.
+    fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)>;
+    /// Sends a set-point.
+    fn command(&mut self, side: Side, q_rad: &[f64]);
+}
+
+/// Commanded = measured.
+struct KinematicArms {
+    q: [Vec<f64>; 2],
+}
+
+impl ArmDriver for KinematicArms {
+    fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)> {
+        Some((self.q[slot(side)].clone(), Duration::ZERO))
+    }
+    fn command(&mut self, side: Side, q_rad: &[f64]) {
+        self.q[slot(side)] = q_rad.to_vec();
+    }
+}
+
+/// The latest joint state of each arm and when it arrived.
+type Seen = Arc<Mutex<[Option<(Vec<f64>, Instant)>; 2]>>;
+
+/// The simulated world's arms over the bus.
+struct SimArms {
+    seen: Seen,
+    publishers: [Arc<Publisher<JointState>>; 2],
+    names: [Vec<String>; 2],
+    seq: u64,
+}
+
+impl ArmDriver for SimArms {
+    fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)> {
+        let seen = self.seen.lock().unwrap_or_else(|p| p.into_inner());
+        seen[slot(side)].as_ref().map(|(q, at)| (q.clone(), at.elapsed()))
+    }
+    fn command(&mut self, side: Side, q_rad: &[f64]) {
+        self.seq += 1;
+        let msg = JointState {
+            stamp_ns: 0,
+            seq: self.seq,
+            names: self.names[slot(side)].clone(),
+            position_rad: q_rad.to_vec(),
+            velocity_rad_s: Vec::new(),
+            effort_nm: Vec::new(),
+        };
+        let publisher = self.publishers[slot(side)].clone();
+        tokio::spawn(async move {
+            if let Err(e) = publisher.put(&msg).await {
+                tracing::debug!(error = %e, "set-point not published");
+            }
+        });
+    }
+}
+
+fn slot(side: Side) -> usize {
+    match side {
+        Side::Right => 0,
+        Side::Left => 1,
+    }
+}
+
+fn side_of(s: ArmSide) -> Side {
+    match s {
+        ArmSide::Right => Side::Right,
+        ArmSide::Left => Side::Left,
+    }
+}
+
+fn wire_side(s: Side) -> ArmSide {
+    match s {
+        Side::Right => ArmSide::Right,
+        Side::Left => ArmSide::Left,
+    }
+}
+
+/// The loaded cell and settings.
+pub struct LoadedArms {
+    planner: Planner,
+    settings: ArmSettings,
+}
+
+impl NodeKind for ArmNode {
+    const KIND: &'static str = "arm";
+    const ABOUT: &'static str = "The robot server for both arms: arm.move_joints, arm.move_pose, arm.retract, arm.stop (checked paths, security box, deadman; --sim-world or kinematic).";
+    type Settings = ArmSettings;
+    type Args = ArmArgs;
+    type Loaded = LoadedArms;
+
+    fn apply_args(a: ArmArgs, s: &mut ArmSettings) {
+        if a.sim_world {
+            s.backend = ArmBackendChoice::SimWorld;
+        }
+        if let Some(v) = a.control_hz {
+            s.control_hz = v;
+        }
+        if let Some(v) = a.speed_scale {
+            s.speed_scale = v;
+        }
+    }
+
+    fn load(s: &ArmSettings, env: &NodeEnv) -> anyhow::Result<LoadedArms> {
+        let check = |ok: bool, what: &str| if ok { Ok(()) } else { Err(anyhow::anyhow!("{what}")) };
+        check(s.control_hz >= 1.0 && s.control_hz <= 2000.0, "control_hz must be within 1..=2000")?;
+        check(
+            s.acceleration_rad_s2 > 0.0 && s.acceleration_rad_s2 <= 50.0,
+            "acceleration_rad_s2 must be within (0, 50]",
+        )?;
+        check(s.speed_scale > 0.0 && s.speed_scale <= 1.0, "speed_scale must be within (0, 1]")?;
+        check(s.horizon_s >= 0.0 && s.horizon_s <= 5.0, "horizon_s must be within 0..=5")?;
+        check(s.deadman_ms >= 10, "deadman_ms must be at least 10")?;
+        check(s.sim_wait_s >= 0.0 && s.sim_wait_s <= 3600.0, "sim_wait_s must be within 0..=3600")?;
+        let cell = Arc::new(Cell::load(&env.root)?);
+        Ok(LoadedArms { planner: Planner::new(cell, s.acceleration_rad_s2), settings: s.clone() })
+    }
+
+    async fn start(node: Arc<Node>, loaded: LoadedArms, stop: StopSignal) -> anyhow::Result<Running> {
+        let LoadedArms { planner, settings } = loaded;
+        let driver: Box<dyn ArmDriver> = match settings.backend {
+            ArmBackendChoice::Kinematic => Box::new(KinematicArms {
+                q: [
+                    planner.cell().arm(Side::Right).rest_q.clone(),
+                    planner.cell().arm(Side::Left).rest_q.clone(),
+                ],
+            }),
+            ArmBackendChoice::SimWorld => Box::new(connect_sim(&node, &planner, &settings).await?),
+        };
+        let arms = {
+            let start_q = |side| driver.measured(side).map(|(q, _)| q).unwrap_or_default();
+            [
+                ArmController::new(Side::Right, start_q(Side::Right)),
+                ArmController::new(Side::Left, start_q(Side::Left)),
+            ]
+        };
+        let server = Arc::new(Server {
+            cell: planner.shared_cell(),
+            planner: Mutex::new(planner),
+            state: Mutex::new(State { arms, driver, planning: [None, None], waiting: HashMap::new() }),
+            clock: Instant::now(),
+            settings,
+        });
+        serve(&node, server.clone()).await?;
+        let control = tokio::spawn(control_loop(server.clone()));
+        tracing::info!(node = %node.name(), backend = ?server.settings.backend, "serving both arms");
+        Ok(Running::task(async move {
+            stop.wait().await;
+            control.abort();
+            Ok(crate::node_kind::NodeExit::Stopped)
+        }))
+    }
+}
+
+async fn connect_sim(node: &Arc<Node>, planner: &Planner, s: &ArmSettings) -> anyhow::Result<SimArms> {
+    let seen: Seen = Arc::new(Mutex::new([None, None]));
+    let mut publishers = Vec::new();
+    let mut names = Vec::new();
+    for side in [Side::Right, Side::Left] {
+        let group = side.arm_group();
+        let joints = node.subscribe(&topics::sim_joints(group)).await?;
+        publishers.push(Arc::new(node.publisher_on(&topics::sim_cmd(group), Delivery::Latest).await?));
+        names.push(planner.cell().arm(side).chain.joint_names().to_vec());
+        let n = planner.cell().arm(side).joint_indices.len();
+        let wait = Duration::from_secs_f64(s.sim_wait_s);
+        let first = tokio::time::timeout(wait, joints.recv()).await.ok().flatten().ok_or_else(|| {
+            anyhow::anyhow!(
+                "no joint state of `{group}` on ambidex/{}/sim/joints/{group} within {wait:?}: is `ambidex node sim` running in cell `{}`?",
+                node.cell(),
+                node.cell()
+            )
+        })?;
+        if first.msg.position_rad.len() != n {
+            anyhow::bail!(
+                "`sim/joints/{group}` has {} joints; the cell's {side} arm has {n}",
+                first.msg.position_rad.len()
+            );
+        }
+        seen.lock().unwrap_or_else(|p| p.into_inner())[slot(side)] =
+            Some((first.msg.position_rad, Instant::now()));
+        let sink = seen.clone();
+        tokio::spawn(async move {
+            while let Some(r) = joints.recv().await {
+                if r.msg.position_rad.len() == n {
+                    sink.lock().unwrap_or_else(|p| p.into_inner())[slot(side)] =
+                        Some((r.msg.position_rad, Instant::now()));
+                }
+            }
+        });
+    }
+    let publishers: [Arc<Publisher<JointState>>; 2] =
+        publishers.try_into().map_err(|_| anyhow::anyhow!("two arms"))?;
+    let names: [Vec<String>; 2] = names.try_into().map_err(|_| anyhow::anyhow!("two arms"))?;
+    Ok(SimArms { seen, publishers, names, seq: 0 })
+}
+
+struct State {
+    arms: [ArmController; 2],
+    /// The goal each arm is being planned for (an arm takes one goal at a time), and whether
+    /// a stop came for it meanwhile.
+    planning: [Option<(u64, bool)>; 2],
+    driver: Box<dyn ArmDriver>,
+    /// Goal id -> who waits for its end.
+    waiting: HashMap<u64, oneshot::Sender<MotionEnd>>,
+}
+
+/// The node's shared parts: the scene (read by the control loop), the planner (used by one goal
+/// at a time, on the blocking pool), and the controllers with the driver (locked briefly, never
+/// across a plan).
+struct Server {
+    cell: Arc<Cell>,
+    planner: Mutex<Planner>,
+    state: Mutex<State>,
+    clock: Instant,
+    settings: ArmSettings,
+}
+
+impl Server {
+    fn now_s(&self) -> f64 {
+        self.clock.elapsed().as_secs_f64()
+    }
+    fn lock(&self) -> std::sync::MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+async fn control_loop(server: Arc<Server>) {
+    let period = Duration::from_secs_f64(1.0 / server.settings.control_hz);
+    let mut tick = tokio::time::interval(period);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let deadman = Duration::from_millis(server.settings.deadman_ms);
+    loop {
+        tick.tick().await;
+        let now = server.now_s();
+        let mut st = server.lock();
+        let st = &mut *st;
+        for side in [Side::Right, Side::Left] {
+            let i = slot(side);
+            if !st.arms[i].is_moving() {
+                continue;
+            }
+            let since_start = Duration::from_secs_f64((now - st.arms[i].started_s().unwrap_or(now)).max(0.0));
+            if let Some((_, age)) = st.driver.measured(side) {
+                if age > deadman && since_start > deadman {
+                    let why = format!("no joint state of the {side} arm for {} ms", age.as_millis());
+                    st.arms[i].stop(None, StopReason::Deadman(why), now);
+                }
+            }
+            let other = &st.arms[1 - i];
+            let (other_now, other_ahead) =
+                (other.commanded.clone(), other.predicted(now, server.settings.horizon_s));
+            let goal_id = st.arms[i].motion().map(|m| m.goal_id);
+            let end = st.arms[i].tick(now, &server.cell, &other_now, &other_ahead, server.settings.horizon_s);
+            let q = st.arms[i].commanded.clone();
+            st.driver.command(side, &q);
+            if let (Some(end), Some(id)) = (end, goal_id) {
+                if let Some(tx) = st.waiting.remove(&id) {
+                    let _ = tx.send(end);
+                }
+            }
+        }
+    }
+}
+
+async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::BusError> {
+    let s = server.clone();
+    node.serve::<wire::MoveJoints, _, _>(move |goal: wire::MoveJointsGoal, ctx| {
+        let s = s.clone();
+        async move {
+            let side = side_of(goal.side);
+            let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+            run_motion(s, ctx, side, move |p, start, other| {
+                p.plan_joints(side, start, &goal.q_rad, other, speed)
+            })
+            .await
+        }
+    })
+    .await?;
+    let s = server.clone();
+    node.serve::<wire::MovePose, _, _>(move |goal: wire::MovePoseGoal, ctx| {
+        let s = s.clone();
+        async move {
+            let side = side_of(goal.side);
+            let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+            let pose = pose_of(&goal)?;
+            let target = match goal.kind {
+                PoseKind::Full => PoseTarget::Full,
+                PoseKind::Position => PoseTarget::Position,
+                PoseKind::FreeAxis => PoseTarget::FreeAxis(match goal.free_axis {
+                    ToolAxis::X => Vector3::x_axis(),
+                    ToolAxis::Y => Vector3::y_axis(),
+                    ToolAxis::Z => Vector3::z_axis(),
+                }),
+            };
+            let strategy = match goal.strategy {
+                IkStrategy::Classic => Strategy::Classic,
+                IkStrategy::Eq1 => Strategy::Eq1,
+                IkStrategy::Search => Strategy::Search,
+            };
+            run_motion(s, ctx, side, move |p, start, other| {
+                let q = p.solve_pose(side, &pose, target, strategy, start, other)?;
+                p.plan_joints(side, start, &q, other, speed)
+            })
+            .await
+        }
+    })
+    .await?;
+    let s = server.clone();
+    node.serve::<wire::Retract, _, _>(move |goal: wire::RetractGoal, ctx| {
+        let s = s.clone();
+        async move {
+            let side = side_of(goal.side);
+            let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+            run_motion(s, ctx, side, move |p, start, other| {
+                let rest = p.cell().arm(side).rest_q.clone();
+                p.plan_joints(side, start, &rest, other, speed)
+            })
+            .await
+        }
+    })
+    .await?;
+    let s = server;
+    node.serve::<wire::Stop, _, _>(move |goal: wire::StopGoal, _ctx| {
+        let s = s.clone();
+        async move {
+            let sides: Vec<Side> = match goal.side {
+                Some(side) => vec![side_of(side)],
+                None => vec![Side::Right, Side::Left],
+            };
+            let mut stopped = Vec::new();
+            {
+                let now = s.now_s();
+                let mut st = s.lock();
+                for &side in &sides {
+                    let planned = match &mut st.planning[slot(side)] {
+                        Some((_, stop)) => {
+                            *stop = true;
+                            true
+                        }
+                        None => false,
+                    };
+                    if st.arms[slot(side)].stop(None, StopReason::Cancelled, now) || planned {
+                        stopped.push(wire_side(side));
+                    }
+                }
+            }
+            // Done once they are at rest.
+            while sides.iter().any(|&side| {
+                let st = s.lock();
+                st.arms[slot(side)].is_moving() || st.planning[slot(side)].is_some()
+            }) {
+                tokio::time::sleep(Duration::from_millis(10)).await;
+            }
+            Ok(wire::StopResult { stopped })
+        }
+    })
+    .await?;
+    Ok(())
+}
+
+fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
+    let [x, y, z] = goal.position_m;
+    let [qx, qy, qz, qw] = goal.quaternion_xyzw.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    let q = Quaternion::new(qw, qx, qy, qz);
+    let norm = q.norm();
+    if ![x, y, z, qx, qy, qz, qw].iter().all(|v| v.is_finite()) || !(0.9..=1.1).contains(&norm) {
+        return Err(SkillFailure::bad_goal(format!(
+            "the pose needs a finite position and a unit quaternion (x, y, z, w), got norm {norm:.3}"
+        )));
+    }
+    Ok(Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_quaternion(q)))
+}
+
+/// Plans with `plan` (from the commanded posture, the other arm where it is commanded), runs
+/// the motion, streams feedback, and ends it as the skill's result or failure.
+async fn run_motion<S, P>(
+    server: Arc<Server>,
+    ctx: GoalContext<S>,
+    side: Side,
+    plan: P,
+) -> Result<wire::MotionResult, SkillFailure>
+where
+    S: Skill<Feedback = wire::MotionFeedback>,
+    P: FnOnce(&mut Planner, &[f64], &[f64]) -> Result<super::trajectory::Trajectory, PlanError>
+        + Send
+        + 'static,
+{
+    let goal_id = ctx.goal_id();
+    let (end_tx, mut end_rx) = oneshot::channel();
+    let i = slot(side);
+    let (start, other) = {
+        let mut st = server.lock();
+        if let Some(busy) = st.arms[i].motion().map(|m| m.goal_id).or(st.planning[i].map(|(g, _)| g)) {
+            return Err(SkillFailure::rejected(format!(
+                "the {side} arm is busy with goal {busy}; stop it first"
+            )));
+        }
+        st.planning[i] = Some((goal_id, false));
+        (st.arms[i].commanded.clone(), st.arms[1 - i].commanded.clone())
+    };
+    // Plans take milliseconds to tens of them (IK, the whole-path check): off the async threads.
+    let planning = server.clone();
+    let from = start.clone();
+    let planned = tokio::task::spawn_blocking(move || {
+        let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
+        plan(&mut p, &from, &other)
+    })
+    .await;
+    let release = |server: &Server| server.lock().planning[i] = None;
+    let planned = match planned {
+        Ok(p) => p,
+        Err(e) => {
+            release(&server);
+            return Err(SkillFailure::aborted(format!("the planner failed: {e}")));
+        }
+    };
+    let traj = planned.map_err(|e| {
+        release(&server);
+        match e {
+            PlanError::BadGoal(m) => SkillFailure::bad_goal(m),
+            e => SkillFailure::rejected(e.to_string()),
+        }
+    })?;
+    let goal_q = traj.end().to_vec();
+    let started = {
+        let mut st = server.lock();
+        if let Some((_, true)) = st.planning[i].take() {
+            // `arm.stop` came while this goal was planned: it never moves.
+            return Err(SkillFailure::cancelled());
+        }
+        let now = server.now_s();
+        st.arms[i].start(goal_id, traj, now);
+        st.waiting.insert(goal_id, end_tx);
+        now
+    };
+    let mut feedback = tokio::time::interval(Duration::from_millis(100));
+    let mut cancel_sent = false;
+    let end = loop {
+        tokio::select! {
+            end = &mut end_rx => break end.unwrap_or(MotionEnd::Stopped(StopReason::Cancelled)),
+            _ = ctx.cancelled(), if !cancel_sent => {
+                cancel_sent = true;
+                server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::Cancelled, server.now_s());
+            }
+            _ = feedback.tick() => {
+                let p = server.lock().arms[slot(side)].progress();
+                if let Some((progress, distance_rad)) = p {
+                    ctx.feedback(&wire::MotionFeedback { progress, distance_rad, t_s: server.now_s() - started }).await;
+                }
+            }
+        }
+    };
+    match end {
+        MotionEnd::Stopped(StopReason::Cancelled) => return Err(SkillFailure::cancelled()),
+        MotionEnd::Stopped(StopReason::CollisionPredicted(why)) => {
+            return Err(SkillFailure::aborted(format!(
+                "collision_predicted: {why}; the arm stopped on its path"
+            )))
+        }
+        MotionEnd::Stopped(StopReason::Deadman(why)) => {
+            return Err(SkillFailure::aborted(format!("deadman: {why}; the arm stopped on its path")))
+        }
+        MotionEnd::Reached => {}
+    }
+    // The last set-point is out: wait for the measured joints to settle at the goal.
+    let deadline = Instant::now() + Duration::from_secs_f64(server.settings.settle_s);
+    loop {
+        let measured = server.lock().driver.measured(side).map(|(q, _)| q).unwrap_or_default();
+        let err = measured.iter().zip(&goal_q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if measured.len() == goal_q.len() && err <= server.settings.settle_rad {
+            let tool_error_m = {
+                let chain = &server.cell.arm(side).chain;
+                (chain.fk(&measured).translation.vector - chain.fk(&goal_q).translation.vector).norm()
+            };
+            return Ok(wire::MotionResult {
+                side: wire_side(side),
+                q_rad: measured,
+                joint_error_rad: err,
+                tool_error_m,
+                duration_s: server.now_s() - started,
+            });
+        }
+        if Instant::now() > deadline {
+            return Err(SkillFailure::aborted(format!(
+                "the {side} arm did not settle at its goal within {:.1} s (largest joint error {err:.3} rad)",
+                server.settings.settle_s
+            )));
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}

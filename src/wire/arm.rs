@@ -1,0 +1,162 @@
+//! The robot server's skills (`ambidex node arm`): `arm.move_joints`, `arm.move_pose`,
+//! `arm.retract` and `arm.stop`, for both arms of the cell.
+//!
+//! Joints are in the URDF's order of the arm's chain (7 for a PA-10), radians; poses are of
+//! the hand's grasp frame in the world frame (the table top), metres and a unit quaternion.
+//! A motion that does not reach its goal fails, with a reason that starts with its kind:
+//! `unreachable: ...` (joint limits, IK, a goal in collision or outside the security box),
+//! `collision_predicted: ...` (the two links, and where on the path or how far ahead),
+//! `deadman: ...` (the joint states stopped), or the skill's own `cancelled`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::bus::registry::Registry;
+
+/// One of the two arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmSide {
+    Right,
+    Left,
+}
+
+/// What a tool pose constrains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseKind {
+    /// Position and orientation.
+    #[default]
+    Full,
+    /// Position only.
+    Position,
+    /// Position and the direction of `free_axis`; the rotation about it is free.
+    FreeAxis,
+}
+
+/// An axis of the tool frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ToolAxis {
+    X,
+    Y,
+    #[default]
+    Z,
+}
+
+/// How the free rotation of a `free_axis` pose is chosen (the seed's Sec. IV).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum IkStrategy {
+    /// As the IK solver finds it.
+    Classic,
+    /// Eq. 1: the tool's x axis away from the elbow.
+    #[default]
+    Eq1,
+    /// Rotations about the axis from Eq. 1's outwards, the first that is clear of the scene.
+    Search,
+}
+
+crate::wire_messages! { family "arm";
+    /// `arm.move_joints` goal: a joint goal and a fraction of the velocity limits.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct MoveJointsGoal {
+        pub side: ArmSide,
+        pub q_rad: Vec<f64>,
+        /// Fraction of the velocity limits, in (0, 1]; default: the server's.
+        #[serde(default)]
+        pub speed_scale: Option<f64>,
+    }
+
+    /// `arm.move_pose` goal: the hand's grasp frame in the world frame.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct MovePoseGoal {
+        pub side: ArmSide,
+        pub position_m: [f64; 3],
+        /// Unit quaternion (x, y, z, w); default: identity.
+        #[serde(default)]
+        pub quaternion_xyzw: Option<[f64; 4]>,
+        #[serde(default)]
+        pub kind: PoseKind,
+        /// The free axis of a `free_axis` pose (default z).
+        #[serde(default)]
+        pub free_axis: ToolAxis,
+        #[serde(default)]
+        pub strategy: IkStrategy,
+        /// Fraction of the velocity limits, in (0, 1]; default: the server's.
+        #[serde(default)]
+        pub speed_scale: Option<f64>,
+    }
+
+    /// `arm.retract` goal: to the rest posture of `config/cell_geometry.yaml`.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct RetractGoal {
+        pub side: ArmSide,
+        #[serde(default)]
+        pub speed_scale: Option<f64>,
+    }
+
+    /// Feedback of the motion skills, at about 10 Hz.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct MotionFeedback {
+        /// Fraction of the path done, 0 to 1.
+        pub progress: f64,
+        /// Largest joint distance from the commanded posture to the goal (rad).
+        pub distance_rad: f64,
+        /// Time since the motion started (s).
+        pub t_s: f64,
+    }
+
+    /// Result of the motion skills: the goal was reached.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct MotionResult {
+        pub side: ArmSide,
+        /// The joints measured at the end (rad).
+        pub q_rad: Vec<f64>,
+        /// Largest joint error to the goal (rad).
+        pub joint_error_rad: f64,
+        /// Distance of the tool from where the goal puts it (m).
+        pub tool_error_m: f64,
+        pub duration_s: f64,
+    }
+
+    /// `arm.stop` goal: one arm, or both without a side.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct StopGoal {
+        #[serde(default)]
+        pub side: Option<ArmSide>,
+    }
+
+    /// `arm.stop` feedback (none is sent).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct StopFeedback {}
+
+    /// `arm.stop` result: the arms that were moving and are now held.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct StopResult {
+        pub stopped: Vec<ArmSide>,
+    }
+}
+
+crate::wire_skill!(
+    /// `arm.move_joints`: move an arm to a joint goal along a checked path.
+    MoveJoints = "arm.move_joints", MoveJointsGoal, MotionFeedback, MotionResult
+);
+crate::wire_skill!(
+    /// `arm.move_pose`: move an arm's hand to a pose in the world frame (IK, then a checked path).
+    MovePose = "arm.move_pose", MovePoseGoal, MotionFeedback, MotionResult
+);
+crate::wire_skill!(
+    /// `arm.retract`: move an arm to its rest posture.
+    Retract = "arm.retract", RetractGoal, MotionFeedback, MotionResult
+);
+crate::wire_skill!(
+    /// `arm.stop`: decelerate an arm (or both) to a hold; their motions fail `cancelled`.
+    Stop = "arm.stop", StopGoal, StopFeedback, StopResult
+);
+
+pub(super) fn register(r: &mut Registry) {
+    r.add_skill::<MoveJoints>(r#"{"side": "right", "q_rad": [0.0, 0.5, 0.0, 1.2, 0.0, 0.6, 0.0], "speed_scale": 0.5}"#)
+        .add_skill::<MovePose>(r#"{"side": "right", "position_m": [0.55, -0.2, 0.35], "quaternion_xyzw": [0.0, 0.7071, 0.0, 0.7071], "kind": "full"}"#)
+        .add_skill::<Retract>(r#"{"side": "right"}"#)
+        .add_skill::<Stop>(r#"{"side": "right"}"#);
+}

@@ -1,0 +1,148 @@
+//! `ambidex node arm`, the robot server, as a process: on the kinematic arms and on the arms
+//! of `ambidex node sim`.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use ambidex::bus::skill::{CallOptions, GoalEvent, SkillClient};
+use ambidex::kinematics::cell::{Cell, Infeasible, Side};
+use ambidex::wire::arm::{self as wire, ArmSide};
+use ambidex::wire::topics;
+
+use crate::common::*;
+
+fn root() -> &'static std::path::Path {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn goal(q: &[f64]) -> wire::MoveJointsGoal {
+    wire::MoveJointsGoal { side: ArmSide::Right, q_rad: q.to_vec(), speed_scale: Some(0.5) }
+}
+
+/// A clear goal for the right arm, some way from rest.
+const REACH: [f64; 7] = [1.2, 0.5, 0.0, 1.3, 0.0, 0.6, 0.0];
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn kinematic_arms_move_refuse_and_cancel() {
+    let port = port();
+    let _arm = spawn("arm1", port, &["node", "arm"]);
+    let bus = bus("arm1", port).await;
+    wait_skill(&bus, "arm.move_joints").await;
+    let client = SkillClient::new(&bus, "test");
+    let opts = CallOptions::timeout(Duration::from_secs(60));
+
+    let r = client.call::<wire::MoveJoints>(&goal(&REACH), opts.clone()).await.unwrap();
+    assert_eq!(r.side, ArmSide::Right);
+    assert!(r.joint_error_rad < 1e-9 && r.tool_error_m < 1e-9, "{r:?}");
+    for (a, b) in r.q_rad.iter().zip(REACH) {
+        assert!((a - b).abs() < 1e-9);
+    }
+
+    // Outside a joint's limits: refused before anything moves, naming the joint.
+    let mut far = REACH;
+    far[1] = 3.0;
+    let e = client.call::<wire::MoveJoints>(&goal(&far), opts.clone()).await.unwrap_err();
+    assert_eq!(e.kind(), "rejected", "{e}");
+    assert!(
+        e.to_string().contains("unreachable: joint `right_j2` goal 3.000 rad is outside its limits"),
+        "{e}"
+    );
+    // Malformed: a bad goal.
+    let e = client.call::<wire::MoveJoints>(&goal(&REACH[..3]), opts.clone()).await.unwrap_err();
+    assert_eq!(e.kind(), "bad_goal", "{e}");
+
+    // A cancel decelerates along the path: the motion fails `cancelled`, and the arm rests on
+    // the segment between where it started and its goal.
+    let cell = Cell::load(root()).unwrap();
+    let rest = cell.arm(Side::Right).rest_q.clone();
+    let mut g = client
+        .start::<wire::Retract>(
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(0.3) },
+            opts.clone(),
+        )
+        .await
+        .unwrap();
+    loop {
+        match g.next().await.unwrap().unwrap() {
+            GoalEvent::Feedback(f) if f.progress > 0.2 => break,
+            GoalEvent::Feedback(_) => continue,
+            GoalEvent::Done(r) => panic!("finished before the cancel: {r:?}"),
+        }
+    }
+    g.cancel().await;
+    let e = g.result().await.unwrap_err();
+    assert!(e.is_cancelled(), "{e}");
+    // From where it stopped, the arm takes the next goal.
+    let r = client.call::<wire::MoveJoints>(&goal(&REACH), opts.clone()).await.unwrap();
+    assert!(r.duration_s > 0.0);
+    // arm.stop with nothing moving stops nothing.
+    let s = client.call::<wire::Stop>(&wire::StopGoal { side: None }, opts.clone()).await.unwrap();
+    assert!(s.stopped.is_empty(), "{s:?}");
+    // A second motion while one runs is refused.
+    let _moving = client
+        .start::<wire::Retract>(
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(0.2) },
+            opts.clone(),
+        )
+        .await
+        .unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let e = client.call::<wire::MoveJoints>(&goal(&rest), opts.clone()).await.unwrap_err();
+    assert!(e.to_string().contains("the right arm is busy with goal"), "{e}");
+    let s = client.call::<wire::Stop>(&wire::StopGoal { side: Some(ArmSide::Right) }, opts).await.unwrap();
+    assert_eq!(s.stopped, vec![ArmSide::Right]);
+}
+
+/// On the simulated world: every joint sample the simulated arms report during a reach and a
+/// retract is inside the joint limits and the security box; a goal in collision or outside the
+/// box is refused before the arm moves.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn simulated_arms_stay_within_limits_and_the_box() {
+    let port = port();
+    let _sim = spawn("arm2", port, &["node", "sim", "--camera-hz", "0"]);
+    let _arm = spawn("arm2", port, &["node", "arm", "--sim-world"]);
+    let bus = bus("arm2", port).await;
+    wait_skill(&bus, "arm.move_joints").await;
+    let samples: Arc<Mutex<Vec<(Side, Vec<f64>)>>> = Arc::default();
+    let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
+    for side in [Side::Right, Side::Left] {
+        let sub = me.subscribe(&topics::sim_joints(side.arm_group())).await.unwrap();
+        let sink = samples.clone();
+        tokio::spawn(async move {
+            while let Some(r) = sub.recv().await {
+                sink.lock().unwrap().push((side, r.msg.position_rad));
+            }
+        });
+    }
+    let client = SkillClient::new(&bus, "test");
+    let opts = CallOptions::timeout(Duration::from_secs(120));
+    let r = client.call::<wire::MoveJoints>(&goal(&REACH), opts.clone()).await.unwrap();
+    assert!(r.joint_error_rad <= 0.02, "{r:?}");
+    // Refused goals leave the arm where it is.
+    let mut down = REACH;
+    down[1] = 1.6;
+    down[3] = 2.5;
+    let e = client.call::<wire::MoveJoints>(&goal(&down), opts.clone()).await.unwrap_err();
+    assert_eq!(e.kind(), "rejected", "{e}");
+    assert!(e.to_string().contains("unreachable") || e.to_string().contains("collision_predicted"), "{e}");
+    client
+        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts)
+        .await
+        .unwrap();
+    let cell = Cell::load(root()).unwrap();
+    let seen = samples.lock().unwrap().clone();
+    assert!(seen.len() > 100, "{} samples", seen.len());
+    let mut latest = [cell.arm(Side::Right).rest_q.clone(), cell.arm(Side::Left).rest_q.clone()];
+    for (side, q) in &seen {
+        let i = if *side == Side::Right { 0 } else { 1 };
+        latest[i] = q.clone();
+        for ((x, l), name) in
+            q.iter().zip(cell.arm(*side).chain.limits()).zip(cell.arm(*side).chain.joint_names())
+        {
+            assert!(l.contains(*x), "{name} at {x} outside [{}, {}]", l.lower, l.upper);
+        }
+        if let Err(Infeasible::OutsideSecurityBox { link }) = cell.check(*side, q, &latest[1 - i]) {
+            panic!("the simulated {side} arm's `{link}` left the security box at {q:?}");
+        }
+    }
+}
