@@ -7,6 +7,7 @@
 //! - [`controller`]: one arm's motion stepped at the control rate, stopping along its path;
 //! - [`node`]: `ambidex node arm` on the bus, with the kinematic and simulated-world backends.
 
+pub mod bench;
 pub mod controller;
 pub mod node;
 pub mod planner;

@@ -247,7 +247,7 @@ pub async fn run(cmd: BusCommand, global: &GlobalArgs, cell: &CellConfig) -> any
     Ok(code)
 }
 
-async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
+pub(super) async fn call(bus: &Bus, args: CallArgs) -> anyhow::Result<i32> {
     let Some(entry) = registry().skill(&args.skill) else {
         let hint = nearest(&args.skill, registry().skills().iter().map(|s| s.name))
             .map(|n| format!("; did you mean `{n}`?"))

@@ -1,5 +1,6 @@
 //! The `ambidex` command line: a thin clap layer over the library.
 
+mod arm_cmd;
 mod bus_cmd;
 
 use std::path::PathBuf;
@@ -84,6 +85,9 @@ pub enum Command {
     /// Inspect and use the bus: nodes, topics, skills.
     #[command(subcommand)]
     Bus(bus_cmd::BusCommand),
+    /// The robot server's skills without a chart (`ambidex node arm` running), and its benchmark.
+    #[command(subcommand)]
+    Arm(arm_cmd::ArmCommand),
     /// Statecharts: check, run, render, import and export.
     #[command(subcommand)]
     Chart(crate::hsm::cli::Command),
@@ -368,6 +372,16 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Bus(cmd) => {
             let cell = global.cell_config()?;
             runtime()?.block_on(bus_cmd::run(cmd, &global, &cell))
+        }
+        Command::Arm(arm_cmd::ArmCommand::Bench { repeats, json }) => arm_cmd::bench(repeats, json),
+        Command::Arm(cmd) => {
+            let cell = global.cell_config()?;
+            runtime()?.block_on(async {
+                let bus = Bus::open(&global.bus_options(&cell)).await?;
+                let code = arm_cmd::run(cmd, &bus).await;
+                bus.close().await.ok();
+                code
+            })
         }
     }
 }

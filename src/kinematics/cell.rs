@@ -301,8 +301,7 @@ impl Cell {
         }
     }
 
-    fn world_capsules(&self, arm: &CellArm, q_all: &[f64]) -> Vec<(usize, Capsule)> {
-        let poses = self.model.link_poses(q_all);
+    fn world_capsules(arm: &CellArm, poses: &[Frame]) -> Vec<(usize, Capsule)> {
         arm.shapes.iter().map(|(l, c)| (*l, transform_capsule(&poses[*l], c))).collect()
     }
 
@@ -320,8 +319,10 @@ impl Cell {
         for (v, &j) in other.joint_indices.iter().enumerate() {
             q_all[j] = other_q[v];
         }
-        let mine = self.world_capsules(me, &q_all);
-        let theirs = self.world_capsules(other, &q_all);
+        // One forward kinematics of the whole cell for both arms.
+        let poses = self.model.link_poses(&q_all);
+        let mine = Self::world_capsules(me, &poses);
+        let theirs = Self::world_capsules(other, &poses);
         let clearance = self.geometry.clearance_m;
         let name = |l: usize| self.model.links[l].name.clone();
         for (l, c) in &mine {

@@ -103,7 +103,8 @@ async fn simulated_arms_stay_within_limits_and_the_box() {
     let _arm = spawn("arm2", port, &["node", "arm", "--sim-world"]);
     let bus = bus("arm2", port).await;
     wait_skill(&bus, "arm.move_joints").await;
-    let samples: Arc<Mutex<Vec<(Side, Vec<f64>)>>> = Arc::default();
+    type Samples = Arc<Mutex<Vec<(Side, Vec<f64>)>>>;
+    let samples: Samples = Arc::default();
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
     for side in [Side::Right, Side::Left] {
         let sub = me.subscribe(&topics::sim_joints(side.arm_group())).await.unwrap();
