@@ -471,6 +471,22 @@ fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
     Ok(Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_quaternion(q)))
 }
 
+/// Marks an arm as being planned for a goal until dropped.
+struct PlanningMark {
+    server: Arc<Server>,
+    i: usize,
+    goal_id: u64,
+}
+
+impl Drop for PlanningMark {
+    fn drop(&mut self) {
+        let mut st = self.server.lock();
+        if st.planning[self.i].is_some_and(|(g, _)| g == self.goal_id) {
+            st.planning[self.i] = None;
+        }
+    }
+}
+
 /// Plans with `plan` (from the commanded posture, the other arm where it is commanded), runs
 /// the motion, streams feedback, and ends it as the skill's result or failure.
 async fn run_motion<S, P>(
@@ -498,6 +514,8 @@ where
         st.planning[i] = Some((goal_id, false));
         (st.arms[i].commanded.clone(), st.arms[1 - i].commanded.clone())
     };
+    // However this handler ends (a failure, or dropped after a cancel), the arm is free again.
+    let _planning = PlanningMark { server: server.clone(), i, goal_id };
     // Plans take milliseconds to tens of them (IK, the whole-path check): off the async threads.
     let planning = server.clone();
     let from = start.clone();
@@ -506,20 +524,10 @@ where
         plan(&mut p, &from, &other)
     })
     .await;
-    let release = |server: &Server| server.lock().planning[i] = None;
-    let planned = match planned {
-        Ok(p) => p,
-        Err(e) => {
-            release(&server);
-            return Err(SkillFailure::aborted(format!("the planner failed: {e}")));
-        }
-    };
-    let traj = planned.map_err(|e| {
-        release(&server);
-        match e {
-            PlanError::BadGoal(m) => SkillFailure::bad_goal(m),
-            e => SkillFailure::rejected(e.to_string()),
-        }
+    let planned = planned.map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?;
+    let traj = planned.map_err(|e| match e {
+        PlanError::BadGoal(m) => SkillFailure::bad_goal(m),
+        e => SkillFailure::rejected(e.to_string()),
     })?;
     let goal_q = traj.end().to_vec();
     let started = {
