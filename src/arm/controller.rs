@@ -1,7 +1,14 @@
-//! One arm's motion controller, stepped at the control rate: it follows a checked trajectory,
-//! checks a prediction horizon ahead against the other arm (its commanded and predicted
-//! postures) and the scene, and decelerates along the path to a hold when the horizon is not
-//! clear, when asked to stop, or when the deadman fires.
+//! One arm's motion controller, stepped at the control rate: it follows a checked trajectory
+//! and decelerates along the path to a hold when what lies ahead is not clear, when asked to
+//! stop, or when the deadman fires.
+//!
+//! What lies ahead: every period, the stretch of path from where the arm is to where it would
+//! come to rest if it began to stop `horizon_s` from now is checked (at the planner's sample
+//! spacing) against the scene and the other arm, both where it is commanded and where it will be
+//! `horizon_s` ahead. A stretch that is not clear starts the stop at once, and the stop ends
+//! inside the stretch verified one period earlier: with the other arm still, the arm never
+//! reaches an unclear posture. While the other arm moves, its motion is known only `horizon_s`
+//! ahead. Against a still other arm only the newly reached part of the path is checked.
 
 use super::trajectory::Trajectory;
 use crate::kinematics::cell::{Cell, Side};
@@ -44,11 +51,13 @@ pub struct ArmController {
     motion: Option<Motion>,
     /// Path parameter commanded last (for progress).
     s: f64,
+    /// How far along the path it is verified clear, and against which other-arm posture.
+    verified: Option<(f64, Vec<f64>)>,
 }
 
 impl ArmController {
     pub fn new(side: Side, q: Vec<f64>) -> Self {
-        ArmController { side, commanded: q, motion: None, s: 0.0 }
+        ArmController { side, commanded: q, motion: None, s: 0.0, verified: None }
     }
 
     /// When the current motion started (clock, s).
@@ -65,8 +74,11 @@ impl ArmController {
     }
 
     /// Starts `traj` (which must start where the arm is commanded) at clock `now_s`.
-    pub fn start(&mut self, goal_id: u64, traj: Trajectory, now_s: f64) {
+    /// `checked_against`: the other arm's posture the whole path was already checked against
+    /// (by the planner), so that only a change of it makes the path be checked again.
+    pub fn start(&mut self, goal_id: u64, traj: Trajectory, now_s: f64, checked_against: Option<Vec<f64>>) {
         self.s = 0.0;
+        self.verified = checked_against.map(|other| (traj.length(), other));
         self.motion = Some(Motion { goal_id, traj, started_s: now_s, stop: None });
     }
 
@@ -104,6 +116,7 @@ impl ArmController {
 
     /// One control period at clock `now_s`: the next command, and how the motion ended if it
     /// did. `other_now` / `other_ahead` are the other arm's commanded and predicted postures.
+    #[allow(clippy::too_many_arguments)]
     pub fn tick(
         &mut self,
         now_s: f64,
@@ -111,19 +124,41 @@ impl ArmController {
         other_now: &[f64],
         other_ahead: &[f64],
         horizon_s: f64,
+        step_rad: f64,
     ) -> Option<MotionEnd> {
         let m = self.motion.as_mut()?;
         if m.stop.is_none() {
             let t = now_s - m.started_s;
-            let ahead = m.traj.at(t + horizon_s);
-            let blocked = cell
-                .check(self.side, &ahead, other_ahead)
-                .and_then(|()| cell.check(self.side, &ahead, other_now));
+            let s_now = m.traj.s_at(t).0;
+            let (s_rest, _) = m.traj.stop_from(t + horizon_s);
+            let still = other_now == other_ahead;
+            let from = match &self.verified {
+                Some((upto, against)) if still && against.as_slice() == other_now => upto.max(s_now),
+                _ => s_now,
+            };
+            let mut blocked = Ok(());
+            if s_rest > from || self.verified.is_none() {
+                for s in m.traj.samples_between(from, s_rest, step_rad) {
+                    let q = m.traj.at_s(s);
+                    blocked = cell.check(self.side, &q, other_now);
+                    if blocked.is_ok() && !still {
+                        blocked = cell.check(self.side, &q, other_ahead);
+                    }
+                    if blocked.is_err() {
+                        break;
+                    }
+                }
+            }
+            if blocked.is_ok() {
+                self.verified = Some((s_rest.max(from), other_now.to_vec()));
+            }
             if let Err(why) = blocked {
                 m.stop = Some((
                     t.max(0.0),
                     now_s,
-                    StopReason::CollisionPredicted(format!("{why} within {horizon_s:.2} s")),
+                    StopReason::CollisionPredicted(format!(
+                        "{why}, ahead on the path (within its stopping distance)"
+                    )),
                 ));
             } else {
                 self.s = m.traj.s_at(t).0;
@@ -147,5 +182,105 @@ impl ArmController {
             return Some(MotionEnd::Stopped(reason));
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::trajectory::JointLimitsRate;
+    use crate::kinematics::cell::Infeasible;
+    use rand::{Rng, SeedableRng};
+
+    fn cell() -> Cell {
+        Cell::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    fn limits() -> JointLimitsRate {
+        JointLimitsRate { velocity_rad_s: vec![1.0; 7], acceleration_rad_s2: vec![2.0; 7] }
+    }
+
+    /// A trajectory that runs into the other arm (built without the planner, which would refuse
+    /// it): the horizon check stops the arm on its path before any commanded posture is unclear.
+    #[test]
+    fn a_predicted_collision_stops_the_arm_before_it_happens() {
+        let cell = cell();
+        let rest = cell.arm(Side::Right).rest_q.clone();
+        let left = cell.arm(Side::Left).rest_q.clone();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut stopped = 0;
+        for _ in 0..20_000 {
+            let goal: Vec<f64> = cell
+                .arm(Side::Right)
+                .chain
+                .limits()
+                .iter()
+                .map(|l| {
+                    let (lo, hi) = l.sampling_range();
+                    rng.gen_range(lo..hi)
+                })
+                .collect();
+            match cell.check(Side::Right, &goal, &left) {
+                Err(Infeasible::Collision { with, .. }) if with.starts_with("left_") => {}
+                _ => continue,
+            }
+            let traj = Trajectory::new(vec![rest.clone(), goal], &limits(), 1.0).unwrap();
+            // Only paths that start clear and stay clear for the first horizon.
+            if cell.check(Side::Right, &traj.at(0.25), &left).is_err() {
+                continue;
+            }
+            let mut c = ArmController::new(Side::Right, rest.clone());
+            c.start(1, traj, 0.0, None);
+            let mut end = None;
+            let mut t = 0.0;
+            while end.is_none() && t < 60.0 {
+                t += 0.01;
+                end = c.tick(t, &cell, &left, &left, 0.2, 0.005);
+                assert!(
+                    cell.check(Side::Right, &c.commanded, &left).is_ok(),
+                    "commanded into the other arm at {t:.2} s"
+                );
+            }
+            match end {
+                Some(MotionEnd::Stopped(StopReason::CollisionPredicted(why))) => {
+                    assert!(why.contains("ahead on the path"), "{why}");
+                    stopped += 1;
+                }
+                other => panic!("ended {other:?}"),
+            }
+            if stopped == 3 {
+                return;
+            }
+        }
+        panic!("found only {stopped} paths into the left arm");
+    }
+
+    #[test]
+    fn a_stop_ends_at_rest_on_the_path_and_reports_why() {
+        let cell = cell();
+        let rest = cell.arm(Side::Right).rest_q.clone();
+        let left = cell.arm(Side::Left).rest_q.clone();
+        let mut goal = rest.clone();
+        goal[0] -= 0.6;
+        let traj = Trajectory::new(vec![rest.clone(), goal.clone()], &limits(), 0.5).unwrap();
+        let mut c = ArmController::new(Side::Right, rest.clone());
+        c.start(7, traj.clone(), 10.0, Some(left.clone()));
+        assert!(c.tick(10.5, &cell, &left, &left, 0.2, 0.005).is_none());
+        assert!(!c.stop(Some(8), StopReason::Cancelled, 10.5), "another goal's stop");
+        assert!(c.stop(Some(7), StopReason::Cancelled, 10.5));
+        let mut t = 10.5;
+        let end = loop {
+            t += 0.01;
+            if let Some(e) = c.tick(t, &cell, &left, &left, 0.2, 0.005) {
+                break e;
+            }
+        };
+        assert_eq!(end, MotionEnd::Stopped(StopReason::Cancelled));
+        // Stopped within the profile's deceleration time, short of the goal, on the path.
+        let (_, stop_s) = traj.stop_from(0.5);
+        assert!(t - 10.5 <= stop_s + 0.011, "{} s > {stop_s} s", t - 10.5);
+        assert!(c.commanded[0] < rest[0] && c.commanded[0] > goal[0]);
+        assert_eq!(&c.commanded[1..], &rest[1..]);
+        assert!(!c.is_moving());
     }
 }

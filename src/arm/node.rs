@@ -236,6 +236,7 @@ impl NodeKind for ArmNode {
         };
         let server = Arc::new(Server {
             cell: planner.shared_cell(),
+            check_step_rad: [planner.check_step_rad(Side::Right), planner.check_step_rad(Side::Left)],
             planner: Mutex::new(planner),
             state: Mutex::new(State { arms, driver, planning: [None, None], waiting: HashMap::new() }),
             clock: Instant::now(),
@@ -309,6 +310,8 @@ struct State {
 /// across a plan).
 struct Server {
     cell: Arc<Cell>,
+    /// The planner's sample spacing of each arm (rad, summed over the joints).
+    check_step_rad: [f64; 2],
     planner: Mutex<Planner>,
     state: Mutex<State>,
     clock: Instant,
@@ -350,7 +353,14 @@ async fn control_loop(server: Arc<Server>) {
             let (other_now, other_ahead) =
                 (other.commanded.clone(), other.predicted(now, server.settings.horizon_s));
             let goal_id = st.arms[i].motion().map(|m| m.goal_id);
-            let end = st.arms[i].tick(now, &server.cell, &other_now, &other_ahead, server.settings.horizon_s);
+            let end = st.arms[i].tick(
+                now,
+                &server.cell,
+                &other_now,
+                &other_ahead,
+                server.settings.horizon_s,
+                server.check_step_rad[i],
+            );
             let q = st.arms[i].commanded.clone();
             st.driver.command(side, &q);
             if let (Some(end), Some(id)) = (end, goal_id) {
@@ -519,9 +529,10 @@ where
     // Plans take milliseconds to tens of them (IK, the whole-path check): off the async threads.
     let planning = server.clone();
     let from = start.clone();
+    let against = other.clone();
     let planned = tokio::task::spawn_blocking(move || {
         let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
-        plan(&mut p, &from, &other)
+        plan(&mut p, &from, &against)
     })
     .await;
     let planned = planned.map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?;
@@ -537,7 +548,7 @@ where
             return Err(SkillFailure::cancelled());
         }
         let now = server.now_s();
-        st.arms[i].start(goal_id, traj, now);
+        st.arms[i].start(goal_id, traj, now, Some(other));
         st.waiting.insert(goal_id, end_tx);
         now
     };

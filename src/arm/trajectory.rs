@@ -193,6 +193,26 @@ impl Trajectory {
         (s + v * t - 0.5 * self.profile.a * t * t).min(self.profile.length)
     }
 
+    /// Samples of the path between `s0` and `s1` (ascending, both included) such that the
+    /// joints move at most `max_step_rad` (summed) between two of them.
+    pub fn samples_between(&self, s0: f64, s1: f64, max_step_rad: f64) -> Vec<f64> {
+        let (s0, s1) = (s0.clamp(0.0, self.profile.length), s1.clamp(0.0, self.profile.length));
+        let mut out = vec![s0];
+        for (k, w) in self.waypoints.windows(2).enumerate() {
+            let (c0, c1) = (self.cum[k], self.cum[k + 1]);
+            let (a, b) = (s0.max(c0), s1.min(c1));
+            if b <= a || c1 <= c0 {
+                continue;
+            }
+            let l1: f64 = w[0].iter().zip(&w[1]).map(|(x, y)| (y - x).abs()).sum();
+            let n = ((b - a) / (c1 - c0) * l1 / max_step_rad).ceil().max(1.0) as usize;
+            for i in 1..=n {
+                out.push(a + (b - a) * i as f64 / n as f64);
+            }
+        }
+        out
+    }
+
     /// Samples of the path (s values, ascending, both ends included) such that no joint moves
     /// more than `max_step_rad` (summed over the joints) between two of them.
     pub fn samples(&self, max_step_rad: f64) -> Vec<f64> {
