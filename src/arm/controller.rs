@@ -190,7 +190,7 @@ mod tests {
     use super::*;
     use crate::arm::trajectory::JointLimitsRate;
     use crate::kinematics::cell::Infeasible;
-    use rand::{Rng, SeedableRng};
+    use crate::kinematics::trac_ik_protocol::random_configurations;
 
     fn cell() -> Cell {
         Cell::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap()
@@ -207,19 +207,8 @@ mod tests {
         let cell = cell();
         let rest = cell.arm(Side::Right).rest_q.clone();
         let left = cell.arm(Side::Left).rest_q.clone();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut stopped = 0;
-        for _ in 0..20_000 {
-            let goal: Vec<f64> = cell
-                .arm(Side::Right)
-                .chain
-                .limits()
-                .iter()
-                .map(|l| {
-                    let (lo, hi) = l.sampling_range();
-                    rng.gen_range(lo..hi)
-                })
-                .collect();
+        for goal in random_configurations(&cell.arm(Side::Right).chain, 20_000, 5) {
             match cell.check(Side::Right, &goal, &left) {
                 Err(Infeasible::Collision { with, .. }) if with.starts_with("left_") => {}
                 _ => continue,

@@ -270,7 +270,8 @@ impl Planner {
         self.cell.check(side, t.end(), other_q).map_err(PlanError::Goal)?;
         let samples = t.samples(self.check_step_rad(side));
         let length = t.length().max(f64::MIN_POSITIVE);
-        for &s in &samples {
+        // The last sample is the goal, checked above.
+        for &s in &samples[..samples.len() - 1] {
             if let Err(why) = self.cell.check(side, &t.at_s(s), other_q) {
                 return Err(PlanError::Path { percent: 100.0 * s / length, t_s: time_at_s(t, s), why });
             }
@@ -297,24 +298,11 @@ pub fn time_at_s(t: &Trajectory, s: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::kinematics::cell::Infeasible;
-    use rand::{Rng, SeedableRng};
+    use crate::kinematics::trac_ik_protocol::random_configurations;
 
     fn planner() -> Planner {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         Planner::new(std::sync::Arc::new(Cell::load(root).unwrap()), 2.0)
-    }
-
-    fn random_q(p: &Planner, side: Side, rng: &mut impl Rng) -> Vec<f64> {
-        p.cell()
-            .arm(side)
-            .chain
-            .limits()
-            .iter()
-            .map(|l| {
-                let (lo, hi) = l.sampling_range();
-                rng.gen_range(lo..hi)
-            })
-            .collect()
     }
 
     #[test]
@@ -322,10 +310,8 @@ mod tests {
         let p = planner();
         let left_rest = p.cell().arm(Side::Left).rest_q.clone();
         let right_rest = p.cell().arm(Side::Right).rest_q.clone();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let mut found = 0;
-        for _ in 0..20_000 {
-            let q = random_q(&p, Side::Right, &mut rng);
+        for q in random_configurations(&p.cell().arm(Side::Right).chain, 20_000, 7) {
             if let Err(Infeasible::Collision { link, with }) = p.cell().check(Side::Right, &q, &left_rest) {
                 if !with.starts_with("left_") {
                     continue;
@@ -355,14 +341,11 @@ mod tests {
     fn a_path_whose_middle_is_not_clear_is_refused() {
         let p = planner();
         let left_rest = p.cell().arm(Side::Left).rest_q.clone();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let mut clear = Vec::new();
-        while clear.len() < 24 {
-            let q = random_q(&p, Side::Right, &mut rng);
-            if p.cell().check(Side::Right, &q, &left_rest).is_ok() {
-                clear.push(q);
-            }
-        }
+        let clear: Vec<Vec<f64>> = random_configurations(&p.cell().arm(Side::Right).chain, 2_000, 11)
+            .into_iter()
+            .filter(|q| p.cell().check(Side::Right, q, &left_rest).is_ok())
+            .take(24)
+            .collect();
         let (mut boxed, mut blocked) = (0, 0);
         // Pairs whose midpoint is not clear (one check each), then the planner on them.
         'pairs: for (i, a) in clear.iter().enumerate() {
@@ -432,10 +415,10 @@ mod tests {
     fn no_point_of_the_arm_moves_more_than_the_clearance_between_samples() {
         let p = planner();
         let arm = p.cell().arm(Side::Right);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let clearance = p.cell().geometry.clearance_m;
-        for _ in 0..50 {
-            let (a, b) = (random_q(&p, Side::Right, &mut rng), random_q(&p, Side::Right, &mut rng));
+        let qs = random_configurations(&arm.chain, 100, 3);
+        for pair in qs.chunks(2) {
+            let (a, b) = (pair[0].clone(), pair[1].clone());
             let t = Trajectory::new(vec![a, b], p.limits(Side::Right), 1.0).unwrap();
             let s = t.samples(p.check_step_rad(Side::Right));
             for w in s.windows(2) {
