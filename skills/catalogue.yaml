@@ -1,17 +1,11 @@
 # Skills served outside this build: the arm skills the example charts invoke, and a hand skill
 # of another hand server. Give this file to `ambidex chart check --skills` (and `chart run`).
 #
-# The skills this build serves (arm.move_joints, arm.move_pose, arm.retract, arm.stop, hand.*,
-# speech.say, adaptive.*, bus.*) are not listed here:
-# their goal, result and feedback types come from their wire types, and `ambidex chart skills`
-# prints them in this same format.
+# The skills this build serves (arm.move_joints, arm.move_pose, arm.reach_grasp, arm.retract,
+# arm.stop, hand.*, speech.say, adaptive.*, bus.*) are not listed here: their goal, result and
+# feedback types come from their wire types, and `ambidex chart skills` prints them in this
+# same format.
 skills:
-  arm.reach_grasp:
-    description: Move an arm to a grasp pose on an object.
-    goal:
-      arm: { type: string, enum: [left, right] }
-      object: string
-      grasp: { type: string, enum: [power, pinch, precision] }
   arm.place:
     description: Put what an arm holds down at a named place.
     goal:

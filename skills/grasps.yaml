@@ -44,7 +44,9 @@ prototypes:
                     MFJ1: 29.7, THJ5: -8.8, THJ4: 48.5, THJ3: -1.4, THJ2: 18.0, THJ1: 81.5}
     target_deg: {FFJ4: 7.9, FFJ3: 18.6, FFJ2: 47.5, FFJ1: 47.5, MFJ4: -4.8, MFJ3: 19.6, MFJ2: 50.4,
                  MFJ1: 50.4, THJ5: 25.2, THJ4: 55.1, THJ3: -0.1, THJ2: 9.1, THJ1: 43.4}
-    palm_from_object: {xyz_m: [0.021, -0.061, 0.119], rpy_rad: [1.5707963, 0.0, 0.0]}
+    # The lid's axis along the palm's normal, its top face towards the palm (a lid seen by
+    # vision has z out of its top face).
+    palm_from_object: {xyz_m: [0.021, -0.061, 0.119], rpy_rad: [-1.5707963, 0.0, 0.0]}
     force_threshold_n: 1.0
     min_touching_fingers: 3
     object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}

@@ -11,7 +11,7 @@
 //! ahead. Against a still other arm only the newly reached part of the path is checked.
 
 use super::trajectory::Trajectory;
-use crate::kinematics::cell::{Cell, Side};
+use crate::kinematics::cell::{Cell, SceneState, Side};
 
 /// Why a motion ended before its goal.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,8 +51,8 @@ pub struct ArmController {
     motion: Option<Motion>,
     /// Path parameter commanded last (for progress).
     s: f64,
-    /// How far along the path it is verified clear, and against which other-arm posture.
-    verified: Option<(f64, Vec<f64>)>,
+    /// How far along the path it is verified clear, against which other-arm posture and scene.
+    verified: Option<(f64, Vec<f64>, SceneState)>,
 }
 
 impl ArmController {
@@ -74,11 +74,18 @@ impl ArmController {
     }
 
     /// Starts `traj` (which must start where the arm is commanded) at clock `now_s`.
-    /// `checked_against`: the other arm's posture the whole path was already checked against
-    /// (by the planner), so that only a change of it makes the path be checked again.
-    pub fn start(&mut self, goal_id: u64, traj: Trajectory, now_s: f64, checked_against: Option<Vec<f64>>) {
+    /// `checked_against`: the other arm's posture and the scene the whole path was already
+    /// checked against (by the planner), so that only a change of them makes the path be
+    /// checked again.
+    pub fn start(
+        &mut self,
+        goal_id: u64,
+        traj: Trajectory,
+        now_s: f64,
+        checked_against: Option<(Vec<f64>, SceneState)>,
+    ) {
         self.s = 0.0;
-        self.verified = checked_against.map(|other| (traj.length(), other));
+        self.verified = checked_against.map(|(other, scene)| (traj.length(), other, scene));
         self.motion = Some(Motion { goal_id, traj, started_s: now_s, stop: None });
     }
 
@@ -121,6 +128,7 @@ impl ArmController {
         &mut self,
         now_s: f64,
         cell: &Cell,
+        scene: &SceneState,
         other_now: &[f64],
         other_ahead: &[f64],
         horizon_s: f64,
@@ -133,16 +141,18 @@ impl ArmController {
             let (s_rest, _) = m.traj.stop_from(t + horizon_s);
             let still = other_now == other_ahead;
             let from = match &self.verified {
-                Some((upto, against)) if still && against.as_slice() == other_now => upto.max(s_now),
+                Some((upto, against, seen)) if still && against.as_slice() == other_now && seen == scene => {
+                    upto.max(s_now)
+                }
                 _ => s_now,
             };
             let mut blocked = Ok(());
             if s_rest > from || self.verified.is_none() {
                 for s in m.traj.samples_between(from, s_rest, step_rad) {
                     let q = m.traj.at_s(s);
-                    blocked = cell.check(self.side, &q, other_now);
+                    blocked = cell.check_in(scene, self.side, &q, other_now).map(|_| ());
                     if blocked.is_ok() && !still {
-                        blocked = cell.check(self.side, &q, other_ahead);
+                        blocked = cell.check_in(scene, self.side, &q, other_ahead).map(|_| ());
                     }
                     if blocked.is_err() {
                         break;
@@ -150,7 +160,7 @@ impl ArmController {
                 }
             }
             if blocked.is_ok() {
-                self.verified = Some((s_rest.max(from), other_now.to_vec()));
+                self.verified = Some((s_rest.max(from), other_now.to_vec(), scene.clone()));
             }
             if let Err(why) = blocked {
                 m.stop = Some((
@@ -224,7 +234,7 @@ mod tests {
             let mut t = 0.0;
             while end.is_none() && t < 60.0 {
                 t += 0.01;
-                end = c.tick(t, &cell, &left, &left, 0.2, 0.005);
+                end = c.tick(t, &cell, &SceneState::default(), &left, &left, 0.2, 0.005);
                 assert!(
                     cell.check(Side::Right, &c.commanded, &left).is_ok(),
                     "commanded into the other arm at {t:.2} s"
@@ -253,14 +263,14 @@ mod tests {
         goal[0] -= 0.6;
         let traj = Trajectory::new(vec![rest.clone(), goal.clone()], &limits(), 0.5).unwrap();
         let mut c = ArmController::new(Side::Right, rest.clone());
-        c.start(7, traj.clone(), 10.0, Some(left.clone()));
-        assert!(c.tick(10.5, &cell, &left, &left, 0.2, 0.005).is_none());
+        c.start(7, traj.clone(), 10.0, Some((left.clone(), SceneState::default())));
+        assert!(c.tick(10.5, &cell, &SceneState::default(), &left, &left, 0.2, 0.005).is_none());
         assert!(!c.stop(Some(8), StopReason::Cancelled, 10.5), "another goal's stop");
         assert!(c.stop(Some(7), StopReason::Cancelled, 10.5));
         let mut t = 10.5;
         let end = loop {
             t += 0.01;
-            if let Some(e) = c.tick(t, &cell, &left, &left, 0.2, 0.005) {
+            if let Some(e) = c.tick(t, &cell, &SceneState::default(), &left, &left, 0.2, 0.005) {
                 break e;
             }
         };

@@ -4,6 +4,7 @@
 //! - [`trajectory`]: joint paths timed by one synchronised trapezoidal profile;
 //! - [`planner`]: joint goals (given, or by IK with the seed's redundancy strategies), and the
 //!   whole-path check against the scene before anything moves;
+//! - [`scene`]: the hands' postures and the objects seen, as obstacles;
 //! - [`controller`]: one arm's motion stepped at the control rate, stopping along its path;
 //! - [`node`]: `ambidex node arm` on the bus, with the kinematic and simulated-world backends.
 
@@ -11,4 +12,5 @@ pub mod bench;
 pub mod controller;
 pub mod node;
 pub mod planner;
+pub mod scene;
 pub mod trajectory;

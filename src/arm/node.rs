@@ -21,12 +21,15 @@ use serde::Deserialize;
 use tokio::sync::oneshot;
 
 use super::controller::{ArmController, MotionEnd, StopReason};
-use super::planner::{PlanError, Planner, PoseTarget};
+use super::planner::{GraspTarget, PlanError, Planner, PoseTarget};
+use super::scene::{SceneInputs, SEEN_OBJECTS};
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{GoalContext, Node, Skill, SkillFailure};
-use crate::kinematics::cell::{Cell, Side};
+use crate::hand::grasp::GraspSet;
+use crate::kinematics::cell::{Cell, SceneState, Side};
 use crate::kinematics::symmetry::Strategy;
 use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
+use crate::sim::scenario::{CameraSpec, PoseSpec};
 use crate::wire::arm::{self as wire, ArmSide, IkStrategy, PoseKind, ToolAxis};
 use crate::wire::{topics, JointState};
 
@@ -65,6 +68,17 @@ pub struct ArmSettings {
     pub settle_rad: f64,
     /// ... within this long after the last set-point (s).
     pub settle_s: f64,
+    /// `arm.reach_grasp`: the grasp prototypes (relative to the repository root).
+    pub grasps: std::path::PathBuf,
+    /// `arm.reach_grasp`: the straight approach along the palm's normal (m) ...
+    pub approach_m: f64,
+    /// ... with an IK point at least every this far (m).
+    pub line_step_m: f64,
+    /// Objects that are the same turned about their z axis (a grasp may turn with them).
+    pub symmetric_objects: Vec<String>,
+    /// `world_from_camera` of the camera whose sightings `vision/objects/*` are (OpenCV
+    /// camera frame); default: the simulated world's camera.
+    pub camera_pose: PoseSpec,
 }
 
 impl Default for ArmSettings {
@@ -79,6 +93,11 @@ impl Default for ArmSettings {
             sim_wait_s: 30.0,
             settle_rad: 0.02,
             settle_s: 3.0,
+            grasps: std::path::PathBuf::from(crate::hand::grasp::GRASPS_FILE),
+            approach_m: 0.06,
+            line_step_m: 0.01,
+            symmetric_objects: vec!["lid".into()],
+            camera_pose: CameraSpec::default().pose,
         }
     }
 }
@@ -179,6 +198,7 @@ fn wire_side(s: Side) -> ArmSide {
 /// The loaded cell and settings.
 pub struct LoadedArms {
     planner: Planner,
+    grasps: GraspSet,
     settings: ArmSettings,
 }
 
@@ -212,12 +232,15 @@ impl NodeKind for ArmNode {
         check(s.horizon_s >= 0.0 && s.horizon_s <= 5.0, "horizon_s must be within 0..=5")?;
         check(s.deadman_ms >= 10, "deadman_ms must be at least 10")?;
         check(s.sim_wait_s >= 0.0 && s.sim_wait_s <= 3600.0, "sim_wait_s must be within 0..=3600")?;
+        check(s.approach_m >= 0.0 && s.approach_m <= 0.3, "approach_m must be within 0..=0.3")?;
+        check(s.line_step_m >= 0.001 && s.line_step_m <= 0.1, "line_step_m must be within 0.001..=0.1")?;
         let cell = Arc::new(Cell::load(&env.root)?);
-        Ok(LoadedArms { planner: Planner::new(cell, s.acceleration_rad_s2), settings: s.clone() })
+        let grasps = GraspSet::load(&env.resolve(&s.grasps))?;
+        Ok(LoadedArms { planner: Planner::new(cell, s.acceleration_rad_s2), grasps, settings: s.clone() })
     }
 
     async fn start(node: Arc<Node>, loaded: LoadedArms, stop: StopSignal) -> anyhow::Result<Running> {
-        let LoadedArms { planner, settings } = loaded;
+        let LoadedArms { planner, grasps, settings } = loaded;
         let driver: Box<dyn ArmDriver> = match settings.backend {
             ArmBackendChoice::Kinematic => Box::new(KinematicArms {
                 q: [
@@ -238,10 +261,19 @@ impl NodeKind for ArmNode {
             cell: planner.shared_cell(),
             check_step_rad: [planner.check_step_rad(Side::Right), planner.check_step_rad(Side::Left)],
             planner: Mutex::new(planner),
-            state: Mutex::new(State { arms, driver, planning: [None, None], waiting: HashMap::new() }),
+            state: Mutex::new(State {
+                arms,
+                driver,
+                planning: [None, None],
+                waiting: HashMap::new(),
+                inputs: SceneInputs::new(settings.camera_pose.isometry()),
+                scene: SceneState::default(),
+            }),
             clock: Instant::now(),
+            grasps,
             settings,
         });
+        follow_scene(&node, server.clone()).await?;
         serve(&node, server.clone()).await?;
         let control = tokio::spawn(control_loop(server.clone()));
         tracing::info!(node = %node.name(), backend = ?server.settings.backend, "serving both arms");
@@ -295,6 +327,39 @@ async fn connect_sim(node: &Arc<Node>, planner: &Planner, s: &ArmSettings) -> an
     Ok(SimArms { seen, publishers, names, seq: 0 })
 }
 
+/// Follows the hands' joint states and the vision node's sightings into the scene inputs.
+async fn follow_scene(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::BusError> {
+    for side in Side::BOTH {
+        let sub = node.subscribe(&topics::hand_joints(side.name())).await?;
+        let s = server.clone();
+        tokio::spawn(async move {
+            while let Some(r) = sub.recv().await {
+                s.lock().inputs.hand_seen(side, &r.msg.names, &r.msg.position_rad);
+            }
+        });
+    }
+    for object in SEEN_OBJECTS {
+        let sub = node.subscribe(&topics::vision_object(object)).await?;
+        let s = server.clone();
+        tokio::spawn(async move {
+            while let Some(r) = sub.recv().await {
+                let m = &r.msg;
+                let [qx, qy, qz, qw] = m.quaternion_xyzw;
+                let q = Quaternion::new(qw, qx, qy, qz);
+                if !m.position_m.iter().chain(&m.quaternion_xyzw).all(|v| v.is_finite()) || q.norm() < 0.5 {
+                    tracing::warn!(object, "a sighting with a non-finite pose or no rotation is ignored");
+                    continue;
+                }
+                let [x, y, z] = m.position_m;
+                let pose =
+                    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_quaternion(q));
+                s.lock().inputs.object_seen(object, m.visible, pose);
+            }
+        });
+    }
+    Ok(())
+}
+
 struct State {
     arms: [ArmController; 2],
     /// The goal each arm is being planned for (an arm takes one goal at a time), and whether
@@ -303,6 +368,10 @@ struct State {
     driver: Box<dyn ArmDriver>,
     /// Goal id -> who waits for its end.
     waiting: HashMap<u64, oneshot::Sender<MotionEnd>>,
+    /// The hands' postures and the objects seen, as they arrive.
+    inputs: SceneInputs,
+    /// The scene the plans and the control loop check against (from `inputs`).
+    scene: SceneState,
 }
 
 /// The node's shared parts: the scene (read by the control loop), the planner (used by one goal
@@ -315,6 +384,7 @@ struct Server {
     planner: Mutex<Planner>,
     state: Mutex<State>,
     clock: Instant,
+    grasps: GraspSet,
     settings: ArmSettings,
 }
 
@@ -337,6 +407,7 @@ async fn control_loop(server: Arc<Server>) {
         let now = server.now_s();
         let mut st = server.lock();
         let st = &mut *st;
+        st.scene = st.inputs.scene(&server.cell);
         for side in [Side::Right, Side::Left] {
             let i = slot(side);
             if !st.arms[i].is_moving() {
@@ -356,6 +427,7 @@ async fn control_loop(server: Arc<Server>) {
             let end = st.arms[i].tick(
                 now,
                 &server.cell,
+                &st.scene,
                 &other_now,
                 &other_ahead,
                 server.settings.horizon_s,
@@ -416,16 +488,42 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
     })
     .await?;
     let s = server.clone();
+    node.serve::<wire::ReachGrasp, _, _>(move |goal: wire::ReachGraspGoal, ctx| {
+        let s = s.clone();
+        async move {
+            let side = side_of(goal.side);
+            let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+            let target = grasp_target(&s, &goal)?;
+            {
+                let mut st = s.lock();
+                if let Some(pose) = &goal.pose {
+                    st.inputs.object_at(&goal.object, world_pose(pose)?);
+                }
+                st.inputs.grasped[slot(side)] = Some(goal.object.clone());
+            }
+            run_motion(s, ctx, side, move |p, start, other| {
+                p.plan_grasp(side, &target, start, other, speed).map(|g| g.traj)
+            })
+            .await
+        }
+    })
+    .await?;
+    let s = server.clone();
     node.serve::<wire::Retract, _, _>(move |goal: wire::RetractGoal, ctx| {
         let s = s.clone();
         async move {
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
-            run_motion(s, ctx, side, move |p, start, other| {
+            let done = run_motion(s.clone(), ctx, side, move |p, start, other| {
                 let rest = p.cell().arm(side).rest_q.clone();
-                p.plan_joints(side, start, &rest, other, speed)
+                p.plan_joints_routed(side, start, &rest, other, speed)
             })
-            .await
+            .await;
+            // Back at rest, the hand is done with what it reached for.
+            if done.is_ok() {
+                s.lock().inputs.grasped[slot(side)] = None;
+            }
+            done
         }
     })
     .await?;
@@ -469,8 +567,66 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
 }
 
 fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
-    let [x, y, z] = goal.position_m;
-    let [qx, qy, qz, qw] = goal.quaternion_xyzw.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    world_pose(&wire::WorldPose { position_m: goal.position_m, quaternion_xyzw: goal.quaternion_xyzw })
+}
+
+/// What `arm.reach_grasp` reaches: the object where the goal puts it or vision last saw it, the
+/// prototype's hand-object transform, the approach.
+fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, SkillFailure> {
+    let prototype = s.grasps.prototypes.iter().find(|p| p.name == goal.grasp).ok_or_else(|| {
+        let names: Vec<&str> = s.grasps.prototypes.iter().map(|p| p.name.as_str()).collect();
+        SkillFailure::bad_goal(format!(
+            "unknown grasp prototype `{}` (the prototypes of {}: {})",
+            goal.grasp,
+            s.settings.grasps.display(),
+            names.join(", ")
+        ))
+    })?;
+    let world_from_object = match &goal.pose {
+        Some(p) => world_pose(p)?,
+        None => s.lock().inputs.world_pose(&goal.object).ok_or_else(|| {
+            SkillFailure::rejected(format!(
+                "unreachable: `{}` has not been seen on vision/objects/{} and the goal gives no pose",
+                goal.object, goal.object
+            ))
+        })?,
+    };
+    let approach_m = goal.approach_m.unwrap_or(s.settings.approach_m);
+    if !(0.0..=0.3).contains(&approach_m) {
+        return Err(SkillFailure::bad_goal(format!("approach_m must be within 0..=0.3 m, got {approach_m}")));
+    }
+    let point = goal.grasp_point_m.unwrap_or([0.0; 3]);
+    if !point.iter().all(|v| v.is_finite() && v.abs() <= 1.0) {
+        return Err(SkillFailure::bad_goal(
+            "grasp_point_m must be finite and within 1 m of the object".to_string(),
+        ));
+    }
+    let side = side_of(goal.side);
+    let palm_from_tool = s.cell.palm_from_grasp(side);
+    let object_from_tool = Translation3::new(point[0], point[1], point[2])
+        * prototype.palm_from_object.inverse()
+        * palm_from_tool;
+    Ok(GraspTarget {
+        world_from_object,
+        object_from_tool,
+        // The palm's face looks along its -y (skills/grasps.yaml).
+        tool_palm_normal: nalgebra::Unit::new_normalize(
+            palm_from_tool.inverse_transform_vector(&-Vector3::y()),
+        ),
+        symmetric: s.settings.symmetric_objects.contains(&goal.object),
+        strategy: match goal.strategy {
+            IkStrategy::Classic => Strategy::Classic,
+            IkStrategy::Eq1 => Strategy::Eq1,
+            IkStrategy::Search => Strategy::Search,
+        },
+        approach_m,
+        line_step_m: s.settings.line_step_m,
+    })
+}
+
+fn world_pose(pose: &wire::WorldPose) -> Result<Isometry3<f64>, SkillFailure> {
+    let [x, y, z] = pose.position_m;
+    let [qx, qy, qz, qw] = pose.quaternion_xyzw.unwrap_or([0.0, 0.0, 0.0, 1.0]);
     let q = Quaternion::new(qw, qx, qy, qz);
     let norm = q.norm();
     if ![x, y, z, qx, qy, qz, qw].iter().all(|v| v.is_finite()) || !(0.9..=1.1).contains(&norm) {
@@ -514,7 +670,7 @@ where
     let goal_id = ctx.goal_id();
     let (end_tx, mut end_rx) = oneshot::channel();
     let i = slot(side);
-    let (start, other) = {
+    let (start, other, scene) = {
         let mut st = server.lock();
         if let Some(busy) = st.arms[i].motion().map(|m| m.goal_id).or(st.planning[i].map(|(g, _)| g)) {
             return Err(SkillFailure::rejected(format!(
@@ -522,7 +678,8 @@ where
             )));
         }
         st.planning[i] = Some((goal_id, false));
-        (st.arms[i].commanded.clone(), st.arms[1 - i].commanded.clone())
+        st.scene = st.inputs.scene(&server.cell);
+        (st.arms[i].commanded.clone(), st.arms[1 - i].commanded.clone(), st.scene.clone())
     };
     // However this handler ends (a failure, or dropped after a cancel), the arm is free again.
     let _planning = PlanningMark { server: server.clone(), i, goal_id };
@@ -530,8 +687,10 @@ where
     let planning = server.clone();
     let from = start.clone();
     let against = other.clone();
+    let seen = scene.clone();
     let planned = tokio::task::spawn_blocking(move || {
         let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
+        p.scene = seen;
         plan(&mut p, &from, &against)
     })
     .await;
@@ -548,7 +707,7 @@ where
             return Err(SkillFailure::cancelled());
         }
         let now = server.now_s();
-        st.arms[i].start(goal_id, traj, now, Some(other));
+        st.arms[i].start(goal_id, traj, now, Some((other, scene)));
         st.waiting.insert(goal_id, end_tx);
         now
     };

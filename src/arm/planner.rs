@@ -13,9 +13,9 @@
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::trajectory::{JointLimitsRate, Trajectory, TrajectoryError};
-use crate::kinematics::cell::{Cell, Infeasible, Side};
+use crate::kinematics::cell::{Cell, Infeasible, SceneState, Side};
 use crate::kinematics::ik::{IkConfig, IkSolver, IkStatus, IkTarget, NullSpaceObjective};
-use crate::kinematics::symmetry::{eq1_frame, Strategy};
+use crate::kinematics::symmetry::{eq1_frame, rotate_about_object_z, Strategy};
 
 /// Why a motion is refused before it starts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -65,13 +65,72 @@ pub enum PoseTarget {
     FreeAxis(Unit<Vector3<f64>>),
 }
 
+/// What `arm.reach_grasp` is to reach: an object's pose and how the hand holds it.
+#[derive(Debug, Clone)]
+pub struct GraspTarget {
+    pub world_from_object: Isometry3<f64>,
+    /// The grasp frame of the hand in the object frame: the prototype's hand-object transform.
+    pub object_from_tool: Isometry3<f64>,
+    /// The palm's normal (out of its face) in the tool frame.
+    pub tool_palm_normal: Unit<Vector3<f64>>,
+    /// The object is the same turned about its z axis: the grasp may turn with it.
+    pub symmetric: bool,
+    pub strategy: Strategy,
+    /// How far from the grasp, back along the palm's normal, the straight line starts (m).
+    pub approach_m: f64,
+    /// Largest tool step between two IK points of the line (m).
+    pub line_step_m: f64,
+}
+
+/// A planned grasp.
+#[derive(Debug, Clone)]
+pub struct GraspPlan {
+    /// From the start to the pre-grasp in joint space, then along the line to the grasp.
+    pub traj: Trajectory,
+    pub pre_grasp_q: Vec<f64>,
+    /// The tool pose at the grasp (world).
+    pub world_from_tool: Isometry3<f64>,
+    /// The chosen turn of the object frame about its axis (rad).
+    pub angle_rad: f64,
+}
+
+/// IK from `seed` alone, without random restarts: the nearby solution or none.
+fn solve_local(solver: &mut IkSolver, target: &IkTarget, seed: &[f64]) -> Option<Vec<f64>> {
+    let keep = solver.config.max_restarts;
+    solver.config.max_restarts = 0;
+    let r = solver.solve(target, seed);
+    solver.config.max_restarts = keep;
+    match r {
+        Ok(r) if r.status == IkStatus::Converged => Some(r.q),
+        _ => None,
+    }
+}
+
+/// How far above the pre-grasp a grasp's path may pass on its way there (m).
+pub const VIA_RISE_M: f64 = 0.15;
+
+/// A tool pose raised `VIA_RISE_M` along world z.
+fn raised(t: &Isometry3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::from(t.translation.vector + Vector3::z() * VIA_RISE_M), t.rotation)
+}
+
+/// The largest joint difference (rad).
+fn jump(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
 /// Plans the motions of both arms of one cell.
 pub struct Planner {
     cell: std::sync::Arc<Cell>,
     limits: [JointLimitsRate; 2],
-    /// Largest summed joint step between two checked samples (rad).
+    /// Largest summed joint step between two checked samples when a link is at the clearance
+    /// (rad).
     step_rad: [f64; 2],
+    /// Bound of any point's distance from the arm's first joint axis (m).
+    reach_m: [f64; 2],
     solvers: [IkSolver; 2],
+    /// The hands' postures and the objects seen, as the plans are to see them.
+    pub scene: SceneState,
 }
 
 fn index(side: Side) -> usize {
@@ -101,8 +160,7 @@ impl Planner {
             let first = arm.chain.joint_frame(q, 0).pos;
             let tip = arm.chain.fk_frame(q).pos;
             // The hand's fingers reach about 0.12 m beyond the grasp frame.
-            let reach = (tip - first).norm() + 0.12 + 0.05;
-            cell.geometry.clearance_m.max(1e-3) / reach
+            (tip - first).norm() + 0.12 + 0.05
         };
         let solver_of = |side: Side| {
             let arm = cell.arm(side);
@@ -113,14 +171,17 @@ impl Planner {
                         q_rest: arm.rest_q.clone(),
                         gain: 0.1,
                     }],
+                    // A plan may take tens of milliseconds: no pose is given up for lack of time.
+                    timeout: std::time::Duration::from_millis(20),
                     ..IkConfig::default()
                 },
             )
         };
         let limits = [limits_of(Side::Right), limits_of(Side::Left)];
-        let step_rad = [step_of(Side::Right), step_of(Side::Left)];
+        let reach_m = [step_of(Side::Right), step_of(Side::Left)];
+        let step_rad = reach_m.map(|r| cell.geometry.clearance_m.max(1e-3) / r);
         let solvers = [solver_of(Side::Right), solver_of(Side::Left)];
-        Planner { cell, limits, step_rad, solvers }
+        Planner { cell, limits, step_rad, reach_m, solvers, scene: SceneState::default() }
     }
 
     pub fn cell(&self) -> &Cell {
@@ -155,6 +216,39 @@ impl Planner {
         let t = Trajectory::new(vec![start.to_vec(), goal.to_vec()], self.limits(side), speed_scale)?;
         self.check_path(side, &t, other_q)?;
         Ok(t)
+    }
+
+    /// A checked trajectory to a joint goal by whatever route is clear: straight in joint
+    /// space; else up first (the tool raised `VIA_RISE_M`), then to the goal; else up, over
+    /// to above the goal, and down.
+    pub fn plan_joints_routed(
+        &mut self,
+        side: Side,
+        start: &[f64],
+        goal: &[f64],
+        other_q: &[f64],
+        speed_scale: f64,
+    ) -> Result<Trajectory, PlanError> {
+        let direct = self.plan_joints(side, start, goal, other_q, speed_scale);
+        let Err(PlanError::Path { .. }) = direct else { return direct };
+        let i = index(side);
+        let raise = |chain: &crate::kinematics::chain::SerialChain, q: &[f64]| raised(&chain.fk(q));
+        let chain = self.cell.arm(side).chain.clone();
+        let lift = solve_local(&mut self.solvers[i], &IkTarget::Pose(raise(&chain, start)), start);
+        let above = solve_local(&mut self.solvers[i], &IkTarget::Pose(raise(&chain, goal)), goal);
+        let mut routes = Vec::new();
+        if let Some(l) = &lift {
+            routes.push(vec![start.to_vec(), l.clone(), goal.to_vec()]);
+            if let Some(a) = &above {
+                routes.push(vec![start.to_vec(), l.clone(), a.clone(), goal.to_vec()]);
+            }
+        }
+        for r in routes {
+            if let Ok(t) = self.plan_waypoints(side, r, other_q, speed_scale) {
+                return Ok(t);
+            }
+        }
+        direct
     }
 
     /// A checked trajectory along several waypoints (the first is the start).
@@ -221,8 +315,8 @@ impl Planner {
         for (k, c) in candidates.iter().enumerate() {
             self.solvers[i].reseed(k as u64);
             match self.solvers[i].solve(c, seed_q) {
-                Ok(r) if r.status == IkStatus::Converged => match self.cell.check(side, &r.q, other_q) {
-                    Ok(()) => return Ok(r.q),
+                Ok(r) if r.status == IkStatus::Converged => match self.check(side, &r.q, other_q) {
+                    Ok(_) => return Ok(r.q),
                     Err(why) => last = PlanError::Goal(why),
                 },
                 Ok(r) => {
@@ -234,6 +328,128 @@ impl Planner {
                     ))
                 }
                 Err(e) => last = PlanError::Ik(e.to_string()),
+            }
+        }
+        Err(last)
+    }
+
+    /// A grasp of an object: candidate tool frames (from the object's symmetry and the
+    /// strategy), for each the grasp posture by IK, the pre-grasp `approach_m` back along the
+    /// palm's normal, and the straight tool line between them in steps of at most
+    /// `line_step_m`; the first candidate whose whole path from `start` is clear. The path:
+    /// joint space to the pre-grasp, then the line.
+    #[allow(clippy::too_many_arguments)]
+    pub fn plan_grasp(
+        &mut self,
+        side: Side,
+        grasp: &GraspTarget,
+        start: &[f64],
+        other_q: &[f64],
+        speed_scale: f64,
+    ) -> Result<GraspPlan, PlanError> {
+        let elbow = self.cell.elbow_position(side, &self.cell.arm(side).rest_q);
+        let frames: Vec<Isometry3<f64>> = if !grasp.symmetric || grasp.strategy == Strategy::Classic {
+            vec![grasp.world_from_object]
+        } else {
+            let base = eq1_frame(&grasp.world_from_object, &elbow);
+            let steps: usize = if grasp.strategy == Strategy::Search { 12 } else { 1 };
+            (0..steps)
+                .map(|k| {
+                    let s = k.div_ceil(2) as f64;
+                    let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
+                    rotate_about_object_z(&base, sign * s * std::f64::consts::TAU / steps as f64)
+                })
+                .collect()
+        };
+        let i = index(side);
+        let mut last = PlanError::Ik("no candidate grasp frame".into());
+        for (k, world_from_object) in frames.iter().enumerate() {
+            let world_from_tool = world_from_object * grasp.object_from_tool;
+            // The palm's normal (-y of the palm) in the tool frame, and back along it.
+            let away = -(world_from_tool.rotation * grasp.tool_palm_normal.into_inner());
+            let line: Vec<Isometry3<f64>> = {
+                let n = (grasp.approach_m / grasp.line_step_m.max(1e-3)).ceil().max(1.0) as usize;
+                (0..=n)
+                    .map(|j| {
+                        let back = grasp.approach_m * (n - j) as f64 / n as f64;
+                        Isometry3::from_parts(
+                            Translation3::from(world_from_tool.translation.vector + away * back),
+                            world_from_tool.rotation,
+                        )
+                    })
+                    .collect()
+            };
+            // The grasp first (its own IK, seeded at the start), then the line backwards from
+            // it, each point seeded at its neighbour, so that the line is continuous.
+            self.solvers[i].reseed(k as u64);
+            let goal = match self.solvers[i].solve(&IkTarget::Pose(*line.last().expect("a point")), start) {
+                Ok(r) if r.status == IkStatus::Converged => r.q,
+                Ok(r) => {
+                    last = PlanError::Ik(format!(
+                        "no joint configuration reaches the grasp ({:?}: {:.1} mm, {:.2} deg off)",
+                        r.status,
+                        r.position_error_m * 1e3,
+                        r.rotation_error_rad.to_degrees()
+                    ));
+                    continue;
+                }
+                Err(e) => {
+                    last = PlanError::Ik(e.to_string());
+                    continue;
+                }
+            };
+            if let Err(why) = self.check(side, &goal, other_q) {
+                last = PlanError::Goal(why);
+                continue;
+            }
+            let mut qs = vec![goal.clone()];
+            let mut broken = None;
+            for pose in line.iter().rev().skip(1) {
+                let prev = qs.last().expect("a posture").clone();
+                match solve_local(&mut self.solvers[i], &IkTarget::Pose(*pose), &prev) {
+                    Some(q) if jump(&q, &prev) <= 0.25 => qs.push(q),
+                    _ => {
+                        broken = Some(PlanError::Ik(format!(
+                            "the straight approach to the grasp has no continuous joint path ({:.0} mm before it)",
+                            (pose.translation.vector - world_from_tool.translation.vector).norm() * 1e3
+                        )));
+                        break;
+                    }
+                }
+            }
+            if let Some(e) = broken {
+                last = e;
+                continue;
+            }
+            qs.reverse();
+            let pre_grasp = qs[0].clone();
+            // Straight to the pre-grasp in joint space; else by way of the pre-grasp raised
+            // `VIA_RISE_M` (world z), so that the forearm comes over what it would sweep through.
+            let mut routes = vec![vec![start.to_vec()]];
+            if let Some(via) =
+                solve_local(&mut self.solvers[i], &IkTarget::Pose(raised(&line[0])), &pre_grasp)
+            {
+                routes.push(vec![start.to_vec(), via.clone()]);
+                // And up from the start first, over to above the pre-grasp, down.
+                let up = raised(&self.cell.arm(side).chain.fk(start));
+                if let Some(lift) = solve_local(&mut self.solvers[i], &IkTarget::Pose(up), start) {
+                    routes.push(vec![start.to_vec(), lift, via]);
+                }
+            }
+            for mut waypoints in routes {
+                waypoints.extend(qs.iter().cloned());
+                match self.plan_waypoints(side, waypoints, other_q, speed_scale) {
+                    Ok(traj) => {
+                        let rel = grasp.world_from_object.inverse() * world_from_object;
+                        return Ok(GraspPlan {
+                            traj,
+                            pre_grasp_q: pre_grasp,
+                            world_from_tool,
+                            angle_rad: rel.rotation.euler_angles().2,
+                        });
+                    }
+                    Err(e) => last = e,
+                }
             }
         }
         Err(last)
@@ -264,19 +480,44 @@ impl Planner {
         Ok(())
     }
 
-    /// Checks every sample of `t` (see the module docs) against the scene, the other arm at
-    /// `other_q`. The goal is checked first, so that an unreachable goal is said as such.
-    pub fn check_path(&self, side: Side, t: &Trajectory, other_q: &[f64]) -> Result<(), PlanError> {
-        self.cell.check(side, t.end(), other_q).map_err(PlanError::Goal)?;
-        let samples = t.samples(self.check_step_rad(side));
-        let length = t.length().max(f64::MIN_POSITIVE);
-        // The last sample is the goal, checked above.
-        for &s in &samples[..samples.len() - 1] {
-            if let Err(why) = self.cell.check(side, &t.at_s(s), other_q) {
-                return Err(PlanError::Path { percent: 100.0 * s / length, t_s: time_at_s(t, s), why });
+    /// One posture of arm `side` in the planner's scene; its margin when clear.
+    pub fn check(&self, side: Side, q: &[f64], other_q: &[f64]) -> Result<f64, Infeasible> {
+        self.cell.check_in(&self.scene, side, q, other_q)
+    }
+
+    /// Checks `t` against the scene, the other arm at `other_q`, at samples no further apart
+    /// than the margin of the last one allows (see the module docs); returns how many it
+    /// checked. The goal is checked first, so that an unreachable goal is said as such.
+    ///
+    /// The step after a sample with margin `m` (the nearest pair is `clearance_m + m` apart, the
+    /// box `m` away) moves no point of the arm more than `max(m, clearance_m)`: by at most `m`
+    /// nothing can come within the clearance; by at most the clearance a link clear by it at
+    /// both ends cannot pass through anything in between.
+    pub fn check_path(&self, side: Side, t: &Trajectory, other_q: &[f64]) -> Result<usize, PlanError> {
+        let cell = &self.cell;
+        let other = cell.side_pose(side.other(), other_q, self.scene.hand(side.other()));
+        let check = |q: &[f64]| {
+            let me = cell.side_pose(side, q, self.scene.hand(side));
+            cell.check_poses(&me, &other, &self.scene.objects)
+        };
+        check(t.end()).map_err(PlanError::Goal)?;
+        let length = t.length();
+        let (floor, reach) = (self.check_step_rad(side), self.reach_m[index(side)]);
+        let (mut s, mut n) = (0.0, 1);
+        while s < length {
+            n += 1;
+            match check(&t.at_s(s)) {
+                Ok(margin) => s = t.advance_s(s, (margin / reach).max(floor)),
+                Err(why) => {
+                    return Err(PlanError::Path {
+                        percent: 100.0 * s / length.max(f64::MIN_POSITIVE),
+                        t_s: time_at_s(t, s),
+                        why,
+                    })
+                }
             }
         }
-        Ok(())
+        Ok(n)
     }
 }
 
@@ -407,6 +648,72 @@ mod tests {
         let mut nan = rest.clone();
         nan[0] = f64::NAN;
         assert!(matches!(p.plan_joints(Side::Right, &rest, &nan, &left, 0.5), Err(PlanError::BadGoal(_))));
+    }
+
+    /// The lid of a jar held by the person at the hand-over scenario's jittered poses: grasped
+    /// with the precision prototype, Eq. 1 about the lid's axis, in the scene with the jar, the
+    /// lid and the person's hand as obstacles. Every failure is said with its reason.
+    #[test]
+    fn the_lid_is_reached_at_jittered_hand_over_poses() {
+        use crate::arm::scene::SceneInputs;
+        use crate::hand::grasp::GraspSet;
+        use rand::{Rng, SeedableRng};
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut p = planner();
+        let grasps = GraspSet::load(&root.join("skills/grasps.yaml")).unwrap();
+        let precision = grasps.prototypes.iter().find(|g| g.name == "precision").unwrap();
+        let palm_from_tool = p.cell().palm_from_grasp(Side::Right);
+        let object_from_tool =
+            Translation3::new(0.0, 0.0, 0.01) * precision.palm_from_object.inverse() * palm_from_tool;
+        let rest = p.cell().arm(Side::Right).rest_q.clone();
+        let left = p.cell().arm(Side::Left).rest_q.clone();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(20);
+        let n = 200;
+        let mut failures = Vec::new();
+        for k in 0..n {
+            let jitter = |r: &mut rand::rngs::StdRng, a: f64| r.gen_range(-a..=a);
+            let world_from_jar = Isometry3::from_parts(
+                Translation3::new(
+                    0.45 + jitter(&mut rng, 0.02),
+                    jitter(&mut rng, 0.02),
+                    0.20 + jitter(&mut rng, 0.01),
+                ),
+                UnitQuaternion::from_axis_angle(
+                    &Vector3::z_axis(),
+                    std::f64::consts::FRAC_PI_2 + jitter(&mut rng, 0.3),
+                ),
+            );
+            let world_from_lid = world_from_jar * Translation3::new(0.0, 0.0, 0.09);
+            let mut inputs = SceneInputs::new(Isometry3::identity());
+            inputs.object_at("jar", world_from_jar);
+            inputs.object_at("lid", world_from_lid);
+            inputs.grasped[0] = Some("lid".into());
+            p.scene = inputs.scene(p.cell());
+            let target = GraspTarget {
+                world_from_object: world_from_lid,
+                object_from_tool,
+                tool_palm_normal: Unit::new_normalize(
+                    palm_from_tool.inverse_transform_vector(&-Vector3::y()),
+                ),
+                symmetric: true,
+                strategy: Strategy::Eq1,
+                approach_m: 0.06,
+                line_step_m: 0.01,
+            };
+            match p.plan_grasp(Side::Right, &target, &rest, &left, 0.5) {
+                Ok(plan) => {
+                    // The hand ends on the grasp, and the last 6 cm are a straight tool line.
+                    let tip = p.cell().arm(Side::Right).chain.fk(plan.traj.end());
+                    assert!((tip.translation.vector - plan.world_from_tool.translation.vector).norm() < 1e-3);
+                    let pre = p.cell().arm(Side::Right).chain.fk(&plan.pre_grasp_q);
+                    let d = (pre.translation.vector - tip.translation.vector).norm();
+                    assert!((d - 0.06).abs() < 1e-3, "pre-grasp {d} m from the grasp");
+                }
+                Err(e) => failures.push(format!("pose {k}: {e}")),
+            }
+        }
+        eprintln!("reached the lid at {} of {n} poses", n - failures.len());
+        assert!(failures.len() * 100 <= n, "{} of {n} failed:\n{}", failures.len(), failures.join("\n"));
     }
 
     /// The step bound of the module docs: between two checked samples no point of the arm

@@ -193,6 +193,31 @@ impl Trajectory {
         (s + v * t - 0.5 * self.profile.a * t * t).min(self.profile.length)
     }
 
+    /// The path parameter from which the joints have moved `step_rad` (summed over the
+    /// joints) further along the path than at `s`; the path's end if they cannot.
+    pub fn advance_s(&self, s: f64, step_rad: f64) -> f64 {
+        let (mut s, mut left) = (s.max(0.0), step_rad.max(0.0));
+        for (k, w) in self.waypoints.windows(2).enumerate() {
+            let (c0, c1) = (self.cum[k], self.cum[k + 1]);
+            if s >= c1 {
+                continue;
+            }
+            let l1: f64 = w[0].iter().zip(&w[1]).map(|(x, y)| (y - x).abs()).sum();
+            if c1 <= c0 || l1 <= 0.0 {
+                s = c1;
+                continue;
+            }
+            let rate = l1 / (c1 - c0);
+            let room = (c1 - s) * rate;
+            if room >= left {
+                return s + left / rate;
+            }
+            left -= room;
+            s = c1;
+        }
+        self.profile.length
+    }
+
     /// Samples of the path between `s0` and `s1` (ascending, both included) such that the
     /// joints move at most `max_step_rad` (summed) between two of them.
     pub fn samples_between(&self, s0: f64, s1: f64, max_step_rad: f64) -> Vec<f64> {

@@ -49,6 +49,40 @@ pub enum ArmCommand {
         #[command(flatten)]
         call: CallOpts,
     },
+    /// Bring a hand to a grasp prototype's pose on an object, seen by vision or given
+    /// (`arm.reach_grasp`).
+    #[command(
+        after_help = "Examples:\n  ambidex arm reach-grasp --side right --object lid --grasp precision --grasp-point 0,0,0.01\n  ambidex arm reach-grasp --side right --object lid --grasp precision --position 0.45,0,0.29"
+    )]
+    ReachGrasp {
+        #[arg(long, value_parser = serde_arg::<ArmSide>)]
+        side: ArmSide,
+        /// The object, as the vision node names it.
+        #[arg(long)]
+        object: String,
+        /// A prototype of skills/grasps.yaml.
+        #[arg(long)]
+        grasp: String,
+        /// The object's position (m), x,y,z (default: where vision last saw it).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        position: Option<Vec<f64>>,
+        /// The object's orientation as a unit quaternion x,y,z,w (with --position).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        quaternion: Option<Vec<f64>>,
+        /// The point of the object frame the prototype's object frame goes to (m), x,y,z.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        grasp_point: Option<Vec<f64>>,
+        /// classic, eq1 or search (about a symmetric object's axis).
+        #[arg(long, value_parser = serde_arg::<IkStrategy>, default_value = "eq1")]
+        strategy: IkStrategy,
+        /// The straight approach along the palm's normal (m).
+        #[arg(long)]
+        approach: Option<f64>,
+        #[arg(long)]
+        speed: Option<f64>,
+        #[command(flatten)]
+        call: CallOpts,
+    },
     /// Move an arm to its rest posture (`arm.retract`).
     #[command(after_help = "Example:\n  ambidex arm retract --side right")]
     Retract {
@@ -148,6 +182,45 @@ pub async fn run(cmd: ArmCommand, bus: &Bus) -> anyhow::Result<i32> {
                 speed_scale: speed,
             };
             skill_call::<wire::MovePose>(&goal, call)?
+        }
+        ArmCommand::ReachGrasp {
+            side,
+            object,
+            grasp,
+            position,
+            quaternion,
+            grasp_point,
+            strategy,
+            approach,
+            speed,
+            call,
+        } => {
+            let three = |v: &Option<Vec<f64>>, flag: &str| -> anyhow::Result<Option<[f64; 3]>> {
+                match v {
+                    None => Ok(None),
+                    Some(v) if v.len() == 3 => Ok(Some([v[0], v[1], v[2]])),
+                    Some(_) => anyhow::bail!("{flag} takes x,y,z (m)"),
+                }
+            };
+            if quaternion.as_ref().is_some_and(|q| q.len() != 4)
+                || (quaternion.is_some() && position.is_none())
+            {
+                anyhow::bail!("--quaternion takes x,y,z,w, and goes with --position");
+            }
+            let goal = wire::ReachGraspGoal {
+                side,
+                object,
+                grasp,
+                pose: three(&position, "--position")?.map(|position_m| wire::WorldPose {
+                    position_m,
+                    quaternion_xyzw: quaternion.map(|q| [q[0], q[1], q[2], q[3]]),
+                }),
+                grasp_point_m: three(&grasp_point, "--grasp-point")?,
+                strategy,
+                approach_m: approach,
+                speed_scale: speed,
+            };
+            skill_call::<wire::ReachGrasp>(&goal, call)?
         }
         ArmCommand::Retract { side, speed, call } => {
             skill_call::<wire::Retract>(&wire::RetractGoal { side, speed_scale: speed }, call)?

@@ -67,14 +67,56 @@ pub struct CellArm {
     pub chain: SerialChain,
     /// Model joint index of each chain variable.
     pub joint_indices: Vec<usize>,
-    /// Links of the arm and its hand, and their capsules in the link frame.
-    shapes: Vec<(usize, Capsule)>,
+    /// The hand's actuated joints (below the flange), in the order of a hand posture.
+    pub hand_joints: Vec<String>,
+    /// `world_from_base`: the arm's base is bolted to the frame.
+    base_pose: Frame,
+    /// The joints below the base, parents before children, to pose every link of the side.
+    tree: Vec<TreeJoint>,
+    /// Number of link slots of the side (slot 0 is the base).
+    slots: usize,
+    /// Shapes of the arm and its hand: link slot, model link index, capsule in the link frame,
+    /// and whether the link belongs to the hand.
+    shapes: Vec<SideShape>,
     /// Pairs of `shapes` indices checked for self-collision: the hand against the shoulder
     /// and upper arm (links within three joints of the base). Nearer pairs touch by design.
     self_pairs: Vec<(usize, usize)>,
     pub rest_q: Vec<f64>,
     /// Chain variable of the elbow joint.
     pub elbow_var: usize,
+    /// The grasp frame in the frame of the palm it is fixed to (the palm frame of the grasp
+    /// prototypes).
+    pub palm_from_grasp: nalgebra::Isometry3<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum JointSource {
+    /// A variable of the arm chain.
+    Arm(usize),
+    /// A joint of the hand posture.
+    Hand(usize),
+    Fixed,
+}
+
+#[derive(Debug, Clone)]
+struct TreeJoint {
+    parent_slot: usize,
+    child_slot: usize,
+    parent_from_joint: Frame,
+    axis: Vector3<f64>,
+    kind: super::robot_model::JointKind,
+    /// value = multiplier * source + offset (mimic joints follow their master's source).
+    source: JointSource,
+    multiplier: f64,
+    offset: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct SideShape {
+    slot: usize,
+    link: usize,
+    capsule: Capsule,
+    hand: bool,
 }
 
 /// One of the cell's two sides: an arm and the hand it carries.
@@ -170,13 +212,130 @@ pub struct Cell {
     pub geometry: CellGeometry,
     pub right: CellArm,
     pub left: CellArm,
-    env: Vec<(String, EnvShape)>,
+    env: Vec<Obstacle>,
 }
 
-enum EnvShape {
+/// A shape of the scene that is not an arm: the table, a frame bar, an object seen by vision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    pub name: String,
+    pub shape: ObstacleShape,
+    /// The hands (right, left) that may touch it: the object a hand grasps. Its arm may not.
+    pub touchable_by_hand: [bool; 2],
+    bounds: Bounds,
+}
+
+/// An obstacle's shape in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObstacleShape {
     Capsule(Capsule),
     Box(OrientedBox),
 }
+
+impl Obstacle {
+    pub fn new(name: impl Into<String>, shape: ObstacleShape) -> Obstacle {
+        let bounds = match &shape {
+            ObstacleShape::Capsule(c) => Bounds::of_capsule(c),
+            ObstacleShape::Box(b) => {
+                let r = b.rot.abs() * b.half_extents;
+                Bounds { min: b.center.coords - r, max: b.center.coords + r }
+            }
+        };
+        Obstacle { name: name.into(), shape, touchable_by_hand: [false; 2], bounds }
+    }
+
+    /// The same obstacle, which the hand of `side` may touch.
+    pub fn touchable_by(mut self, side: Side) -> Obstacle {
+        self.touchable_by_hand[side_slot(side)] = true;
+        self
+    }
+
+    fn clearance(&self, c: &Capsule) -> f64 {
+        match &self.shape {
+            ObstacleShape::Capsule(o) => capsule_capsule_clearance(c, o),
+            ObstacleShape::Box(b) => capsule_box_clearance(c, b),
+        }
+    }
+}
+
+/// An axis-aligned bound of a shape (world, metres), for culling pairs that are far apart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bounds {
+    min: Vector3<f64>,
+    max: Vector3<f64>,
+}
+
+impl Bounds {
+    fn of_capsule(c: &Capsule) -> Bounds {
+        let r = Vector3::repeat(c.radius);
+        Bounds { min: c.a.coords.inf(&c.b.coords) - r, max: c.a.coords.sup(&c.b.coords) + r }
+    }
+    const EMPTY: Bounds = Bounds {
+        min: Vector3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY),
+        max: Vector3::new(f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY),
+    };
+    fn union(&self, o: &Bounds) -> Bounds {
+        Bounds { min: self.min.inf(&o.min), max: self.max.sup(&o.max) }
+    }
+    /// A lower bound of the distance between anything inside `self` and inside `o`.
+    fn distance(&self, o: &Bounds) -> f64 {
+        let mut d2 = 0.0;
+        for k in 0..3 {
+            let gap = (o.min[k] - self.max[k]).max(self.min[k] - o.max[k]);
+            if gap > 0.0 {
+                d2 += gap * gap;
+            }
+        }
+        d2.sqrt()
+    }
+}
+
+fn side_slot(side: Side) -> usize {
+    match side {
+        Side::Right => 0,
+        Side::Left => 1,
+    }
+}
+
+/// What of the scene changes while the cell runs: the hands' postures (from the hand
+/// servers) and the objects seen (the jar, the person's hand), beside the fixed table, frame
+/// and security box of the [`Cell`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneState {
+    /// Each hand's joints (right, left), in [`CellArm::hand_joints`] order; missing = 0.
+    pub hand_q: [Vec<f64>; 2],
+    pub objects: Vec<Obstacle>,
+}
+
+impl SceneState {
+    pub fn hand(&self, side: Side) -> &[f64] {
+        &self.hand_q[side_slot(side)]
+    }
+}
+
+/// One side (arm and hand) posed in the world: its link capsules.
+#[derive(Debug, Clone)]
+pub struct SidePose {
+    pub side: Side,
+    /// Per shape of the side's [`CellArm`]: its world capsule and bound.
+    capsules: Vec<(Capsule, Bounds)>,
+    bounds: Bounds,
+}
+
+impl SidePose {
+    /// The world capsules of the side's links with their link names.
+    pub fn capsules<'a>(&'a self, cell: &'a Cell) -> impl Iterator<Item = (&'a str, Capsule)> + 'a {
+        let arm = cell.arm(self.side);
+        arm.shapes.iter().zip(&self.capsules).map(|(s, (c, _))| (cell.model.links[s.link].name.as_str(), *c))
+    }
+}
+
+/// How far a checked posture is from the nearest way to fail (m): no point of the side may
+/// move more than this before a check could change its verdict. Capped at [`MARGIN_CAP_M`].
+pub type Margin = f64;
+
+/// The largest margin [`Cell::check_in`] reports (m): pairs further apart are not measured.
+pub const MARGIN_CAP_M: f64 = 0.25;
 
 fn shape_capsule(frame: &Frame, kind: &ShapeKind) -> Option<Capsule> {
     let (half, radius, axis) = match kind {
@@ -225,47 +384,137 @@ impl Cell {
             // Joints below the flange (the hand's) are locked.
             let flange = model.link_index(&g.flange_link)?;
             let flange_depth = model.joints_from_root(flange).len();
-            let hand_joints: Vec<&str> = model.joints_from_root(grasp)[flange_depth..]
+            let locked: Vec<&str> = model.joints_from_root(grasp)[flange_depth..]
                 .iter()
                 .map(|&j| model.joints[j].name.as_str())
                 .collect();
-            let chain = SerialChain::new_with_locked(&model, &root_name, &g.grasp_link, &hand_joints)?;
+            let chain = SerialChain::new_with_locked(&model, &root_name, &g.grasp_link, &locked)?;
+            let palm_from_grasp = match model.links[grasp].parent_joint.map(|j| &model.joints[j]) {
+                Some(j) if j.kind == super::robot_model::JointKind::Fixed => j.parent_from_joint,
+                _ => anyhow::bail!("grasp link `{}` must hang from its palm by a fixed joint", g.grasp_link),
+            };
             chain.check_dof(g.rest_q_rad.len())?;
             let joint_indices =
                 chain.joint_names().iter().map(|n| model.joint_index(n)).collect::<Result<Vec<_>, _>>()?;
             let elbow_var = chain
                 .variable_index(&g.elbow_joint)
                 .ok_or_else(|| anyhow::anyhow!("elbow joint `{}` is not on the arm chain", g.elbow_joint))?;
-            // The arm's links: the subtree below its base (the base itself is bolted to the frame).
-            let mut shapes = Vec::new();
-            let mut stack = vec![base];
-            while let Some(l) = stack.pop() {
-                if l != base {
-                    for s in &model.links[l].collisions {
-                        if let Some(c) = shape_capsule(&Frame::from_isometry(&s.link_from_shape), &s.shape) {
-                            shapes.push((l, c));
-                        }
+            // The side's links: the subtree below its base (the base itself is bolted to the
+            // frame), posed joint by joint from the base, parents first.
+            let zero_poses = model.link_poses(&vec![0.0; model.joints.len()]);
+            let source_of = |j: usize| -> JointSource {
+                if let Some(v) = joint_indices.iter().position(|&k| k == j) {
+                    JointSource::Arm(v)
+                } else {
+                    JointSource::Fixed
+                }
+            };
+            let mut slot_of = std::collections::HashMap::from([(base, 0usize)]);
+            let mut links = vec![base];
+            let mut tree_joints = Vec::new();
+            let mut k = 0;
+            while k < links.len() {
+                let l = links[k];
+                for &j in &model.links[l].child_joints {
+                    let child = model.joints[j].child_link;
+                    slot_of.insert(child, links.len());
+                    links.push(child);
+                    tree_joints.push(j);
+                }
+                k += 1;
+            }
+            // The hand's actuated joints: below the flange, not on the chain, not mimics.
+            let below_flange = |l: usize| {
+                let mut l = l;
+                loop {
+                    if l == flange {
+                        return true;
+                    }
+                    match model.links[l].parent_joint {
+                        Some(j) if l != base => l = model.joints[j].parent_link,
+                        _ => return false,
                     }
                 }
-                stack.extend(model.links[l].child_joints.iter().map(|&j| model.joints[j].child_link));
+            };
+            let hand_joint_ids: Vec<usize> = tree_joints
+                .iter()
+                .copied()
+                .filter(|&j| {
+                    let joint = &model.joints[j];
+                    joint.kind.is_single_dof()
+                        && joint.mimic.is_none()
+                        && below_flange(joint.child_link)
+                        && !joint_indices.contains(&j)
+                })
+                .collect();
+            let hand_joints: Vec<String> =
+                hand_joint_ids.iter().map(|&j| model.joints[j].name.clone()).collect();
+            let source = |j: usize| match hand_joint_ids.iter().position(|&h| h == j) {
+                Some(h) => JointSource::Hand(h),
+                None => source_of(j),
+            };
+            let tree = tree_joints
+                .iter()
+                .map(|&j| {
+                    let joint = &model.joints[j];
+                    let (source, multiplier, offset) = match joint.mimic {
+                        Some(m) => (source(m.master), m.multiplier, m.offset),
+                        None => (source(j), 1.0, 0.0),
+                    };
+                    TreeJoint {
+                        parent_slot: slot_of[&joint.parent_link],
+                        child_slot: slot_of[&joint.child_link],
+                        parent_from_joint: Frame::from_isometry(&joint.parent_from_joint),
+                        axis: joint.axis.into_inner(),
+                        kind: joint.kind,
+                        source,
+                        multiplier,
+                        offset,
+                    }
+                })
+                .collect();
+            let mut shapes = Vec::new();
+            for &l in &links[1..] {
+                for s in &model.links[l].collisions {
+                    if let Some(c) = shape_capsule(&Frame::from_isometry(&s.link_from_shape), &s.shape) {
+                        shapes.push(SideShape {
+                            slot: slot_of[&l],
+                            link: l,
+                            capsule: c,
+                            hand: below_flange(l),
+                        });
+                    }
+                }
             }
             let base_depth = model.joints_from_root(base).len();
             let depth = |l: usize| model.joints_from_root(l).len() - base_depth;
             let mut self_pairs = Vec::new();
-            for (i, (li, _)) in shapes.iter().enumerate() {
-                for (k, (lk, _)) in shapes.iter().enumerate() {
-                    if depth(*li) > flange_depth - base_depth && depth(*lk) <= 3 {
+            for (i, si) in shapes.iter().enumerate() {
+                for (k, sk) in shapes.iter().enumerate() {
+                    if depth(si.link) > flange_depth - base_depth && depth(sk.link) <= 3 {
                         self_pairs.push((i, k));
                     }
                 }
             }
-            Ok(CellArm { chain, joint_indices, shapes, self_pairs, rest_q: g.rest_q_rad.clone(), elbow_var })
+            Ok(CellArm {
+                chain,
+                joint_indices,
+                hand_joints,
+                base_pose: zero_poses[base],
+                tree,
+                slots: links.len(),
+                shapes,
+                self_pairs,
+                rest_q: g.rest_q_rad.clone(),
+                elbow_var,
+                palm_from_grasp,
+            })
         };
         let right = arm(&geometry.arms.right)?;
         let left = arm(&geometry.arms.left)?;
         // Everything that is not part of an arm is environment (table, frame), at q = 0.
         let poses = model.link_poses(&vec![0.0; model.joints.len()]);
-        let arm_links: Vec<usize> = right.shapes.iter().chain(&left.shapes).map(|(l, _)| *l).collect();
+        let arm_links: Vec<usize> = right.shapes.iter().chain(&left.shapes).map(|s| s.link).collect();
         let bases = [
             model.link_index(&geometry.arms.right.base_link)?,
             model.link_index(&geometry.arms.left.base_link)?,
@@ -278,17 +527,17 @@ impl Cell {
             for s in &link.collisions {
                 let f = poses[l].compose(&Frame::from_isometry(&s.link_from_shape));
                 let shape = match &s.shape {
-                    ShapeKind::Box { size } => EnvShape::Box(OrientedBox {
+                    ShapeKind::Box { size } => ObstacleShape::Box(OrientedBox {
                         center: Point3::from(f.pos),
                         rot: f.rot,
                         half_extents: size * 0.5,
                     }),
                     other => match shape_capsule(&f, other) {
-                        Some(c) => EnvShape::Capsule(c),
+                        Some(c) => ObstacleShape::Capsule(c),
                         None => continue,
                     },
                 };
-                env.push((link.name.clone(), shape));
+                env.push(Obstacle::new(link.name.clone(), shape));
             }
         }
         Ok(Self { model, geometry, right, left, env })
@@ -301,57 +550,149 @@ impl Cell {
         }
     }
 
-    fn world_capsules(arm: &CellArm, poses: &[Frame]) -> Vec<(usize, Capsule)> {
-        arm.shapes.iter().map(|(l, c)| (*l, transform_capsule(&poses[*l], c))).collect()
+    /// Poses every link of `side` for arm joints `arm_q` (chain order) and hand joints
+    /// `hand_q` ([`CellArm::hand_joints`] order; missing entries are 0).
+    pub fn side_pose(&self, side: Side, arm_q: &[f64], hand_q: &[f64]) -> SidePose {
+        use super::robot_model::JointKind;
+        let arm = self.arm(side);
+        let mut frames = vec![Frame::IDENTITY; arm.slots];
+        frames[0] = arm.base_pose;
+        for j in &arm.tree {
+            let source = match j.source {
+                JointSource::Arm(v) => arm_q.get(v).copied().unwrap_or(0.0),
+                JointSource::Hand(h) => hand_q.get(h).copied().unwrap_or(0.0),
+                JointSource::Fixed => 0.0,
+            };
+            let value = j.multiplier * source + j.offset;
+            let mut t = frames[j.parent_slot].compose(&j.parent_from_joint);
+            match j.kind {
+                JointKind::Revolute | JointKind::Continuous => t.rot *= Frame::rotation_about(&j.axis, value),
+                JointKind::Prismatic => t.pos += t.rot * (j.axis * value),
+                _ => {}
+            }
+            frames[j.child_slot] = t;
+        }
+        let mut bounds = Bounds::EMPTY;
+        let capsules = arm
+            .shapes
+            .iter()
+            .map(|s| {
+                let c = transform_capsule(&frames[s.slot], &s.capsule);
+                let b = Bounds::of_capsule(&c);
+                bounds = bounds.union(&b);
+                (c, b)
+            })
+            .collect();
+        SidePose { side, capsules, bounds }
     }
 
-    /// Feasibility of `q` of arm `side` with the other arm at `other_q`: inside the security
-    /// box and clear (by `clearance_m`) of the environment and of the other arm and hand.
+    /// Feasibility of `q` of arm `side` with the other arm at `other_q`, hands open: inside
+    /// the security box and clear (by `clearance_m`) of the environment and of the other arm
+    /// and hand.
     pub fn check(&self, side: Side, q: &[f64], other_q: &[f64]) -> Result<(), Infeasible> {
-        let (me, other) = match side {
-            Side::Right => (&self.right, &self.left),
-            Side::Left => (&self.left, &self.right),
-        };
-        let mut q_all = vec![0.0; self.model.joints.len()];
-        for (v, &j) in me.joint_indices.iter().enumerate() {
-            q_all[j] = q[v];
-        }
-        for (v, &j) in other.joint_indices.iter().enumerate() {
-            q_all[j] = other_q[v];
-        }
-        // One forward kinematics of the whole cell for both arms.
-        let poses = self.model.link_poses(&q_all);
-        let mine = Self::world_capsules(me, &poses);
-        let theirs = Self::world_capsules(other, &poses);
+        let me = self.side_pose(side, q, &[]);
+        let other = self.side_pose(side.other(), other_q, &[]);
+        self.check_poses(&me, &other, &[]).map(|_| ())
+    }
+
+    /// [`Self::check`] in a scene: the hands at their postures, the objects seen.
+    pub fn check_in(
+        &self,
+        scene: &SceneState,
+        side: Side,
+        q: &[f64],
+        other_q: &[f64],
+    ) -> Result<Margin, Infeasible> {
+        let me = self.side_pose(side, q, scene.hand(side));
+        let other = self.side_pose(side.other(), other_q, scene.hand(side.other()));
+        self.check_poses(&me, &other, &scene.objects)
+    }
+
+    /// Checks side `me` against the security box, itself, the environment, `objects` and the
+    /// side `other`. When clear, returns its margin: by how much the nearest pair is clearer
+    /// than `clearance_m`, or the nearest wall of the box is away (at most [`MARGIN_CAP_M`]).
+    /// Pairs whose bounds are further apart than the margin found so far are not measured.
+    pub fn check_poses(
+        &self,
+        me: &SidePose,
+        other: &SidePose,
+        objects: &[Obstacle],
+    ) -> Result<Margin, Infeasible> {
+        let arm = self.arm(me.side);
         let clearance = self.geometry.clearance_m;
-        let name = |l: usize| self.model.links[l].name.clone();
-        for (l, c) in &mine {
-            if !self.geometry.security_box.contains_capsule(c) {
-                return Err(Infeasible::OutsideSecurityBox { link: name(*l) });
-            }
-        }
-        for &(i, k) in &me.self_pairs {
-            if capsule_capsule_clearance(&mine[i].1, &mine[k].1) < clearance {
-                return Err(Infeasible::Collision { link: name(mine[i].0), with: name(mine[k].0) });
-            }
-        }
-        for (l, c) in &mine {
-            for (what, e) in &self.env {
-                let d = match e {
-                    EnvShape::Capsule(ec) => capsule_capsule_clearance(c, ec),
-                    EnvShape::Box(b) => capsule_box_clearance(c, b),
-                };
-                if d < clearance {
-                    return Err(Infeasible::Collision { link: name(*l), with: what.clone() });
-                }
-            }
-            for (lo, co) in &theirs {
-                if capsule_capsule_clearance(c, co) < clearance {
-                    return Err(Infeasible::Collision { link: name(*l), with: name(*lo) });
+        let name =
+            |shape: usize, side: Side| self.model.links[self.arm(side).shapes[shape].link].name.clone();
+        let sb = &self.geometry.security_box;
+        let mut margin = MARGIN_CAP_M;
+        for (i, (c, _)) in me.capsules.iter().enumerate() {
+            for p in [c.a, c.b] {
+                for k in 0..3 {
+                    let inside = (p[k] - c.radius - sb.min_m[k]).min(sb.max_m[k] - p[k] - c.radius);
+                    if inside < 0.0 {
+                        return Err(Infeasible::OutsideSecurityBox { link: name(i, me.side) });
+                    }
+                    margin = margin.min(inside);
                 }
             }
         }
-        Ok(())
+        for &(i, k) in &arm.self_pairs {
+            let ((ci, bi), (ck, bk)) = (&me.capsules[i], &me.capsules[k]);
+            if bi.distance(bk) - clearance >= margin {
+                continue;
+            }
+            let d = capsule_capsule_clearance(ci, ck) - clearance;
+            if d < 0.0 {
+                return Err(Infeasible::Collision { link: name(i, me.side), with: name(k, me.side) });
+            }
+            margin = margin.min(d);
+        }
+        let slot = side_slot(me.side);
+        for obstacles in [&self.env[..], objects] {
+            for o in obstacles {
+                if me.bounds.distance(&o.bounds) - clearance >= margin {
+                    continue;
+                }
+                for (i, (c, b)) in me.capsules.iter().enumerate() {
+                    if arm.shapes[i].hand && o.touchable_by_hand[slot] {
+                        continue;
+                    }
+                    if b.distance(&o.bounds) - clearance >= margin {
+                        continue;
+                    }
+                    let d = o.clearance(c) - clearance;
+                    if d < 0.0 {
+                        return Err(Infeasible::Collision { link: name(i, me.side), with: o.name.clone() });
+                    }
+                    margin = margin.min(d);
+                }
+            }
+        }
+        if me.bounds.distance(&other.bounds) - clearance < margin {
+            for (i, (c, b)) in me.capsules.iter().enumerate() {
+                if b.distance(&other.bounds) - clearance >= margin {
+                    continue;
+                }
+                for (k, (co, bo)) in other.capsules.iter().enumerate() {
+                    if b.distance(bo) - clearance >= margin {
+                        continue;
+                    }
+                    let d = capsule_capsule_clearance(c, co) - clearance;
+                    if d < 0.0 {
+                        return Err(Infeasible::Collision {
+                            link: name(i, me.side),
+                            with: name(k, other.side),
+                        });
+                    }
+                    margin = margin.min(d);
+                }
+            }
+        }
+        Ok(margin)
+    }
+
+    /// The grasp frame of `side`'s hand in its palm frame.
+    pub fn palm_from_grasp(&self, side: Side) -> nalgebra::Isometry3<f64> {
+        self.arm(side).palm_from_grasp
     }
 
     /// World position of an arm's elbow joint for joint values `q`.
@@ -364,4 +705,114 @@ impl Cell {
 /// World rotation about z by `yaw_rad`.
 pub fn yaw_rotation(yaw_rad: f64) -> Matrix3<f64> {
     Frame::rotation_about(&Vector3::z(), yaw_rad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::trac_ik_protocol::random_configurations;
+
+    fn cell() -> Cell {
+        Cell::load(Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    /// The side's own forward kinematics (arm and hand) agrees with the whole model's.
+    #[test]
+    fn side_poses_agree_with_the_models_link_poses() {
+        let cell = cell();
+        for side in Side::BOTH {
+            let arm = cell.arm(side);
+            assert!(arm.hand_joints.len() >= 18, "{} hand joints", arm.hand_joints.len());
+            for (n, q) in random_configurations(&arm.chain, 20, 5).into_iter().enumerate() {
+                let hand_q: Vec<f64> =
+                    (0..arm.hand_joints.len()).map(|k| 0.02 * ((n + k) % 20) as f64).collect();
+                let mut q_all = vec![0.0; cell.model.joints.len()];
+                for (v, &j) in arm.joint_indices.iter().enumerate() {
+                    q_all[j] = q[v];
+                }
+                for (h, name) in arm.hand_joints.iter().enumerate() {
+                    q_all[cell.model.joint_index(name).unwrap()] = hand_q[h];
+                }
+                let poses = cell.model.link_poses(&q_all);
+                let pose = cell.side_pose(side, &q, &hand_q);
+                for (s, (c, _)) in arm.shapes.iter().zip(&pose.capsules) {
+                    let want = transform_capsule(&poses[s.link], &s.capsule);
+                    assert!((want.a - c.a).norm() < 1e-9 && (want.b - c.b).norm() < 1e-9, "{}", s.link);
+                }
+            }
+        }
+    }
+
+    /// Culling far pairs never changes a verdict: the same as measuring every pair.
+    #[test]
+    fn culled_checks_agree_with_measuring_every_pair() {
+        let cell = cell();
+        let clearance = cell.geometry.clearance_m;
+        let left = cell.arm(Side::Left).rest_q.clone();
+        let (mut ok, mut bad) = (0, 0);
+        for q in random_configurations(&cell.arm(Side::Right).chain, 3000, 9) {
+            let me = cell.side_pose(Side::Right, &q, &[]);
+            let other = cell.side_pose(Side::Left, &left, &[]);
+            let arm = cell.arm(Side::Right);
+            let inside = me.capsules.iter().all(|(c, _)| cell.geometry.security_box.contains_capsule(c));
+            let self_clear = arm
+                .self_pairs
+                .iter()
+                .all(|&(i, k)| capsule_capsule_clearance(&me.capsules[i].0, &me.capsules[k].0) >= clearance);
+            let mut nearest = f64::INFINITY;
+            for (c, _) in &me.capsules {
+                for o in &cell.env {
+                    nearest = nearest.min(o.clearance(c));
+                }
+                for (co, _) in &other.capsules {
+                    nearest = nearest.min(capsule_capsule_clearance(c, co));
+                }
+            }
+            let brute = inside && self_clear && nearest >= clearance;
+            match cell.check_poses(&me, &other, &[]) {
+                Ok(margin) => {
+                    assert!(brute, "culled check passed an unclear posture {q:?}");
+                    assert!(
+                        margin <= nearest - clearance + 1e-12,
+                        "margin {margin} > {}",
+                        nearest - clearance
+                    );
+                    ok += 1;
+                }
+                Err(_) => {
+                    assert!(!brute, "culled check refused a clear posture {q:?}");
+                    bad += 1;
+                }
+            }
+        }
+        assert!(ok > 100 && bad > 100, "{ok} clear, {bad} not");
+    }
+
+    /// An object seen in the scene blocks the arm, unless it is what the hand may touch.
+    #[test]
+    fn objects_block_the_arm_but_not_the_hand_that_may_touch_them() {
+        let cell = cell();
+        let rest = cell.arm(Side::Right).rest_q.clone();
+        let left = cell.arm(Side::Left).rest_q.clone();
+        let grasp = cell.arm(Side::Right).chain.fk(&rest).translation.vector;
+        let ball = |name: &str| {
+            Obstacle::new(
+                name,
+                ObstacleShape::Capsule(Capsule {
+                    a: Point3::from(grasp),
+                    b: Point3::from(grasp),
+                    radius: 0.02,
+                }),
+            )
+        };
+        let mut scene = SceneState::default();
+        assert!(cell.check_in(&scene, Side::Right, &rest, &left).is_ok());
+        scene.objects = vec![ball("jar")];
+        let e = cell.check_in(&scene, Side::Right, &rest, &left).unwrap_err();
+        assert!(matches!(&e, Infeasible::Collision { with, .. } if with == "jar"), "{e}");
+        scene.objects = vec![ball("jar").touchable_by(Side::Right)];
+        assert!(cell.check_in(&scene, Side::Right, &rest, &left).is_ok());
+        scene.objects = vec![ball("jar").touchable_by(Side::Left)];
+        assert!(cell.check_in(&scene, Side::Right, &rest, &left).is_err());
+    }
 }

@@ -1,5 +1,5 @@
 //! The robot server's skills (`ambidex node arm`): `arm.move_joints`, `arm.move_pose`,
-//! `arm.retract` and `arm.stop`, for both arms of the cell.
+//! `arm.reach_grasp`, `arm.retract` and `arm.stop`, for both arms of the cell.
 //!
 //! Joints are in the URDF's order of the arm's chain (7 for a PA-10), radians; poses are of
 //! the hand's grasp frame in the world frame (the table top), metres and a unit quaternion.
@@ -95,6 +95,40 @@ crate::wire_messages! { family "arm";
         pub speed_scale: Option<f64>,
     }
 
+    /// An object's pose in the world frame (the table top): metres, unit quaternion.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct WorldPose {
+        pub position_m: [f64; 3],
+        /// Unit quaternion (x, y, z, w); default: identity.
+        #[serde(default)]
+        pub quaternion_xyzw: Option<[f64; 4]>,
+    }
+
+    /// `arm.reach_grasp` goal: bring a hand to a grasp prototype's pose on an object.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct ReachGraspGoal {
+        pub side: ArmSide,
+        /// The object, as the vision node names it (`vision/objects/<object>`).
+        pub object: String,
+        /// A grasp prototype of `skills/grasps.yaml`: its hand-object transform places the hand.
+        pub grasp: String,
+        /// The object's pose; default: the vision node's latest sighting of it.
+        #[serde(default)]
+        pub pose: Option<WorldPose>,
+        /// The point of the object frame (m) that the prototype's object frame goes to; default
+        /// the object frame's origin.
+        #[serde(default)]
+        pub grasp_point_m: Option<[f64; 3]>,
+        /// How the grasp turns about a symmetric object's axis (`classic`: as seen).
+        #[serde(default)]
+        pub strategy: IkStrategy,
+        /// The straight approach along the palm's normal (m); default: the server's.
+        #[serde(default)]
+        pub approach_m: Option<f64>,
+        #[serde(default)]
+        pub speed_scale: Option<f64>,
+    }
+
     /// Feedback of the motion skills, at about 10 Hz.
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
     pub struct MotionFeedback {
@@ -146,6 +180,11 @@ crate::wire_skill!(
     MovePose = "arm.move_pose", MovePoseGoal, MotionFeedback, MotionResult
 );
 crate::wire_skill!(
+    /// `arm.reach_grasp`: a hand to a grasp on an object (seen, or given), the last centimetres
+    /// along a straight line.
+    ReachGrasp = "arm.reach_grasp", ReachGraspGoal, MotionFeedback, MotionResult
+);
+crate::wire_skill!(
     /// `arm.retract`: move an arm to its rest posture.
     Retract = "arm.retract", RetractGoal, MotionFeedback, MotionResult
 );
@@ -157,6 +196,7 @@ crate::wire_skill!(
 pub(super) fn register(r: &mut Registry) {
     r.add_skill::<MoveJoints>(r#"{"side": "right", "q_rad": [0.0, 0.5, 0.0, 1.2, 0.0, 0.6, 0.0], "speed_scale": 0.5}"#)
         .add_skill::<MovePose>(r#"{"side": "right", "position_m": [0.55, -0.2, 0.35], "quaternion_xyzw": [0.0, 0.7071, 0.0, 0.7071], "kind": "full"}"#)
+        .add_skill::<ReachGrasp>(r#"{"side": "right", "object": "lid", "grasp": "precision"}"#)
         .add_skill::<Retract>(r#"{"side": "right"}"#)
         .add_skill::<Stop>(r#"{"side": "right"}"#);
 }

@@ -11,7 +11,7 @@ states:
     invoke:
       id: reach_cube
       skill: arm.reach_grasp
-      with: { arm: right, object: cube, grasp: pinch }
+      with: { side: right, object: cube, grasp: pinch }
       timeout: 10s
     on_done: grasp
     on_error:

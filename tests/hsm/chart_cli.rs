@@ -249,7 +249,7 @@ fn a_render_shows_invoked_skills_entry_actions_and_initial_arrows() {
     let text = std::fs::read_to_string(&svg).unwrap();
     for want in [
         "⚙ arm.reach_grasp",
-        "{arm: right, object: cube, grasp: pinch}",
+        "{side: right, object: cube, grasp: pinch}",
         "⚙ hand.close_until_contact",
         "{hand: right, grasp: pinch, force_n: 2.0 + attempts}",
         "⚙ arm.place {arm: right, at: tray}",
@@ -300,11 +300,12 @@ fn chart_run_checks_scripted_completions_against_result_types() {
     let (code, err) = go(None);
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("warning: no `skill hand.close_until_contact` line: invoke `grasp` completes `done` with no result"), "{err}");
-    // Without the catalogue, the arm skills are unknown to this build: warnings, not errors.
+    // Without the catalogue, the skills served elsewhere are unknown to this build: warnings,
+    // not errors.
     let out = Proc::new(exe).args(["chart", "run", chart.to_str().unwrap()]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("warning: skill `arm.reach_grasp` is not served by this build"), "{err}");
-    let typo = tmp(&dir, "typo.yaml", "states:\n  a:\n    invoke: { skill: arm.reach_grasp, with: { arm: middle, object: cube, grasp: pinch } }\n    on_done: b\n  b: { final: success }\n");
+    assert!(err.contains("warning: skill `arm.place` is not served by this build"), "{err}");
+    let typo = tmp(&dir, "typo.yaml", "states:\n  a:\n    invoke: { skill: arm.reach_grasp, with: { side: middle, object: cube, grasp: pinch } }\n    on_done: b\n  b: { final: success }\n");
     let out = Proc::new(exe)
         .args(["chart", "run", typo.to_str().unwrap(), "--skills", catalogue.to_str().unwrap()])
         .output()
@@ -312,7 +313,7 @@ fn chart_run_checks_scripted_completions_against_result_types() {
     assert_eq!(out.status.code(), Some(2));
     assert!(
         String::from_utf8_lossy(&out.stderr).contains(
-            "typo.yaml:3:47: error: goal field `arm` of skill `arm.reach_grasp` must be one of left, right"
+            "typo.yaml:3:47: error: goal field `side` of skill `arm.reach_grasp` must be one of right, left"
         ),
         "{}",
         String::from_utf8_lossy(&out.stderr)

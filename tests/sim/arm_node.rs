@@ -147,3 +147,100 @@ async fn simulated_arms_stay_within_limits_and_the_box() {
         }
     }
 }
+
+/// `arm.reach_grasp` with the lid where the vision node reports it (camera frame): the hand
+/// ends on the precision grasp; an unknown prototype, an object never seen and an unreachable
+/// pose fail with their reasons.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
+    use ambidex::bus::pubsub::Delivery;
+    use ambidex::wire::vision::ObjectPose;
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+    let port = port();
+    let _arm = spawn("arm3", port, &["node", "arm"]);
+    let bus = bus("arm3", port).await;
+    wait_skill(&bus, "arm.reach_grasp").await;
+    let client = SkillClient::new(&bus, "test");
+    let opts = CallOptions::timeout(Duration::from_secs(60));
+    let reach = |object: &str, grasp: &str, pose: Option<wire::WorldPose>| wire::ReachGraspGoal {
+        side: ArmSide::Right,
+        object: object.into(),
+        grasp: grasp.into(),
+        pose,
+        grasp_point_m: Some([0.0, 0.0, 0.01]),
+        strategy: wire::IkStrategy::Eq1,
+        approach_m: None,
+        speed_scale: Some(1.0),
+    };
+
+    let e =
+        client.call::<wire::ReachGrasp>(&reach("lid", "precision", None), opts.clone()).await.unwrap_err();
+    assert_eq!(e.kind(), "rejected", "{e}");
+    assert!(e.to_string().contains("`lid` has not been seen on vision/objects/lid"), "{e}");
+    let e = client.call::<wire::ReachGrasp>(&reach("lid", "pinchh", None), opts.clone()).await.unwrap_err();
+    assert_eq!(e.kind(), "bad_goal", "{e}");
+    assert!(
+        e.to_string().contains("unknown grasp prototype `pinchh`") && e.to_string().contains("precision"),
+        "{e}"
+    );
+
+    // The vision node's sightings, in the simulated world's camera frame.
+    let world_from_camera = ambidex::sim::scenario::CameraSpec::default().pose.isometry();
+    let world_from_jar = Isometry3::from_parts(
+        Translation3::new(0.46, 0.01, 0.2),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 1.7),
+    );
+    let world_from_lid = world_from_jar * Translation3::new(0.0, 0.0, 0.09);
+    let me = ambidex::bus::Node::join(&bus, "vision").await.unwrap();
+    let mut publishers = Vec::new();
+    for (object, pose) in [("jar", world_from_jar), ("lid", world_from_lid)] {
+        let p = me.publisher_on(&topics::vision_object(object), Delivery::Latest).await.unwrap();
+        let camera_from_object = world_from_camera.inverse() * pose;
+        let q = camera_from_object.rotation.coords;
+        let msg = ObjectPose {
+            t_s: 0.0,
+            object: object.into(),
+            visible: true,
+            position_m: camera_from_object.translation.vector.into(),
+            quaternion_xyzw: [q[0], q[1], q[2], q[3]],
+        };
+        publishers.push((p, msg));
+    }
+    for _ in 0..10 {
+        for (p, msg) in &publishers {
+            p.put(msg).await.unwrap();
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let r = client.call::<wire::ReachGrasp>(&reach("lid", "precision", None), opts.clone()).await.unwrap();
+    let cell = Cell::load(root()).unwrap();
+    let tool = cell.arm(Side::Right).chain.fk(&r.q_rad);
+    // The grasp frame where the precision prototype puts it on the lid, its object frame 1 cm
+    // above the lid's underside, turned about the lid's axis (Eq. 1): the same height and
+    // distance from the axis, the same tilt of the tool's axes against the lid's.
+    let grasps = ambidex::hand::grasp::GraspSet::load(&root().join("skills/grasps.yaml")).unwrap();
+    let precision = grasps.prototypes.iter().find(|g| g.name == "precision").unwrap();
+    let want = Translation3::new(0.0, 0.0, 0.01)
+        * precision.palm_from_object.inverse()
+        * cell.palm_from_grasp(Side::Right);
+    let got = world_from_lid.inverse() * tool;
+    let (p, w) = (got.translation.vector, want.translation.vector);
+    assert!((p.z - w.z).abs() < 1e-3 && (p.xy().norm() - w.xy().norm()).abs() < 1e-3, "{p} vs {w}");
+    for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+        assert!(((got.rotation * axis).z - (want.rotation * axis).z).abs() < 1e-3);
+    }
+    assert!(r.tool_error_m < 1e-6, "{r:?}");
+
+    // Far beyond the arms: refused before it moves, from where it is.
+    let far = wire::WorldPose { position_m: [3.0, 0.0, 0.3], quaternion_xyzw: None };
+    let e = client
+        .call::<wire::ReachGrasp>(&reach("lid", "precision", Some(far)), opts.clone())
+        .await
+        .unwrap_err();
+    assert_eq!(e.kind(), "rejected", "{e}");
+    assert!(e.to_string().contains("unreachable: no joint configuration reaches the grasp"), "{e}");
+    client
+        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(1.0) }, opts)
+        .await
+        .unwrap();
+}

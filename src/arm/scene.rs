@@ -1,0 +1,182 @@
+//! What the robot server knows of the cell beyond its own arms, as it arrives from the bus: the
+//! hands' postures (`hand/<side>/joints`) and the jar and its lid as the vision node sees them
+//! (`vision/objects/jar|lid`, camera frame). [`SceneInputs::scene`] turns it into the obstacles
+//! that plans and the control loop check against:
+//!
+//! - the jar body: a capsule on the jar's axis (radius 4.5 cm, from its base to the thread:
+//!   the 6.4 x 8.0 cm oval body, 9 cm tall, of `config/objects.yaml`);
+//! - the lid: a sphere of 3.6 cm about the lid's centre (its 3.4 cm radius, 2 cm height);
+//! - the person's hand: a capsule of 4 cm radius from 6 cm to 30 cm beyond the jar's mid-height
+//!   along world +x (the person's side), while no hand of the robot holds the jar.
+//!
+//! An object is kept where it was last seen when vision loses it (it is still there, hidden).
+//! The hand that reaches for an object may touch it, and the rest of its assembly (the jar with
+//! its lid), until its arm retracts or reaches for something else; its arm and the other hand
+//! may not.
+
+use std::collections::HashMap;
+
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use crate::kinematics::cell::{Cell, Obstacle, ObstacleShape, SceneState, Side};
+use crate::kinematics::collision::Capsule;
+use crate::kinematics::shadow_hand::joint_index;
+
+/// The objects the robot server follows on `vision/objects/<object>`.
+pub const SEEN_OBJECTS: [&str; 2] = ["jar", "lid"];
+
+/// The parts that move together: grasping one lets the hand touch all of them.
+fn assembly(object: &str) -> &'static [&'static str] {
+    match object {
+        "jar" | "lid" => &["jar", "lid", "person_hand"],
+        _ => &[],
+    }
+}
+
+/// The latest readings, and what the server's hands are after.
+#[derive(Debug, Clone)]
+pub struct SceneInputs {
+    world_from_camera: Isometry3<f64>,
+    /// Each hand's joints by canonical Shadow hand name (`FFJ3`), as last published.
+    hands: [Option<HashMap<String, f64>>; 2],
+    /// Object -> world pose, when last seen.
+    objects: HashMap<String, Isometry3<f64>>,
+    /// The object each hand reached for (and may touch).
+    pub grasped: [Option<String>; 2],
+}
+
+fn slot(side: Side) -> usize {
+    match side {
+        Side::Right => 0,
+        Side::Left => 1,
+    }
+}
+
+impl SceneInputs {
+    pub fn new(world_from_camera: Isometry3<f64>) -> Self {
+        SceneInputs { world_from_camera, hands: [None, None], objects: HashMap::new(), grasped: [None, None] }
+    }
+
+    /// A hand server's joint state (names with or without a side prefix, radians).
+    pub fn hand_seen(&mut self, side: Side, names: &[String], position_rad: &[f64]) {
+        let map = names
+            .iter()
+            .zip(position_rad)
+            .filter(|(_, v)| v.is_finite())
+            .filter_map(|(n, v)| {
+                joint_index(n).map(|i| (crate::kinematics::shadow_hand::JOINT_NAMES[i].to_string(), *v))
+            })
+            .collect();
+        self.hands[slot(side)] = Some(map);
+    }
+
+    /// A sighting of `object` (`camera_from_object`); ignored when not visible.
+    pub fn object_seen(&mut self, object: &str, visible: bool, camera_from_object: Isometry3<f64>) {
+        if visible {
+            self.objects.insert(object.to_string(), self.world_from_camera * camera_from_object);
+        }
+    }
+
+    /// Sets an object's world pose directly (a goal that gives it).
+    pub fn object_at(&mut self, object: &str, world_from_object: Isometry3<f64>) {
+        self.objects.insert(object.to_string(), world_from_object);
+    }
+
+    /// Where `object` was last seen (world).
+    pub fn world_pose(&self, object: &str) -> Option<Isometry3<f64>> {
+        self.objects.get(object).copied()
+    }
+
+    /// The scene for the checks: the hands' postures in the cell's hand-joint order and the
+    /// objects' shapes.
+    pub fn scene(&self, cell: &Cell) -> SceneState {
+        let mut scene = SceneState::default();
+        for side in Side::BOTH {
+            if let Some(map) = &self.hands[slot(side)] {
+                scene.hand_q[slot(side)] = cell
+                    .arm(side)
+                    .hand_joints
+                    .iter()
+                    .map(|n| {
+                        joint_index(n)
+                            .and_then(|i| map.get(crate::kinematics::shadow_hand::JOINT_NAMES[i]).copied())
+                            .unwrap_or(0.0)
+                    })
+                    .collect();
+            }
+        }
+        let capsule = |pose: &Isometry3<f64>, a: Vector3<f64>, b: Vector3<f64>, radius: f64| {
+            ObstacleShape::Capsule(Capsule { a: pose * Point3::from(a), b: pose * Point3::from(b), radius })
+        };
+        let mut objects = Vec::new();
+        if let Some(jar) = self.objects.get("jar") {
+            objects.push(Obstacle::new(
+                "jar",
+                capsule(jar, Vector3::new(0.0, 0.0, 0.04), Vector3::new(0.0, 0.0, 0.05), 0.045),
+            ));
+            let held = self.grasped.iter().flatten().any(|o| assembly(o).contains(&"jar"));
+            if !held {
+                let mid = jar * Point3::new(0.0, 0.0, 0.045);
+                objects.push(Obstacle::new(
+                    "person_hand",
+                    ObstacleShape::Capsule(Capsule {
+                        a: mid + Vector3::x() * 0.06,
+                        b: mid + Vector3::x() * 0.30,
+                        radius: 0.04,
+                    }),
+                ));
+            }
+        }
+        let lid =
+            self.objects.get("lid").copied().or_else(|| {
+                self.objects.get("jar").map(|jar| jar * nalgebra::Translation3::new(0.0, 0.0, 0.09))
+            });
+        if let Some(lid) = lid {
+            let c = Vector3::new(0.0, 0.0, 0.01);
+            objects.push(Obstacle::new("lid", capsule(&lid, c, c, 0.036)));
+        }
+        for o in &mut objects {
+            for side in Side::BOTH {
+                if self.grasped[slot(side)].as_deref().is_some_and(|g| assembly(g).contains(&o.name.as_str()))
+                {
+                    o.touchable_by_hand[slot(side)] = true;
+                }
+            }
+        }
+        scene.objects = objects;
+        scene
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sightings_become_obstacles_in_the_world_and_the_grasping_hand_may_touch_them() {
+        let cell = Cell::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let camera = Isometry3::translation(1.0, 0.0, 0.5);
+        let mut inputs = SceneInputs::new(camera);
+        assert!(inputs.scene(&cell).objects.is_empty());
+        inputs.object_seen("jar", true, Isometry3::translation(-0.55, 0.0, -0.3));
+        inputs.object_seen("lid", false, Isometry3::translation(9.0, 9.0, 9.0));
+        let jar = inputs.world_pose("jar").unwrap();
+        assert!((jar.translation.vector - Vector3::new(0.45, 0.0, 0.2)).norm() < 1e-12);
+        let scene = inputs.scene(&cell);
+        let names: Vec<&str> = scene.objects.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["jar", "person_hand", "lid"]);
+        assert!(scene.objects.iter().all(|o| o.touchable_by_hand == [false, false]));
+        inputs.grasped[0] = Some("lid".into());
+        let scene = inputs.scene(&cell);
+        let names: Vec<&str> = scene.objects.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["jar", "lid"], "the person's hand is gone once the robot holds the jar");
+        assert!(scene.objects.iter().all(|o| o.touchable_by_hand == [true, false]));
+        // Hand joints by name, into the cell's order; J1 follows J2 in the URDF (mimic).
+        inputs.hand_seen(Side::Left, &["lh_FFJ3".to_string(), "THJ1".to_string()], &[0.5, 0.7]);
+        let scene = inputs.scene(&cell);
+        let names = &cell.arm(Side::Left).hand_joints;
+        let at = |j: &str| scene.hand(Side::Left)[names.iter().position(|n| n.ends_with(j)).unwrap()];
+        assert_eq!((at("FFJ3"), at("THJ1"), at("MFJ3")), (0.5, 0.7, 0.0));
+        assert!(scene.hand(Side::Right).is_empty());
+    }
+}
