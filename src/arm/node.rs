@@ -9,8 +9,10 @@
 //! (the arms of `ambidex node sim` in the same cell, `sim/cmd/<side>_arm` and
 //! `sim/joints/<side>_arm`); a real arm implements [`ArmDriver`].
 //!
-//! Deadman: with the simulated world, when no joint state of an arm has arrived for
-//! `deadman_ms`, its motion decelerates to a hold and fails `deadman: ...`.
+//! Deadman: when the commander of a motion vanishes (the liveliness token its client holds for
+//! the goal goes: its process died or its session closed), or, with the simulated world, when no
+//! joint state of an arm has arrived for `deadman_ms`, the motion decelerates to a hold and
+//! fails `deadman: ...`.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -713,12 +715,20 @@ where
     };
     let mut feedback = tokio::time::interval(Duration::from_millis(100));
     let mut cancel_sent = false;
+    let vanished = ctx.caller_vanished();
+    tokio::pin!(vanished);
     let end = loop {
         tokio::select! {
             end = &mut end_rx => break end.unwrap_or(MotionEnd::Stopped(StopReason::Cancelled)),
             _ = ctx.cancelled(), if !cancel_sent => {
                 cancel_sent = true;
                 server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::Cancelled, server.now_s());
+            }
+            _ = &mut vanished, if !cancel_sent => {
+                cancel_sent = true;
+                let why = format!("the commander `{}` of goal {goal_id} vanished", ctx.client());
+                tracing::warn!(%side, "{why}: stopping the arm");
+                server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::Deadman(why), server.now_s());
             }
             _ = feedback.tick() => {
                 let p = server.lock().arms[slot(side)].progress();

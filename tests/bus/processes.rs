@@ -437,3 +437,48 @@ async fn a_call_finds_the_new_server_after_the_last_one_died() {
     }
     assert_eq!(goal.node(), Some("diag/b"));
 }
+
+/// A server hears its caller vanish when the caller's session closes mid-goal, and not while
+/// the caller waits.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_server_hears_its_caller_vanish() {
+    use ambidex::wire::diag::CountResult;
+    let port = port();
+    let server_bus = bus("cv", port).await;
+    let node = Node::join(&server_bus, "waiter").await.unwrap();
+    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<(u64, String)>();
+    node.serve::<Count, _, _>(move |goal: CountGoal, ctx| {
+        let tx = tx.clone();
+        async move {
+            let wait = Duration::from_millis(goal.period_ms);
+            tokio::select! {
+                _ = ctx.caller_vanished() => {
+                    let _ = tx.send((ctx.goal_id(), ctx.client().to_string()));
+                    Err(ambidex::bus::SkillFailure::aborted("the caller vanished"))
+                }
+                _ = tokio::time::sleep(wait) => Ok(CountResult { counted: goal.to }),
+            }
+        }
+    })
+    .await
+    .unwrap();
+    let client_bus = bus("cv", port).await;
+    wait_skill(&client_bus, "bus.count").await;
+    let client = SkillClient::new(&client_bus, "short-lived");
+    // Waiting longer than the server gives a caller token to appear: not vanished.
+    let r =
+        client.call::<Count>(&CountGoal { to: 3, period_ms: 3000 }, CallOptions::default()).await.unwrap();
+    assert_eq!(r.counted, 3);
+    assert!(rx.try_recv().is_err(), "a waiting caller was taken for gone");
+    // The caller's session closes mid-goal: the server hears it at once.
+    let goal =
+        client.start::<Count>(&CountGoal { to: 1, period_ms: 60_000 }, CallOptions::default()).await.unwrap();
+    let id = goal.goal_id();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let closed = Instant::now();
+    client_bus.close().await.unwrap();
+    let (vanished, who) =
+        tokio::time::timeout(Duration::from_secs(5), rx.recv()).await.expect("vanish heard").unwrap();
+    assert_eq!((vanished, who.as_str()), (id, "short-lived"));
+    assert!(closed.elapsed() < Duration::from_secs(1), "{:?}", closed.elapsed());
+}

@@ -244,3 +244,62 @@ async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
         .await
         .unwrap();
 }
+
+/// A commander that dies mid-motion (SIGKILL of `ambidex arm move-joints`) leaves the simulated
+/// arm still within 500 ms, measured on the simulated world's joint states; the motion never
+/// reaches its goal.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_killed_commander_leaves_the_arm_still_within_500_ms() {
+    use std::time::Instant;
+    let port = port();
+    let _sim = spawn("arm4", port, &["node", "sim", "--camera-hz", "0"]);
+    let arm = spawn("arm4", port, &["node", "arm", "--sim-world"]);
+    let bus = bus("arm4", port).await;
+    wait_skill(&bus, "arm.move_joints").await;
+    type Seen = Arc<Mutex<Vec<(Instant, Vec<f64>)>>>;
+    let seen: Seen = Arc::default();
+    let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
+    let sub = me.subscribe(&topics::sim_joints(Side::Right.arm_group())).await.unwrap();
+    let sink = seen.clone();
+    tokio::spawn(async move {
+        while let Some(r) = sub.recv().await {
+            sink.lock().unwrap().push((Instant::now(), r.msg.position_rad));
+        }
+    });
+    let cell = Cell::load(root()).unwrap();
+    let rest = cell.arm(Side::Right).rest_q.clone();
+    let q = REACH.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",");
+    let commander =
+        spawn("arm4", port, &["arm", "move-joints", "--side", "right", "--q", &q, "--speed", "0.4"]);
+    // Moving: some joint 0.1 rad from rest.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let moved = seen
+            .lock()
+            .unwrap()
+            .last()
+            .is_some_and(|(_, q)| q.iter().zip(&rest).any(|(a, b)| (a - b).abs() > 0.1));
+        if moved {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the arm never moved");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    commander.signal(9);
+    let killed = Instant::now();
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    let samples: Vec<(Instant, Vec<f64>)> =
+        seen.lock().unwrap().iter().filter(|(t, _)| *t >= killed).cloned().collect();
+    assert!(samples.len() > 50, "{} joint states after the kill", samples.len());
+    // Still: from some sample on, no joint moves more than 0.2 mrad between states.
+    let moving = |w: &[(Instant, Vec<f64>)]| w[0].1.iter().zip(&w[1].1).any(|(a, b)| (a - b).abs() > 2e-4);
+    let last_move = samples.windows(2).rposition(moving).map(|k| samples[k + 1].0).unwrap_or(killed);
+    let still_after = last_move.duration_since(killed);
+    eprintln!("the arm was still {} ms after the commander was killed", still_after.as_millis());
+    assert!(still_after <= Duration::from_millis(500), "still only {still_after:?} after the kill");
+    let end = &samples.last().unwrap().1;
+    let far = end.iter().zip(REACH).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(far > 0.05, "the arm reached its goal: the stop did not happen ({far} rad away)");
+    let warned = arm.wait_for("vanished", Duration::from_secs(5));
+    assert!(warned.is_some_and(|l| l.contains("commander")), "the robot server did not say why it stopped");
+}

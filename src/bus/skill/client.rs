@@ -84,6 +84,8 @@ pub struct RawGoal {
     started: Instant,
     deadline: Option<Instant>,
     finished: bool,
+    /// Held while the goal is followed: the server sees the caller vanish when it goes.
+    _caller: Option<zenoh::liveliness::LivelinessToken>,
 }
 
 impl SkillClient {
@@ -125,6 +127,20 @@ impl SkillClient {
                 None => (keys::skill_any_node(self.bus.cell(), skill), None),
             },
         };
+        // The caller's token goes out before the goal, so that its server finds it.
+        let caller = match self
+            .bus
+            .session()
+            .liveliness()
+            .declare_token(keys::goal_caller(self.bus.cell(), goal_id))
+            .await
+        {
+            Ok(t) => Some(t),
+            Err(e) => {
+                tracing::warn!(skill, error = %e, "no liveliness token for the goal: its server cannot see this caller vanish");
+                None
+            }
+        };
         let replies = query(&self.bus, skill, selector, payload, query_timeout).await?;
         Ok(RawGoal {
             bus: self.bus.clone(),
@@ -138,6 +154,7 @@ impl SkillClient {
             started,
             deadline: options.timeout.map(|t| started + t),
             finished: false,
+            _caller: caller,
         })
     }
 

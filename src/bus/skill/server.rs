@@ -20,6 +20,9 @@ use crate::bus::session::{Bus, BusError};
 /// How long a cancelled handler may take to return before it is dropped.
 pub const CANCEL_GRACE: Duration = Duration::from_millis(500);
 
+/// How long a goal's caller token may take to be seen before the caller counts as gone.
+pub const CALLER_WAIT: Duration = Duration::from_secs(2);
+
 /// The running goals of one node, so that its `_cancel` queryable can reach them.
 #[derive(Default)]
 pub(crate) struct GoalTable {
@@ -58,6 +61,8 @@ impl GoalTable {
 
 /// What a skill handler gets besides its goal: feedback and cancellation.
 pub struct GoalContext<S: Skill> {
+    bus: Bus,
+    client: String,
     query: Arc<Query>,
     reply_key: zenoh::key_expr::KeyExpr<'static>,
     goal_id: u64,
@@ -81,6 +86,43 @@ impl<S: Skill> GoalContext<S> {
         let reply = SkillReply::Feedback { goal_id: self.goal_id, payload };
         if let Err(e) = self.query.reply(self.reply_key.clone(), codec::encode(&reply)).await {
             tracing::debug!(skill = S::NAME, error = %e, "feedback not delivered");
+        }
+    }
+
+    /// The name the client gave itself.
+    pub fn client(&self) -> &str {
+        &self.client
+    }
+
+    /// Resolves when the caller is gone: its session closed or its process died, so that its
+    /// goal's liveliness token vanished (or was never seen within `CALLER_WAIT`). Never
+    /// resolves while the caller waits.
+    pub async fn caller_vanished(&self) {
+        let key = keys::goal_caller(self.bus.cell(), self.goal_id);
+        let liveliness = self.bus.session().liveliness();
+        let sub = match liveliness.declare_subscriber(&key).history(true).await {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::warn!(skill = S::NAME, error = %e, "cannot follow the caller's liveliness");
+                return std::future::pending().await;
+            }
+        };
+        let mut seen = false;
+        loop {
+            let next = if seen {
+                sub.recv_async().await.ok()
+            } else {
+                match tokio::time::timeout(CALLER_WAIT, sub.recv_async()).await {
+                    Ok(s) => s.ok(),
+                    Err(_) => None,
+                }
+            };
+            match next {
+                Some(sample) if sample.kind() == zenoh::sample::SampleKind::Put => seen = true,
+                Some(_) => return,
+                None if seen => return std::future::pending().await,
+                None => return,
+            }
         }
     }
 
@@ -157,6 +199,7 @@ where
         zenoh::key_expr::KeyExpr::new(key.clone()).map_err(BusError::zenoh)?;
     let handler = Arc::new(handler);
     let node_name = node.to_string();
+    let bus_for_goals = bus.clone();
     let queryable = bus
         .session()
         .declare_queryable(reply_key.clone())
@@ -165,7 +208,7 @@ where
             let goals = goals.clone();
             let reply_key = reply_key.clone();
             let node_name = node_name.clone();
-            on_query::<S, F, Fut>(query, reply_key, node_name, goals, handler);
+            on_query::<S, F, Fut>(query, reply_key, node_name, goals, handler, bus_for_goals.clone());
         })
         .await
         .map_err(BusError::zenoh)?;
@@ -183,6 +226,7 @@ fn on_query<S, F, Fut>(
     node: String,
     goals: Arc<GoalTable>,
     handler: Arc<F>,
+    bus: Bus,
 ) where
     S: Skill,
     F: Fn(S::Goal, GoalContext<S>) -> Fut + Send + Sync + 'static,
@@ -221,6 +265,8 @@ fn on_query<S, F, Fut>(
     let cancel = goals.insert(goal_id);
     tracing::debug!(skill = S::NAME, goal_id, client = %request.client, "goal started");
     let ctx = GoalContext::<S> {
+        bus,
+        client: request.client.clone(),
         query: query.clone(),
         reply_key: reply_key.clone(),
         goal_id,
