@@ -18,8 +18,11 @@ prototypes:
                  THJ5: 30, THJ4: 70, THJ2: 20, THJ1: 40}
     # The jar body's centre: 5.5 cm in front of the palm (its 3.2 cm half-depth, the palm's
     # 2 cm, 3 mm clear), 3.5 cm along the fingers, so that its base (4.5 cm below the
-    # centre) is 1.5 cm short of the knuckles; its axis along the fingers.
-    palm_from_object: {xyz_m: [0.0, -0.055, 0.035], rpy_rad: [0.0, 0.0, 0.0]}
+    # centre) is 1.5 cm short of the knuckles.
+    # The object frame is the jar's (objects.yaml: x through its front, z up its axis) at the
+    # body's centre: its front (x) towards the palm's face, its axis against the fingers
+    # (they point down along it to the base).
+    palm_from_object: {xyz_m: [0.0, -0.055, 0.035], rpy_rad: [3.1415927, 0.0, -1.5707963]}
     force_threshold_n: 1.0
     min_touching_fingers: 3
     # Once the fingers touch, close 5 degrees further: the grip that carries the jar

@@ -10,6 +10,9 @@
 //! reaches an unclear posture. While the other arm moves, its motion is known only `horizon_s`
 //! ahead. Against a still other arm only the newly reached part of the path is checked.
 
+use statig::blocking::{IntoStateMachineExt, StateMachine};
+
+use super::mode::{ArmMode, ModeEvent, State as Mode};
 use super::trajectory::Trajectory;
 use crate::kinematics::cell::{Cell, SceneState, Side};
 
@@ -20,8 +23,21 @@ pub enum StopReason {
     Cancelled,
     /// The prediction horizon was not clear.
     CollisionPredicted(String),
-    /// The joint states or the commander went away.
+    /// The joint states stopped coming.
     Deadman(String),
+    /// The commander of the motion vanished (no fault of the arm's: it holds, unlatched).
+    CommanderVanished(String),
+}
+
+impl StopReason {
+    /// The mode machine's event for this stop: a fault latches a protective stop.
+    fn event(&self) -> ModeEvent {
+        match self {
+            StopReason::Cancelled | StopReason::CommanderVanished(_) => ModeEvent::Cancel,
+            StopReason::CollisionPredicted(why) => ModeEvent::Fault(format!("collision_predicted: {why}")),
+            StopReason::Deadman(why) => ModeEvent::Fault(format!("deadman: {why}")),
+        }
+    }
 }
 
 /// How a motion ended.
@@ -44,7 +60,6 @@ pub struct Motion {
 }
 
 /// The controller of one arm.
-#[derive(Debug, Clone)]
 pub struct ArmController {
     pub side: Side,
     pub commanded: Vec<f64>,
@@ -53,11 +68,19 @@ pub struct ArmController {
     s: f64,
     /// How far along the path it is verified clear, against which other-arm posture and scene.
     verified: Option<(f64, Vec<f64>, SceneState)>,
+    mode: StateMachine<ArmMode>,
 }
 
 impl ArmController {
     pub fn new(side: Side, q: Vec<f64>) -> Self {
-        ArmController { side, commanded: q, motion: None, s: 0.0, verified: None }
+        ArmController {
+            side,
+            commanded: q,
+            motion: None,
+            s: 0.0,
+            verified: None,
+            mode: ArmMode::default().state_machine(),
+        }
     }
 
     /// When the current motion started (clock, s).
@@ -73,6 +96,48 @@ impl ArmController {
         self.motion.is_some()
     }
 
+    /// The operating mode.
+    pub fn mode(&self) -> &Mode {
+        self.mode.state()
+    }
+
+    /// Why the arm takes no motion now: latched in a protective stop (or recovering from one).
+    pub fn refusal(&self) -> Option<String> {
+        match self.mode.state() {
+            Mode::ProtectiveStop {} | Mode::StoppingForFault {} | Mode::Recovering {} => Some(format!(
+                "protective_stop: the {} arm stopped for {}; call arm.recover",
+                self.side,
+                self.mode.inner().fault.as_deref().unwrap_or("a fault")
+            )),
+            _ => None,
+        }
+    }
+
+    /// Leaves a protective stop when `clear` passes for the commanded posture; returns the
+    /// mode it was in.
+    pub fn recover(
+        &mut self,
+        clear: impl FnOnce(&[f64]) -> Result<(), String>,
+    ) -> Result<&'static str, String> {
+        let was = self.mode.state().name();
+        match self.mode.state() {
+            Mode::ProtectiveStop {} => {}
+            Mode::Idle {} | Mode::Holding {} => return Ok(was),
+            _ => return Err(format!("the {} arm is {was}: wait for it to come to rest", self.side)),
+        }
+        self.mode.handle(&ModeEvent::Recover);
+        match clear(&self.commanded) {
+            Ok(()) => {
+                self.mode.handle(&ModeEvent::Recovered);
+                Ok(was)
+            }
+            Err(why) => {
+                self.mode.handle(&ModeEvent::StillUnclear(why.clone()));
+                Err(format!("protective_stop: the {} arm is still not clear: {why}", self.side))
+            }
+        }
+    }
+
     /// Starts `traj` (which must start where the arm is commanded) at clock `now_s`.
     /// `checked_against`: the other arm's posture and the scene the whole path was already
     /// checked against (by the planner), so that only a change of them makes the path be
@@ -86,6 +151,7 @@ impl ArmController {
     ) {
         self.s = 0.0;
         self.verified = checked_against.map(|(other, scene)| (traj.length(), other, scene));
+        self.mode.handle(&ModeEvent::Start);
         self.motion = Some(Motion { goal_id, traj, started_s: now_s, stop: None });
     }
 
@@ -94,6 +160,7 @@ impl ArmController {
         match &mut self.motion {
             Some(m) if goal_id.is_none_or(|g| g == m.goal_id) => {
                 if m.stop.is_none() {
+                    self.mode.handle(&reason.event());
                     m.stop = Some(((now_s - m.started_s).max(0.0), now_s, reason));
                 }
                 true
@@ -163,13 +230,11 @@ impl ArmController {
                 self.verified = Some((s_rest.max(from), other_now.to_vec(), scene.clone()));
             }
             if let Err(why) = blocked {
-                m.stop = Some((
-                    t.max(0.0),
-                    now_s,
-                    StopReason::CollisionPredicted(format!(
-                        "{why}, ahead on the path (within its stopping distance)"
-                    )),
+                let reason = StopReason::CollisionPredicted(format!(
+                    "{why}, ahead on the path (within its stopping distance)"
                 ));
+                self.mode.handle(&reason.event());
+                m.stop = Some((t.max(0.0), now_s, reason));
             } else {
                 self.s = m.traj.s_at(t).0;
                 self.commanded = m.traj.at(t);
@@ -177,6 +242,7 @@ impl ArmController {
                     self.commanded = m.traj.end().to_vec();
                     self.s = m.traj.length();
                     self.motion = None;
+                    self.mode.handle(&ModeEvent::Reached);
                     return Some(MotionEnd::Reached);
                 }
                 return None;
@@ -189,6 +255,7 @@ impl ArmController {
         self.commanded = m.traj.at_s(self.s);
         if dt >= stop_s {
             self.motion = None;
+            self.mode.handle(&ModeEvent::Halted);
             return Some(MotionEnd::Stopped(reason));
         }
         None
@@ -243,6 +310,16 @@ mod tests {
             match end {
                 Some(MotionEnd::Stopped(StopReason::CollisionPredicted(why))) => {
                     assert!(why.contains("ahead on the path"), "{why}");
+                    // A fault latches: no motion until recovered, and not while unclear.
+                    let refusal = c.refusal().expect("a protective stop");
+                    assert!(
+                        refusal.starts_with("protective_stop: the right arm stopped for collision_predicted"),
+                        "{refusal}"
+                    );
+                    assert!(c.recover(|_| Err("still near left_link4".into())).is_err());
+                    assert_eq!(c.mode().name(), "protective_stop");
+                    assert_eq!(c.recover(|_| Ok(())), Ok("protective_stop"));
+                    assert!(c.refusal().is_none());
                     stopped += 1;
                 }
                 other => panic!("ended {other:?}"),
@@ -275,6 +352,8 @@ mod tests {
             }
         };
         assert_eq!(end, MotionEnd::Stopped(StopReason::Cancelled));
+        // A cancel is no fault: the arm holds and takes the next goal.
+        assert_eq!((c.mode().name(), c.refusal()), ("holding", None));
         // Stopped within the profile's deceleration time, short of the goal, on the path.
         let (_, stop_s) = traj.stop_from(0.5);
         assert!(t - 10.5 <= stop_s + 0.011, "{} s > {stop_s} s", t - 10.5);

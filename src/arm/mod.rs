@@ -5,11 +5,13 @@
 //! - [`planner`]: joint goals (given, or by IK with the seed's redundancy strategies), and the
 //!   whole-path check against the scene before anything moves;
 //! - [`scene`]: the hands' postures and the objects seen, as obstacles;
+//! - [`mode`]: one arm's operating mode (idle, moving, holding, protective stop, recovering), statig;
 //! - [`controller`]: one arm's motion stepped at the control rate, stopping along its path;
 //! - [`node`]: `ambidex node arm` on the bus, with the kinematic and simulated-world backends.
 
 pub mod bench;
 pub mod controller;
+pub mod mode;
 pub mod node;
 pub mod planner;
 pub mod scene;

@@ -206,7 +206,7 @@ pub struct LoadedArms {
 
 impl NodeKind for ArmNode {
     const KIND: &'static str = "arm";
-    const ABOUT: &'static str = "The robot server for both arms: arm.move_joints, arm.move_pose, arm.retract, arm.stop (checked paths, security box, deadman; --sim-world or kinematic).";
+    const ABOUT: &'static str = "The robot server for both arms: arm.move_joints, arm.move_pose, arm.reach_grasp, arm.handover, arm.retract, arm.stop, arm.recover (checked paths, security box, deadman; --sim-world or kinematic).";
     type Settings = ArmSettings;
     type Args = ArmArgs;
     type Loaded = LoadedArms;
@@ -453,7 +453,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
         async move {
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
-            run_motion(s, ctx, side, move |p, start, other| {
+            run_motion(s, &ctx, side, move |p, start, other| {
                 p.plan_joints(side, start, &goal.q_rad, other, speed)
             })
             .await
@@ -481,7 +481,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 IkStrategy::Eq1 => Strategy::Eq1,
                 IkStrategy::Search => Strategy::Search,
             };
-            run_motion(s, ctx, side, move |p, start, other| {
+            run_motion(s, &ctx, side, move |p, start, other| {
                 let q = p.solve_pose(side, &pose, target, strategy, start, other)?;
                 p.plan_joints(side, start, &q, other, speed)
             })
@@ -503,11 +503,17 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 }
                 st.inputs.grasped[slot(side)] = Some(goal.object.clone());
             }
-            run_motion(s, ctx, side, move |p, start, other| {
+            run_motion(s, &ctx, side, move |p, start, other| {
                 p.plan_grasp(side, &target, start, other, speed).map(|g| g.traj)
             })
             .await
         }
+    })
+    .await?;
+    let s = server.clone();
+    node.serve::<wire::Handover, _, _>(move |goal: wire::HandoverGoal, ctx| {
+        let s = s.clone();
+        async move { handover(s, goal, &ctx).await }
     })
     .await?;
     let s = server.clone();
@@ -516,7 +522,8 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
         async move {
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
-            let done = run_motion(s.clone(), ctx, side, move |p, start, other| {
+            s.lock().inputs.carried[slot(side)] = None;
+            let done = run_motion(s.clone(), &ctx, side, move |p, start, other| {
                 let rest = p.cell().arm(side).rest_q.clone();
                 p.plan_joints_routed(side, start, &rest, other, speed)
             })
@@ -526,6 +533,23 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 s.lock().inputs.grasped[slot(side)] = None;
             }
             done
+        }
+    })
+    .await?;
+    let s = server.clone();
+    node.serve::<wire::Recover, _, _>(move |goal: wire::RecoverGoal, _ctx| {
+        let s = s.clone();
+        async move {
+            let side = side_of(goal.side);
+            let mut st = s.lock();
+            let st = &mut *st;
+            let other = st.arms[1 - slot(side)].commanded.clone();
+            let scene = st.inputs.scene(&s.cell);
+            let cell = s.cell.clone();
+            let was = st.arms[slot(side)]
+                .recover(|q| cell.check_in(&scene, side, q, &other).map(|_| ()).map_err(|e| e.to_string()))
+                .map_err(SkillFailure::rejected)?;
+            Ok(wire::RecoverResult { side: goal.side, was: was.to_string() })
         }
     })
     .await?;
@@ -568,6 +592,112 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
     Ok(())
 }
 
+/// `arm.handover`: where (fixed, or searched), the holder there, then the receiver along its
+/// approach to its grasp on the object.
+async fn handover(
+    s: Arc<Server>,
+    goal: wire::HandoverGoal,
+    ctx: &GoalContext<wire::Handover>,
+) -> Result<wire::HandoverResult, SkillFailure> {
+    use crate::kinematics::handover::{FlexibleSearch, HandoverGrasps, HandoverMode};
+    let holder = side_of(goal.holder);
+    let receiver = holder.other();
+    let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+    let prototype = prototype(&s, &goal.grasp)?;
+    let point = goal.grasp_point_m.unwrap_or([0.0, 0.0, 0.045]);
+    if !point.iter().all(|v| v.is_finite() && v.abs() <= 1.0) {
+        return Err(SkillFailure::bad_goal(
+            "grasp_point_m must be finite and within 1 m of the object".to_string(),
+        ));
+    }
+    let palm_from_tool = s.cell.palm_from_grasp(receiver);
+    let object_from_receiver_tool = Translation3::new(point[0], point[1], point[2])
+        * prototype.palm_from_object.inverse()
+        * palm_from_tool;
+    let (world_from_object, holder_q, receiver_q) = {
+        let st = s.lock();
+        let seen = st.inputs.world_pose(&goal.object).ok_or_else(|| {
+            SkillFailure::rejected(format!(
+                "unreachable: `{}` has not been seen on vision/objects/{}: where is it in the {holder} hand?",
+                goal.object, goal.object
+            ))
+        })?;
+        (seen, st.arms[slot(holder)].commanded.clone(), st.arms[slot(receiver)].commanded.clone())
+    };
+    let holder_tool = s.cell.arm(holder).chain.fk(&holder_q);
+    let grasps = HandoverGrasps {
+        holder,
+        holder_tool_from_object: holder_tool.inverse() * world_from_object,
+        object_from_receiver_tool,
+        // An oval jar is the same half a turn about its axis.
+        receiver_turns_rad: vec![0.0, std::f64::consts::PI],
+    };
+    let mode = match goal.mode {
+        wire::HandoverKind::Fixed => HandoverMode::Fixed,
+        wire::HandoverKind::Flexible => HandoverMode::Flexible,
+    };
+    let planning = s.clone();
+    let solved = tokio::task::spawn_blocking(move || {
+        let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
+        p.solve_handover(&grasps, mode, &FlexibleSearch::default(), &holder_q, &receiver_q)
+    })
+    .await
+    .map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?
+    .map_err(|e| SkillFailure::rejected(format!("unreachable: {e}")))?;
+    // 1. The holder brings the object, which it carries.
+    s.lock().inputs.carried[slot(holder)] = Some(goal.object.clone());
+    let target = solved.holder_q.clone();
+    let held = run_motion(s.clone(), ctx, holder, move |p, start, other| {
+        p.plan_joints_routed(holder, start, &target, other, speed)
+    })
+    .await?;
+    // 2. The receiver's grasp on the object where it now is.
+    let at = solved.world_from_object;
+    {
+        let mut st = s.lock();
+        st.inputs.move_assembly(&goal.object, at);
+        st.inputs.grasped[slot(receiver)] = Some(goal.object.clone());
+    }
+    let target = GraspTarget {
+        world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), solved.receiver_turn_rad),
+        object_from_tool: object_from_receiver_tool,
+        tool_palm_normal: nalgebra::Unit::new_normalize(
+            palm_from_tool.inverse_transform_vector(&-Vector3::y()),
+        ),
+        symmetric: false,
+        strategy: Strategy::Classic,
+        approach_m: s.settings.approach_m,
+        line_step_m: s.settings.line_step_m,
+    };
+    let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
+        p.plan_grasp(receiver, &target, start, other, speed).map(|g| g.traj)
+    })
+    .await?;
+    let q = at.rotation.coords;
+    Ok(wire::HandoverResult {
+        mode: goal.mode,
+        object: wire::WorldPose {
+            position_m: at.translation.vector.into(),
+            quaternion_xyzw: Some([q[0], q[1], q[2], q[3]]),
+        },
+        tried: solved.tried as u32,
+        holder: held,
+        receiver: received,
+    })
+}
+
+/// A grasp prototype of the server's grasp file, or a bad goal that lists them.
+fn prototype<'a>(s: &'a Server, name: &str) -> Result<&'a crate::hand::grasp::GraspPrototype, SkillFailure> {
+    s.grasps.prototypes.iter().find(|p| p.name == name).ok_or_else(|| {
+        let names: Vec<&str> = s.grasps.prototypes.iter().map(|p| p.name.as_str()).collect();
+        SkillFailure::bad_goal(format!(
+            "unknown grasp prototype `{name}` (the prototypes of {}: {})",
+            s.settings.grasps.display(),
+            names.join(", ")
+        ))
+    })
+}
+
 fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
     world_pose(&wire::WorldPose { position_m: goal.position_m, quaternion_xyzw: goal.quaternion_xyzw })
 }
@@ -575,15 +705,7 @@ fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
 /// What `arm.reach_grasp` reaches: the object where the goal puts it or vision last saw it, the
 /// prototype's hand-object transform, the approach.
 fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, SkillFailure> {
-    let prototype = s.grasps.prototypes.iter().find(|p| p.name == goal.grasp).ok_or_else(|| {
-        let names: Vec<&str> = s.grasps.prototypes.iter().map(|p| p.name.as_str()).collect();
-        SkillFailure::bad_goal(format!(
-            "unknown grasp prototype `{}` (the prototypes of {}: {})",
-            goal.grasp,
-            s.settings.grasps.display(),
-            names.join(", ")
-        ))
-    })?;
+    let prototype = prototype(s, &goal.grasp)?;
     let world_from_object = match &goal.pose {
         Some(p) => world_pose(p)?,
         None => s.lock().inputs.world_pose(&goal.object).ok_or_else(|| {
@@ -659,7 +781,7 @@ impl Drop for PlanningMark {
 /// the motion, streams feedback, and ends it as the skill's result or failure.
 async fn run_motion<S, P>(
     server: Arc<Server>,
-    ctx: GoalContext<S>,
+    ctx: &GoalContext<S>,
     side: Side,
     plan: P,
 ) -> Result<wire::MotionResult, SkillFailure>
@@ -674,6 +796,9 @@ where
     let i = slot(side);
     let (start, other, scene) = {
         let mut st = server.lock();
+        if let Some(why) = st.arms[i].refusal() {
+            return Err(SkillFailure::rejected(why));
+        }
         if let Some(busy) = st.arms[i].motion().map(|m| m.goal_id).or(st.planning[i].map(|(g, _)| g)) {
             return Err(SkillFailure::rejected(format!(
                 "the {side} arm is busy with goal {busy}; stop it first"
@@ -728,7 +853,7 @@ where
                 cancel_sent = true;
                 let why = format!("the commander `{}` of goal {goal_id} vanished", ctx.client());
                 tracing::warn!(%side, "{why}: stopping the arm");
-                server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::Deadman(why), server.now_s());
+                server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::CommanderVanished(why), server.now_s());
             }
             _ = feedback.tick() => {
                 let p = server.lock().arms[slot(side)].progress();
@@ -745,7 +870,7 @@ where
                 "collision_predicted: {why}; the arm stopped on its path"
             )))
         }
-        MotionEnd::Stopped(StopReason::Deadman(why)) => {
+        MotionEnd::Stopped(StopReason::Deadman(why) | StopReason::CommanderVanished(why)) => {
             return Err(SkillFailure::aborted(format!("deadman: {why}; the arm stopped on its path")))
         }
         MotionEnd::Reached => {}

@@ -14,7 +14,8 @@ use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::trajectory::{JointLimitsRate, Trajectory, TrajectoryError};
 use crate::kinematics::cell::{Cell, Infeasible, SceneState, Side};
-use crate::kinematics::ik::{IkConfig, IkSolver, IkStatus, IkTarget, NullSpaceObjective};
+use crate::kinematics::handover::{self, FlexibleSearch, Handover, HandoverGrasps, HandoverMode, NoHandover};
+use crate::kinematics::ik::{IkSolver, IkStatus, IkTarget};
 use crate::kinematics::symmetry::{eq1_frame, rotate_about_object_z, Strategy};
 
 /// Why a motion is refused before it starts.
@@ -162,21 +163,8 @@ impl Planner {
             // The hand's fingers reach about 0.12 m beyond the grasp frame.
             (tip - first).norm() + 0.12 + 0.05
         };
-        let solver_of = |side: Side| {
-            let arm = cell.arm(side);
-            IkSolver::new(
-                arm.chain.clone(),
-                IkConfig {
-                    null_space: vec![NullSpaceObjective::RestPosture {
-                        q_rest: arm.rest_q.clone(),
-                        gain: 0.1,
-                    }],
-                    // A plan may take tens of milliseconds: no pose is given up for lack of time.
-                    timeout: std::time::Duration::from_millis(20),
-                    ..IkConfig::default()
-                },
-            )
-        };
+        // A plan may take tens of milliseconds: no pose is given up for lack of time.
+        let solver_of = |side: Side| cell.arm(side).ik_solver(0.1, std::time::Duration::from_millis(20));
         let limits = [limits_of(Side::Right), limits_of(Side::Left)];
         let reach_m = [step_of(Side::Right), step_of(Side::Left)];
         let step_rad = reach_m.map(|r| cell.geometry.clearance_m.max(1e-3) / r);
@@ -453,6 +441,24 @@ impl Planner {
             }
         }
         Err(last)
+    }
+
+    /// Both arms' joints at a hand-over ([`handover::solve`]) with the planner's IK solvers, in
+    /// its scene.
+    pub fn solve_handover(
+        &mut self,
+        grasps: &HandoverGrasps,
+        mode: HandoverMode,
+        search: &FlexibleSearch,
+        holder_seed: &[f64],
+        receiver_seed: &[f64],
+    ) -> Result<Handover, NoHandover> {
+        let [right, left] = &mut self.solvers;
+        let solvers = match grasps.holder {
+            Side::Right => [right, left],
+            Side::Left => [left, right],
+        };
+        handover::solve(&self.cell, &self.scene, solvers, grasps, mode, search, holder_seed, receiver_seed)
     }
 
     fn within_limits(&self, side: Side, q: &[f64]) -> Result<(), PlanError> {

@@ -22,6 +22,9 @@ use crate::kinematics::cell::{Cell, Obstacle, ObstacleShape, SceneState, Side};
 use crate::kinematics::collision::Capsule;
 use crate::kinematics::shadow_hand::joint_index;
 
+/// Height of the lid frame above the jar frame when screwed on (`config/objects.yaml`).
+pub const LID_ON_JAR_M: f64 = 0.09;
+
 /// The objects the robot server follows on `vision/objects/<object>`.
 pub const SEEN_OBJECTS: [&str; 2] = ["jar", "lid"];
 
@@ -43,6 +46,8 @@ pub struct SceneInputs {
     objects: HashMap<String, Isometry3<f64>>,
     /// The object each hand reached for (and may touch).
     pub grasped: [Option<String>; 2],
+    /// The object each side carries (it moves with the arm: no obstacle to any of its links).
+    pub carried: [Option<String>; 2],
 }
 
 fn slot(side: Side) -> usize {
@@ -54,7 +59,13 @@ fn slot(side: Side) -> usize {
 
 impl SceneInputs {
     pub fn new(world_from_camera: Isometry3<f64>) -> Self {
-        SceneInputs { world_from_camera, hands: [None, None], objects: HashMap::new(), grasped: [None, None] }
+        SceneInputs {
+            world_from_camera,
+            hands: [None, None],
+            objects: HashMap::new(),
+            grasped: [None, None],
+            carried: [None, None],
+        }
     }
 
     /// A hand server's joint state (names with or without a side prefix, radians).
@@ -82,9 +93,31 @@ impl SceneInputs {
         self.objects.insert(object.to_string(), world_from_object);
     }
 
-    /// Where `object` was last seen (world).
+    /// Moves `object` to `world_from_object`, and the rest of its assembly with it (the lid
+    /// with its jar).
+    pub fn move_assembly(&mut self, object: &str, world_from_object: Isometry3<f64>) {
+        let Some(old) = self.world_pose(object) else {
+            self.object_at(object, world_from_object);
+            return;
+        };
+        let delta = world_from_object * old.inverse();
+        for part in assembly(object) {
+            if let Some(p) = self.objects.get_mut(*part) {
+                *p = delta * *p;
+            }
+        }
+        self.objects.insert(object.to_string(), world_from_object);
+    }
+
+    /// Where `object` was last seen (world); the jar from its lid when only the lid was (the
+    /// lid sits `LID_ON_JAR_M` up the jar's axis).
     pub fn world_pose(&self, object: &str) -> Option<Isometry3<f64>> {
-        self.objects.get(object).copied()
+        self.objects.get(object).copied().or_else(|| match object {
+            "jar" => {
+                self.objects.get("lid").map(|lid| lid * nalgebra::Translation3::new(0.0, 0.0, -LID_ON_JAR_M))
+            }
+            _ => None,
+        })
     }
 
     /// The scene for the checks: the hands' postures in the cell's hand-joint order and the
@@ -109,12 +142,13 @@ impl SceneInputs {
             ObstacleShape::Capsule(Capsule { a: pose * Point3::from(a), b: pose * Point3::from(b), radius })
         };
         let mut objects = Vec::new();
-        if let Some(jar) = self.objects.get("jar") {
+        if let Some(jar) = self.world_pose("jar").as_ref() {
             objects.push(Obstacle::new(
                 "jar",
                 capsule(jar, Vector3::new(0.0, 0.0, 0.04), Vector3::new(0.0, 0.0, 0.05), 0.045),
             ));
-            let held = self.grasped.iter().flatten().any(|o| assembly(o).contains(&"jar"));
+            let held =
+                self.grasped.iter().chain(&self.carried).flatten().any(|o| assembly(o).contains(&"jar"));
             if !held {
                 let mid = jar * Point3::new(0.0, 0.0, 0.045);
                 objects.push(Obstacle::new(

@@ -83,6 +83,28 @@ pub enum ArmCommand {
         #[command(flatten)]
         call: CallOpts,
     },
+    /// Hand the object one hand holds to the other (`arm.handover`): at the cell's fixed
+    /// hand-over pose, or a flexible one.
+    #[command(after_help = "Example:\n  ambidex arm handover --holder right --object jar --mode flexible")]
+    Handover {
+        #[arg(long, value_parser = serde_arg::<ArmSide>, default_value = "right")]
+        holder: ArmSide,
+        #[arg(long, default_value = "jar")]
+        object: String,
+        /// fixed or flexible.
+        #[arg(long, value_parser = serde_arg::<wire::HandoverKind>, default_value = "fixed")]
+        mode: wire::HandoverKind,
+        /// The receiving hand's prototype of skills/grasps.yaml.
+        #[arg(long, default_value = "power")]
+        grasp: String,
+        /// Where on the object (its frame, m) the prototype's object frame goes.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        grasp_point: Option<Vec<f64>>,
+        #[arg(long)]
+        speed: Option<f64>,
+        #[command(flatten)]
+        call: CallOpts,
+    },
     /// Move an arm to its rest posture (`arm.retract`).
     #[command(after_help = "Example:\n  ambidex arm retract --side right")]
     Retract {
@@ -98,6 +120,14 @@ pub enum ArmCommand {
     Stop {
         #[arg(long, value_parser = serde_arg::<ArmSide>)]
         side: Option<ArmSide>,
+        #[command(flatten)]
+        call: CallOpts,
+    },
+    /// Take an arm out of its protective stop once its posture is clear (`arm.recover`).
+    #[command(after_help = "Example:\n  ambidex arm recover --side right")]
+    Recover {
+        #[arg(long, value_parser = serde_arg::<ArmSide>)]
+        side: ArmSide,
         #[command(flatten)]
         call: CallOpts,
     },
@@ -222,10 +252,20 @@ pub async fn run(cmd: ArmCommand, bus: &Bus) -> anyhow::Result<i32> {
             };
             skill_call::<wire::ReachGrasp>(&goal, call)?
         }
+        ArmCommand::Handover { holder, object, mode, grasp, grasp_point, speed, call } => {
+            let grasp_point_m = match grasp_point {
+                None => None,
+                Some(v) if v.len() == 3 => Some([v[0], v[1], v[2]]),
+                Some(_) => anyhow::bail!("--grasp-point takes x,y,z (m)"),
+            };
+            let goal = wire::HandoverGoal { holder, object, mode, grasp, grasp_point_m, speed_scale: speed };
+            skill_call::<wire::Handover>(&goal, call)?
+        }
         ArmCommand::Retract { side, speed, call } => {
             skill_call::<wire::Retract>(&wire::RetractGoal { side, speed_scale: speed }, call)?
         }
         ArmCommand::Stop { side, call } => skill_call::<wire::Stop>(&wire::StopGoal { side }, call)?,
+        ArmCommand::Recover { side, call } => skill_call::<wire::Recover>(&wire::RecoverGoal { side }, call)?,
         ArmCommand::Bench { repeats, json } => return bench(repeats, json),
     };
     call(bus, args).await

@@ -119,6 +119,25 @@ struct SideShape {
     hand: bool,
 }
 
+impl CellArm {
+    /// An IK solver of the arm's chain, pulled towards the rest posture with `rest_gain` in the
+    /// null space, giving up on a pose after `timeout` (restarts until then).
+    pub fn ik_solver(&self, rest_gain: f64, timeout: std::time::Duration) -> super::ik::IkSolver {
+        use super::ik::{IkConfig, IkSolver, NullSpaceObjective};
+        IkSolver::new(
+            self.chain.clone(),
+            IkConfig {
+                null_space: vec![NullSpaceObjective::RestPosture {
+                    q_rest: self.rest_q.clone(),
+                    gain: rest_gain,
+                }],
+                timeout,
+                ..IkConfig::default()
+            },
+        )
+    }
+}
+
 /// One of the cell's two sides: an arm and the hand it carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -222,6 +241,9 @@ pub struct Obstacle {
     pub shape: ObstacleShape,
     /// The hands (right, left) that may touch it: the object a hand grasps. Its arm may not.
     pub touchable_by_hand: [bool; 2],
+    /// The sides (right, left) that carry it: it moves with them, so it is no obstacle to any
+    /// of their links.
+    pub carried_by: [bool; 2],
     bounds: Bounds,
 }
 
@@ -241,7 +263,7 @@ impl Obstacle {
                 Bounds { min: b.center.coords - r, max: b.center.coords + r }
             }
         };
-        Obstacle { name: name.into(), shape, touchable_by_hand: [false; 2], bounds }
+        Obstacle { name: name.into(), shape, touchable_by_hand: [false; 2], carried_by: [false; 2], bounds }
     }
 
     /// The same obstacle, which the hand of `side` may touch.
@@ -649,7 +671,7 @@ impl Cell {
         let slot = side_slot(me.side);
         for obstacles in [&self.env[..], objects] {
             for o in obstacles {
-                if me.bounds.distance(&o.bounds) - clearance >= margin {
+                if o.carried_by[slot] || me.bounds.distance(&o.bounds) - clearance >= margin {
                     continue;
                 }
                 for (i, (c, b)) in me.capsules.iter().enumerate() {

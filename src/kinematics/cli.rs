@@ -9,6 +9,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector
 use super::budget_clock::BudgetClock;
 use super::cell::{Cell, Side};
 use super::chain::SerialChain;
+use super::handover::{FlexibleSearch, HandoverMode};
 use super::ik::{IkConfig, IkSolver, IkStatus, IkTarget};
 use super::reach_map::{self, ReachMapConfig};
 use super::symmetry::Strategy;
@@ -39,6 +40,17 @@ pub struct ReachMapArgs {
     pub out: PathBuf,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Judge the hand-over with both arms, the left taking the jar with `--receiver-grasp`:
+    /// at the fixed hand-over pose, or flexible (the jar's pose searched around it). Without
+    /// it: the right arm alone brings the jar to the fixed pose.
+    #[arg(long, value_enum)]
+    pub handover: Option<HandoverMode>,
+    /// The left hand's grasp prototype of skills/grasps.yaml for the hand-over.
+    #[arg(long, default_value = "power")]
+    pub receiver_grasp: String,
+    /// Where on the jar (its frame, m) the prototype's object frame goes: the body's centre.
+    #[arg(long, value_delimiter = ',', default_value = "0,0,0.045")]
+    pub receiver_grasp_point: Vec<f64>,
     /// Print the full result (every pose) as one JSON object; otherwise a summary line.
     #[arg(long)]
     pub json: bool,
@@ -137,7 +149,41 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
 fn reach_map_cmd(a: ReachMapArgs) -> anyhow::Result<i32> {
     // The cell geometry under the asset root (`--root`, `AMBIDEX_ROOT`).
     let cell = Cell::load(&crate::assets::root())?;
-    let cfg = ReachMapConfig { seed: a.seed, ..ReachMapConfig::default() };
+    let handover = match a.handover {
+        None => None,
+        Some(mode) => {
+            let path = crate::assets::root().join(crate::hand::grasp::GRASPS_FILE);
+            let grasps = crate::hand::grasp::GraspSet::load(&path)?;
+            let proto = grasps.prototypes.iter().find(|p| p.name == a.receiver_grasp).ok_or_else(|| {
+                anyhow::anyhow!("no grasp prototype `{}` in {}", a.receiver_grasp, path.display())
+            })?;
+            // The right hand closed on the lid (the precision prototype's target), the left
+            // open in its prototype's pre-shape.
+            let holding = grasps
+                .prototypes
+                .iter()
+                .find(|p| p.name == "precision")
+                .ok_or_else(|| anyhow::anyhow!("no grasp prototype `precision` in {}", path.display()))?;
+            let names: Vec<String> =
+                crate::kinematics::shadow_hand::JOINT_NAMES.iter().map(|n| n.to_string()).collect();
+            let mut hands = crate::arm::scene::SceneInputs::new(nalgebra::Isometry3::identity());
+            hands.hand_seen(Side::Right, &names, &holding.target.q_rad);
+            hands.hand_seen(Side::Left, &names, &proto.pre_shape.q_rad);
+            let [x, y, z] = <[f64; 3]>::try_from(a.receiver_grasp_point.as_slice())
+                .map_err(|_| anyhow::anyhow!("--receiver-grasp-point takes x,y,z (m)"))?;
+            Some(reach_map::HandoverCheck {
+                mode,
+                jar_from_receiver_tool: nalgebra::Translation3::new(x, y, z)
+                    * proto.palm_from_object.inverse()
+                    * cell.palm_from_grasp(Side::Left),
+                // The oval jar is the same turned half a turn.
+                receiver_turns_rad: vec![0.0, std::f64::consts::PI],
+                search: FlexibleSearch::default(),
+                scene: hands.scene(&cell),
+            })
+        }
+    };
+    let cfg = ReachMapConfig { seed: a.seed, handover, ..ReachMapConfig::default() };
     let map = reach_map::run(&cell, a.strategy, &cfg);
     let shoulder = |side| {
         let arm = cell.arm(side);
@@ -150,8 +196,10 @@ fn reach_map_cmd(a: ReachMapArgs) -> anyhow::Result<i32> {
         println!("{}", serde_json::to_string(&map)?);
     } else {
         println!(
-            "{:?}: {} poses, pick {} , pick+handover {}, (position, height) cells with some rotation picked {}/{}, with all rotations {}",
-            map.strategy, map.total, map.pick_ok, map.handover_ok, map.cells_pick_any_rotation, map.cells, map.cells_pick_all_rotations
+            "{:?}{}: {} poses, pick {} , pick+handover {}, (position, height) cells with some rotation picked {}/{}, with all rotations {}",
+            map.strategy,
+            a.handover.map(|m| format!(" (hand-over {m:?}, both arms)")).unwrap_or_default(),
+            map.total, map.pick_ok, map.handover_ok, map.cells_pick_any_rotation, map.cells, map.cells_pick_all_rotations
         );
     }
     Ok(0)

@@ -10,6 +10,7 @@ pub mod cli;
 pub mod collision;
 pub mod error;
 pub mod frame;
+pub mod handover;
 pub mod ik;
 pub mod reach_map;
 pub mod robot_model;

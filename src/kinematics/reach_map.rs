@@ -13,6 +13,7 @@ use nalgebra::{Isometry3, Matrix6, Translation3, UnitQuaternion, Vector3};
 use plotters::prelude::*;
 
 use super::cell::{Cell, Side};
+use super::handover::{self, FlexibleSearch, HandoverGrasps, HandoverMode};
 use super::ik::{IkConfig, IkSolver, IkStatus, IkTarget, NullSpaceObjective};
 use super::symmetry::{eq1_frame, rotate_about_object_z, Strategy};
 
@@ -30,6 +31,22 @@ pub struct ReachMapConfig {
     /// Gain of the IK's null-space pull towards the rest posture (0: none).
     pub rest_gain: f64,
     pub seed: u64,
+    /// How the hand-over is judged: `None`, the holding arm alone at the fixed hand-over pose
+    /// (the left arm at rest); else both arms, the left taking the jar with its grasp.
+    pub handover: Option<HandoverCheck>,
+}
+
+/// The hand-over of both arms, for the map.
+#[derive(Debug, Clone)]
+pub struct HandoverCheck {
+    pub mode: HandoverMode,
+    /// The left hand's grasp frame in the jar frame (its prototype), and the jar's turns about
+    /// its axis that are the same jar.
+    pub jar_from_receiver_tool: Isometry3<f64>,
+    pub receiver_turns_rad: Vec<f64>,
+    pub search: FlexibleSearch,
+    /// The hands' postures at the hand-over (the right closed on the lid).
+    pub scene: super::cell::SceneState,
 }
 
 impl Default for ReachMapConfig {
@@ -45,6 +62,7 @@ impl Default for ReachMapConfig {
             ik_max_restarts: 40,
             rest_gain: 0.2,
             seed: 0,
+            handover: None,
         }
     }
 }
@@ -122,7 +140,8 @@ pub fn run(cell: &Cell, strategy: Strategy, cfg: &ReachMapConfig) -> ReachMap {
         },
         ..IkConfig::default()
     };
-    let mut solver = IkSolver::new(right.chain.clone(), ik_cfg);
+    let mut solver = IkSolver::new(right.chain.clone(), ik_cfg.clone());
+    let mut left_solver = IkSolver::new(cell.arm(Side::Left).chain.clone(), ik_cfg);
     let h = &cell.geometry.handover;
     let world_from_handover_jar = Isometry3::from_parts(
         Translation3::new(h.jar_position_m[0], h.jar_position_m[1], h.jar_position_m[2]),
@@ -167,12 +186,13 @@ pub fn run(cell: &Cell, strategy: Strategy, cfg: &ReachMapConfig) -> ReachMap {
                         let world_from_tool = world_from_object * object_from_tool;
                         let c = evaluate(
                             cell,
-                            &mut solver,
+                            [&mut solver, &mut left_solver],
                             &world_from_tool,
                             &world_from_jar,
                             &world_from_handover_jar,
                             &rest,
                             &left_rest,
+                            cfg.handover.as_ref(),
                         );
                         let c = Candidate {
                             angle_rad: {
@@ -216,13 +236,15 @@ pub fn run(cell: &Cell, strategy: Strategy, cfg: &ReachMapConfig) -> ReachMap {
 #[allow(clippy::too_many_arguments)]
 fn evaluate(
     cell: &Cell,
-    solver: &mut IkSolver,
+    solvers: [&mut IkSolver; 2],
     world_from_tool: &Isometry3<f64>,
     world_from_jar: &Isometry3<f64>,
     world_from_handover_jar: &Isometry3<f64>,
     rest: &[f64],
     left_rest: &[f64],
+    both_arms: Option<&HandoverCheck>,
 ) -> Candidate {
+    let [solver, left_solver] = solvers;
     let fail = |why: String| Candidate {
         pick_ok: false,
         handover_ok: false,
@@ -240,6 +262,29 @@ fn evaluate(
     }
     let quality = quality(cell, &pick.q);
     let jar_from_tool = world_from_jar.inverse() * world_from_tool;
+    if let Some(h) = both_arms {
+        let grasps = HandoverGrasps {
+            holder: Side::Right,
+            holder_tool_from_object: jar_from_tool.inverse(),
+            object_from_receiver_tool: h.jar_from_receiver_tool,
+            receiver_turns_rad: h.receiver_turns_rad.clone(),
+        };
+        let r = handover::solve(
+            cell,
+            &h.scene,
+            [solver, left_solver],
+            &grasps,
+            h.mode,
+            &h.search,
+            &pick.q,
+            left_rest,
+        );
+        let (handover_ok, failure) = match r {
+            Ok(_) => (true, None),
+            Err(e) => (false, Some(format!("handover: {e}"))),
+        };
+        return Candidate { pick_ok: true, handover_ok, quality, failure, angle_rad: 0.0 };
+    }
     let handover_tool = world_from_handover_jar * jar_from_tool;
     let (handover_ok, failure) = match solver.solve(&IkTarget::Pose(handover_tool), &pick.q) {
         Ok(r) if r.status == IkStatus::Converged => match cell.check(Side::Right, &r.q, left_rest) {

@@ -1,12 +1,14 @@
 //! The robot server's skills (`ambidex node arm`): `arm.move_joints`, `arm.move_pose`,
-//! `arm.reach_grasp`, `arm.retract` and `arm.stop`, for both arms of the cell.
+//! `arm.reach_grasp`, `arm.handover`, `arm.retract`, `arm.stop` and `arm.recover`, for both
+//! arms of the cell.
 //!
 //! Joints are in the URDF's order of the arm's chain (7 for a PA-10), radians; poses are of
 //! the hand's grasp frame in the world frame (the table top), metres and a unit quaternion.
 //! A motion that does not reach its goal fails, with a reason that starts with its kind:
 //! `unreachable: ...` (joint limits, IK, a goal in collision or outside the security box),
 //! `collision_predicted: ...` (the two links, and where on the path or how far ahead),
-//! `deadman: ...` (the joint states stopped), or the skill's own `cancelled`.
+//! `deadman: ...` (the joint states stopped, or the commander vanished), `protective_stop: ...`
+//! (an earlier fault latched the arm until `arm.recover`), or the skill's own `cancelled`.
 
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +56,28 @@ pub enum IkStrategy {
     Eq1,
     /// Rotations about the axis from Eq. 1's outwards, the first that is clear of the scene.
     Search,
+}
+
+/// How a hand-over pose is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum HandoverKind {
+    /// The cell's hand-over pose (`config/cell_geometry.yaml`).
+    #[default]
+    Fixed,
+    /// Only the hands' relative pose is fixed: the object's pose is searched around the fixed
+    /// one, with both arms' redundancy.
+    Flexible,
+}
+
+fn right() -> ArmSide {
+    ArmSide::Right
+}
+fn jar() -> String {
+    "jar".into()
+}
+fn power() -> String {
+    "power".into()
 }
 
 crate::wire_messages! { family "arm";
@@ -129,6 +153,40 @@ crate::wire_messages! { family "arm";
         pub speed_scale: Option<f64>,
     }
 
+    /// `arm.handover` goal: the object one hand holds into the other hand's grasp.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct HandoverGoal {
+        /// The arm that holds the object now (default right); the other receives it.
+        #[serde(default = "right")]
+        pub holder: ArmSide,
+        /// The held object, as vision names it (default `jar`).
+        #[serde(default = "jar")]
+        pub object: String,
+        #[serde(default)]
+        pub mode: HandoverKind,
+        /// The receiving hand's prototype of `skills/grasps.yaml` (default `power`) ...
+        #[serde(default = "power")]
+        pub grasp: String,
+        /// ... its object frame at this point of the object's (default the jar body's centre,
+        /// [0, 0, 0.045]).
+        #[serde(default)]
+        pub grasp_point_m: Option<[f64; 3]>,
+        #[serde(default)]
+        pub speed_scale: Option<f64>,
+    }
+
+    /// `arm.handover` result: where the object was handed over and both arms' motions.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct HandoverResult {
+        pub mode: HandoverKind,
+        /// The object's pose at the hand-over (world).
+        pub object: WorldPose,
+        /// Candidate hand-over poses tried before this one.
+        pub tried: u32,
+        pub holder: MotionResult,
+        pub receiver: MotionResult,
+    }
+
     /// Feedback of the motion skills, at about 10 Hz.
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
     pub struct MotionFeedback {
@@ -160,6 +218,20 @@ crate::wire_messages! { family "arm";
         pub side: Option<ArmSide>,
     }
 
+    /// `arm.recover` goal: the arm to take out of its protective stop.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct RecoverGoal {
+        pub side: ArmSide,
+    }
+
+    /// `arm.recover` result: the arm takes motions again; the mode it was in.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct RecoverResult {
+        pub side: ArmSide,
+        /// `protective_stop`, or `idle` / `holding` when there was nothing to recover from.
+        pub was: String,
+    }
+
     /// `arm.stop` feedback (none is sent).
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
     pub struct StopFeedback {}
@@ -185,6 +257,11 @@ crate::wire_skill!(
     ReachGrasp = "arm.reach_grasp", ReachGraspGoal, MotionFeedback, MotionResult
 );
 crate::wire_skill!(
+    /// `arm.handover`: the held object from one hand into the other's grasp, at the fixed
+    /// hand-over pose or a flexible one.
+    Handover = "arm.handover", HandoverGoal, MotionFeedback, HandoverResult
+);
+crate::wire_skill!(
     /// `arm.retract`: move an arm to its rest posture.
     Retract = "arm.retract", RetractGoal, MotionFeedback, MotionResult
 );
@@ -193,10 +270,18 @@ crate::wire_skill!(
     Stop = "arm.stop", StopGoal, StopFeedback, StopResult
 );
 
+crate::wire_skill!(
+    /// `arm.recover`: leave a protective stop (after a predicted collision or the deadman stopped
+    /// a motion) once the arm's posture is clear again.
+    Recover = "arm.recover", RecoverGoal, StopFeedback, RecoverResult
+);
+
 pub(super) fn register(r: &mut Registry) {
     r.add_skill::<MoveJoints>(r#"{"side": "right", "q_rad": [0.0, 0.5, 0.0, 1.2, 0.0, 0.6, 0.0], "speed_scale": 0.5}"#)
         .add_skill::<MovePose>(r#"{"side": "right", "position_m": [0.55, -0.2, 0.35], "quaternion_xyzw": [0.0, 0.7071, 0.0, 0.7071], "kind": "full"}"#)
         .add_skill::<ReachGrasp>(r#"{"side": "right", "object": "lid", "grasp": "precision"}"#)
+        .add_skill::<Handover>(r#"{"holder": "right", "object": "jar", "mode": "flexible"}"#)
         .add_skill::<Retract>(r#"{"side": "right"}"#)
-        .add_skill::<Stop>(r#"{"side": "right"}"#);
+        .add_skill::<Stop>(r#"{"side": "right"}"#)
+        .add_skill::<Recover>(r#"{"side": "right"}"#);
 }

@@ -231,6 +231,25 @@ async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
     }
     assert!(r.tool_error_m < 1e-6, "{r:?}");
 
+    // Handing the jar to the left hand's power grasp at the cell's fixed hand-over pose:
+    // refused before anything moves, with how many poses were tried and why they fail.
+    let handover = wire::HandoverGoal {
+        holder: ArmSide::Right,
+        object: "jar".into(),
+        mode: wire::HandoverKind::Fixed,
+        grasp: "power".into(),
+        grasp_point_m: None,
+        speed_scale: Some(1.0),
+    };
+    let e = client.call::<wire::Handover>(&handover, opts.clone()).await.unwrap_err();
+    assert_eq!(e.kind(), "rejected", "{e}");
+    assert!(e.to_string().contains("unreachable: no hand-over pose holds (1 tried): 1 x "), "{e}");
+    let e = client
+        .call::<wire::Handover>(&wire::HandoverGoal { grasp: "grip".into(), ..handover }, opts.clone())
+        .await
+        .unwrap_err();
+    assert_eq!(e.kind(), "bad_goal", "{e}");
+
     // Far beyond the arms: refused before it moves, from where it is.
     let far = wire::WorldPose { position_m: [3.0, 0.0, 0.3], quaternion_xyzw: None };
     let e = client
@@ -302,4 +321,50 @@ async fn a_killed_commander_leaves_the_arm_still_within_500_ms() {
     assert!(far > 0.05, "the arm reached its goal: the stop did not happen ({far} rad away)");
     let warned = arm.wait_for("vanished", Duration::from_secs(5));
     assert!(warned.is_some_and(|l| l.contains("commander")), "the robot server did not say why it stopped");
+}
+
+/// The simulated world dies mid-motion: the joint states stop, the deadman stops the arm and
+/// latches a protective stop; the next goal is refused saying so until `arm.recover`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_silent_world_trips_the_deadman_into_a_protective_stop() {
+    let port = port();
+    let sim = spawn("arm5", port, &["node", "sim", "--camera-hz", "0"]);
+    let _arm = spawn("arm5", port, &["node", "arm", "--sim-world"]);
+    let bus = bus("arm5", port).await;
+    wait_skill(&bus, "arm.move_joints").await;
+    let client = SkillClient::new(&bus, "test");
+    let opts = CallOptions::timeout(Duration::from_secs(60));
+    let mut g = client.start::<wire::MoveJoints>(&goal(&REACH), opts.clone()).await.unwrap();
+    loop {
+        match g.next().await.unwrap().unwrap() {
+            GoalEvent::Feedback(f) if f.progress > 0.1 => break,
+            GoalEvent::Feedback(_) => continue,
+            GoalEvent::Done(r) => panic!("finished before the world died: {r:?}"),
+        }
+    }
+    sim.signal(9);
+    let e = g.result().await.unwrap_err();
+    assert_eq!(e.kind(), "aborted", "{e}");
+    assert!(e.to_string().contains("deadman: no joint state of the right arm for"), "{e}");
+    let e = client
+        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts.clone())
+        .await
+        .unwrap_err();
+    assert_eq!(e.kind(), "rejected", "{e}");
+    assert!(
+        e.to_string().contains("protective_stop: the right arm stopped for deadman: no joint state"),
+        "{e}"
+    );
+    assert!(e.to_string().contains("call arm.recover"), "{e}");
+    // The other arm is not latched; recovering the right one clears it.
+    let r =
+        client.call::<wire::Recover>(&wire::RecoverGoal { side: ArmSide::Left }, opts.clone()).await.unwrap();
+    assert_eq!(r.was, "idle");
+    let r = client
+        .call::<wire::Recover>(&wire::RecoverGoal { side: ArmSide::Right }, opts.clone())
+        .await
+        .unwrap();
+    assert_eq!(r.was, "protective_stop");
+    let r = client.call::<wire::Recover>(&wire::RecoverGoal { side: ArmSide::Right }, opts).await.unwrap();
+    assert_eq!(r.was, "idle");
 }
