@@ -9,8 +9,8 @@
 //! (the arms of `ambidex node sim` in the same cell, `sim/cmd/<side>_arm` and
 //! `sim/joints/<side>_arm`); a real arm implements [`ArmDriver`].
 //!
-//! Deadman: when the commander of a motion vanishes (the liveliness token its client holds for
-//! the goal goes: its process died or its session closed), or, with the simulated world, when no
+//! Deadman: when the commander of a motion vanishes (the caller token of its client's session
+//! goes: its process died or its session closed), or, with the simulated world, when no
 //! joint state of an arm has arrived for `deadman_ms`, the motion decelerates to a hold and
 //! fails `deadman: ...`.
 

@@ -10,7 +10,7 @@
 //! | `ambidex/<cell>/<node>/_topic/<topic>` | liveliness token announcing a published topic |
 //! | `ambidex/<cell>/<node>/_cancel` | queryable that cancels a running goal of the node |
 //! | `ambidex/<cell>/<node>/_raw_echo` | bare queryable echoing its payload (bench baseline) |
-//! | `ambidex/<cell>/_goal/<goal_id>` | liveliness token of a goal's caller while it waits |
+//! | `ambidex/<cell>/_caller/<session>` | liveliness token of a session that has called a skill |
 //! | `ambidex/<cell>/events/<source>/<name>` | events for the statechart |
 
 use thiserror::Error;
@@ -114,10 +114,10 @@ pub fn cancel_any_node(cell: &str) -> String {
 pub fn raw_echo(cell: &str, node: &str) -> String {
     format!("ambidex/{cell}/{node}/_raw_echo")
 }
-/// The liveliness token a client holds while it waits for goal `goal_id`: its server sees the
-/// caller vanish when the token goes.
-pub fn goal_caller(cell: &str, goal_id: u64) -> String {
-    format!("ambidex/{cell}/_goal/{goal_id}")
+/// The liveliness token of a session that calls skills (`id`: its Zenoh session id): a
+/// skill's server sees the caller vanish when the token goes.
+pub fn caller(cell: &str, id: &str) -> String {
+    format!("ambidex/{cell}/_caller/{id}")
 }
 pub fn event(cell: &str, source: &str, name: &str) -> String {
     format!("ambidex/{cell}/events/{source}/{name}")
@@ -192,6 +192,6 @@ mod tests {
         );
         assert_eq!(parse_token("ambidex/lab/arm/right/state"), None);
         assert_eq!(parse_token("other/lab/x/_alive"), None);
-        assert_eq!(parse_token(&goal_caller("lab", 7)), None);
+        assert_eq!(parse_token(&caller("lab", "a1b2")), None);
     }
 }

@@ -138,9 +138,31 @@ pub struct Bus {
     /// The node that last served each skill, so that the next call asks it by its exact key
     /// (a wildcard query costs Zenoh a route computation each time). See `skill/client.rs`.
     pub(crate) skill_servers: Arc<Mutex<HashMap<String, String>>>,
+    /// This session's caller token (`keys::caller`), declared with the first goal it sends:
+    /// a skill's server sees the caller vanish when it goes.
+    caller: Arc<tokio::sync::OnceCell<Option<(String, zenoh::liveliness::LivelinessToken)>>>,
 }
 
 impl Bus {
+    /// The id of this session's caller token, declared on first use (`None` if it could not
+    /// be declared: servers then cannot see this caller vanish).
+    pub(crate) async fn caller_id(&self) -> Option<String> {
+        let held = self
+            .caller
+            .get_or_init(|| async {
+                let id = self.session.zid().to_string();
+                match self.session.liveliness().declare_token(keys::caller(&self.cell, &id)).await {
+                    Ok(token) => Some((id, token)),
+                    Err(e) => {
+                        tracing::warn!(error = %e, "no caller token: servers cannot see this session vanish");
+                        None
+                    }
+                }
+            })
+            .await;
+        held.as_ref().map(|(id, _)| id.clone())
+    }
+
     /// Opens a session as the options say.
     pub async fn open(options: &BusOptions) -> Result<Bus, BusError> {
         let cell = options.cell().to_string();
@@ -177,7 +199,7 @@ impl Bus {
     }
 
     fn new(session: zenoh::Session, cell: String) -> Bus {
-        Bus { session, cell, skill_servers: Arc::default() }
+        Bus { session, cell, skill_servers: Arc::default(), caller: Arc::default() }
     }
 
     /// The node that served `skill` last, if it is remembered.

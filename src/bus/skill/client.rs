@@ -84,8 +84,6 @@ pub struct RawGoal {
     started: Instant,
     deadline: Option<Instant>,
     finished: bool,
-    /// Held while the goal is followed: the server sees the caller vanish when it goes.
-    _caller: Option<zenoh::liveliness::LivelinessToken>,
 }
 
 impl SkillClient {
@@ -107,7 +105,8 @@ impl SkillClient {
             return Err(SkillError::Bus { skill: skill.into(), reason });
         }
         let goal_id = new_goal_id();
-        let request = SkillRequest { goal_id, client: self.name.clone(), goal };
+        let caller = self.bus.caller_id().await.unwrap_or_default();
+        let request = SkillRequest { goal_id, client: self.name.clone(), goal, caller };
         // The query outlives the goal's own timeout so that our timeout, which cancels, fires first.
         let query_timeout =
             options.timeout.map(|t| t + Duration::from_secs(5)).unwrap_or(Duration::from_secs(7 * 86_400));
@@ -127,20 +126,6 @@ impl SkillClient {
                 None => (keys::skill_any_node(self.bus.cell(), skill), None),
             },
         };
-        // The caller's token goes out before the goal, so that its server finds it.
-        let caller = match self
-            .bus
-            .session()
-            .liveliness()
-            .declare_token(keys::goal_caller(self.bus.cell(), goal_id))
-            .await
-        {
-            Ok(t) => Some(t),
-            Err(e) => {
-                tracing::warn!(skill, error = %e, "no liveliness token for the goal: its server cannot see this caller vanish");
-                None
-            }
-        };
         let replies = query(&self.bus, skill, selector, payload, query_timeout).await?;
         Ok(RawGoal {
             bus: self.bus.clone(),
@@ -154,7 +139,6 @@ impl SkillClient {
             started,
             deadline: options.timeout.map(|t| started + t),
             finished: false,
-            _caller: caller,
         })
     }
 

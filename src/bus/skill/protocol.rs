@@ -28,9 +28,12 @@ pub struct SkillRequest {
     pub client: String,
     /// The encoded goal message.
     pub goal: Vec<u8>,
+    /// The id of the caller's session token (`keys::caller`); empty: none.
+    pub caller: String,
 }
 impl Message for SkillRequest {
     const TYPE_NAME: &'static str = "ambidex.SkillRequest";
+    const SCHEMA_VERSION: u16 = 2;
 }
 
 /// Why a goal did not produce a result.

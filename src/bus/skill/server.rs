@@ -63,6 +63,7 @@ impl GoalTable {
 pub struct GoalContext<S: Skill> {
     bus: Bus,
     client: String,
+    caller: String,
     query: Arc<Query>,
     reply_key: zenoh::key_expr::KeyExpr<'static>,
     goal_id: u64,
@@ -95,10 +96,13 @@ impl<S: Skill> GoalContext<S> {
     }
 
     /// Resolves when the caller is gone: its session closed or its process died, so that its
-    /// goal's liveliness token vanished (or was never seen within `CALLER_WAIT`). Never
-    /// resolves while the caller waits.
+    /// session's caller token vanished (or was never seen within `CALLER_WAIT`). Never
+    /// resolves while the caller's session lives, nor for a caller that sent no token id.
     pub async fn caller_vanished(&self) {
-        let key = keys::goal_caller(self.bus.cell(), self.goal_id);
+        if self.caller.is_empty() {
+            return std::future::pending().await;
+        }
+        let key = keys::caller(self.bus.cell(), &self.caller);
         let liveliness = self.bus.session().liveliness();
         let sub = match liveliness.declare_subscriber(&key).history(true).await {
             Ok(s) => s,
@@ -267,6 +271,7 @@ fn on_query<S, F, Fut>(
     let ctx = GoalContext::<S> {
         bus,
         client: request.client.clone(),
+        caller: request.caller.clone(),
         query: query.clone(),
         reply_key: reply_key.clone(),
         goal_id,
