@@ -103,18 +103,8 @@ async fn simulated_arms_stay_within_limits_and_the_box() {
     let _arm = spawn("arm2", port, &["node", "arm", "--sim-world"]);
     let bus = bus("arm2", port).await;
     wait_skill(&bus, "arm.move_joints").await;
-    type Samples = Arc<Mutex<Vec<(Side, Vec<f64>)>>>;
-    let samples: Samples = Arc::default();
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
-    for side in [Side::Right, Side::Left] {
-        let sub = me.subscribe(&topics::sim_joints(side.arm_group())).await.unwrap();
-        let sink = samples.clone();
-        tokio::spawn(async move {
-            while let Some(r) = sub.recv().await {
-                sink.lock().unwrap().push((side, r.msg.position_rad));
-            }
-        });
-    }
+    let samples = record_arm_samples(&me).await;
     let client = SkillClient::new(&bus, "test");
     let opts = CallOptions::timeout(Duration::from_secs(120));
     let r = client.call::<wire::MoveJoints>(&goal(&REACH), opts.clone()).await.unwrap();
@@ -130,11 +120,32 @@ async fn simulated_arms_stay_within_limits_and_the_box() {
         .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts)
         .await
         .unwrap();
+    assert_samples_inside(&samples.lock().unwrap());
+}
+
+type Samples = Arc<Mutex<Vec<(Side, Vec<f64>)>>>;
+
+/// Records every joint state the simulated arms publish.
+async fn record_arm_samples(me: &ambidex::bus::Node) -> Samples {
+    let samples: Samples = Arc::default();
+    for side in [Side::Right, Side::Left] {
+        let sub = me.subscribe(&topics::sim_joints(side.arm_group())).await.unwrap();
+        let sink = samples.clone();
+        tokio::spawn(async move {
+            while let Some(r) = sub.recv().await {
+                sink.lock().unwrap().push((side, r.msg.position_rad));
+            }
+        });
+    }
+    samples
+}
+
+/// Every joint state the simulated arms published is inside the joint limits and the box.
+fn assert_samples_inside(seen: &[(Side, Vec<f64>)]) {
     let cell = Cell::load(root()).unwrap();
-    let seen = samples.lock().unwrap().clone();
     assert!(seen.len() > 100, "{} samples", seen.len());
     let mut latest = [cell.arm(Side::Right).rest_q.clone(), cell.arm(Side::Left).rest_q.clone()];
-    for (side, q) in &seen {
+    for (side, q) in seen {
         let i = if *side == Side::Right { 0 } else { 1 };
         latest[i] = q.clone();
         for ((x, l), name) in
@@ -146,6 +157,45 @@ async fn simulated_arms_stay_within_limits_and_the_box() {
             panic!("the simulated {side} arm's `{link}` left the security box at {q:?}");
         }
     }
+}
+
+/// `arm.reach_grasp` on the simulated arms: the right hand to the precision grasp on the lid of
+/// the jar the simulated person presents, then back to rest; every joint state inside the
+/// limits and the box.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
+    let port = port();
+    let _sim = spawn("arm6", port, &["node", "sim", "--camera-hz", "0"]);
+    let _arm = spawn("arm6", port, &["node", "arm", "--sim-world"]);
+    let bus = bus("arm6", port).await;
+    wait_skill(&bus, "arm.reach_grasp").await;
+    let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
+    let samples = record_arm_samples(&me).await;
+    let client = SkillClient::new(&bus, "test");
+    let opts = CallOptions::timeout(Duration::from_secs(120));
+    // The default scenario's person holds the jar at the hand-over pose, turned 90 deg; its lid
+    // sits 9 cm up the jar's axis.
+    let lid = wire::WorldPose {
+        position_m: [0.45, 0.0, 0.29],
+        quaternion_xyzw: Some([0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2]),
+    };
+    let goal = wire::ReachGraspGoal {
+        side: ArmSide::Right,
+        object: "lid".into(),
+        grasp: "precision".into(),
+        pose: Some(lid),
+        grasp_point_m: Some([0.0, 0.0, 0.01]),
+        strategy: wire::IkStrategy::Eq1,
+        approach_m: None,
+        speed_scale: None,
+    };
+    let r = client.call::<wire::ReachGrasp>(&goal, opts.clone()).await.unwrap();
+    assert!(r.joint_error_rad <= 0.02 && r.tool_error_m < 0.02, "{r:?}");
+    client
+        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts)
+        .await
+        .unwrap();
+    assert_samples_inside(&samples.lock().unwrap());
 }
 
 /// `arm.reach_grasp` with the lid where the vision node reports it (camera frame): the hand
