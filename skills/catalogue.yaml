@@ -1,10 +1,10 @@
 # Skills served outside this build: the arm skills the example charts invoke, and a hand skill
 # of another hand server. Give this file to `ambidex chart check --skills` (and `chart run`).
 #
-# The skills this build serves (arm.move_joints, arm.move_pose, arm.reach_grasp, arm.retract,
-# arm.stop, hand.*, speech.say, adaptive.*, bus.*) are not listed here: their goal, result and
-# feedback types come from their wire types, and `ambidex chart skills` prints them in this
-# same format.
+# The skills this build serves (arm.move_joints, arm.move_pose, arm.reach_grasp, arm.handover,
+# arm.retract, arm.stop, arm.recover, hand.*, speech.say, adaptive.*, bus.*) are not listed
+# here: their goal, result and feedback types come from their wire types, and
+# `ambidex chart skills` prints them in this same format.
 skills:
   arm.place:
     description: Put what an arm holds down at a named place.
