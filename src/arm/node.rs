@@ -636,9 +636,18 @@ async fn handover(
         wire::HandoverKind::Fixed => HandoverMode::Fixed,
         wire::HandoverKind::Flexible => HandoverMode::Flexible,
     };
+    // The search sees the hands at their postures and every object but the one handed over,
+    // which is between the hands wherever the candidate puts it.
+    let scene = {
+        let st = s.lock();
+        let mut inputs = st.inputs.clone();
+        inputs.carried = [Some(goal.object.clone()), Some(goal.object.clone())];
+        inputs.scene(&s.cell)
+    };
     let planning = s.clone();
     let solved = tokio::task::spawn_blocking(move || {
         let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
+        p.scene = scene;
         p.solve_handover(&grasps, mode, &FlexibleSearch::default(), &holder_q, &receiver_q)
     })
     .await
