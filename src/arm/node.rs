@@ -134,10 +134,10 @@ struct KinematicArms {
 
 impl ArmDriver for KinematicArms {
     fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)> {
-        Some((self.q[slot(side)].clone(), Duration::ZERO))
+        Some((self.q[side.index()].clone(), Duration::ZERO))
     }
     fn command(&mut self, side: Side, q_rad: &[f64]) {
-        self.q[slot(side)] = q_rad.to_vec();
+        self.q[side.index()] = q_rad.to_vec();
     }
 }
 
@@ -155,31 +155,24 @@ struct SimArms {
 impl ArmDriver for SimArms {
     fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)> {
         let seen = self.seen.lock().unwrap_or_else(|p| p.into_inner());
-        seen[slot(side)].as_ref().map(|(q, at)| (q.clone(), at.elapsed()))
+        seen[side.index()].as_ref().map(|(q, at)| (q.clone(), at.elapsed()))
     }
     fn command(&mut self, side: Side, q_rad: &[f64]) {
         self.seq += 1;
         let msg = JointState {
             stamp_ns: 0,
             seq: self.seq,
-            names: self.names[slot(side)].clone(),
+            names: self.names[side.index()].clone(),
             position_rad: q_rad.to_vec(),
             velocity_rad_s: Vec::new(),
             effort_nm: Vec::new(),
         };
-        let publisher = self.publishers[slot(side)].clone();
+        let publisher = self.publishers[side.index()].clone();
         tokio::spawn(async move {
             if let Err(e) = publisher.put(&msg).await {
                 tracing::debug!(error = %e, "set-point not published");
             }
         });
-    }
-}
-
-fn slot(side: Side) -> usize {
-    match side {
-        Side::Right => 0,
-        Side::Left => 1,
     }
 }
 
@@ -311,13 +304,13 @@ async fn connect_sim(node: &Arc<Node>, planner: &Planner, s: &ArmSettings) -> an
                 first.msg.position_rad.len()
             );
         }
-        seen.lock().unwrap_or_else(|p| p.into_inner())[slot(side)] =
+        seen.lock().unwrap_or_else(|p| p.into_inner())[side.index()] =
             Some((first.msg.position_rad, Instant::now()));
         let sink = seen.clone();
         tokio::spawn(async move {
             while let Some(r) = joints.recv().await {
                 if r.msg.position_rad.len() == n {
-                    sink.lock().unwrap_or_else(|p| p.into_inner())[slot(side)] =
+                    sink.lock().unwrap_or_else(|p| p.into_inner())[side.index()] =
                         Some((r.msg.position_rad, Instant::now()));
                 }
             }
@@ -411,7 +404,7 @@ async fn control_loop(server: Arc<Server>) {
         let st = &mut *st;
         st.scene = st.inputs.scene(&server.cell);
         for side in [Side::Right, Side::Left] {
-            let i = slot(side);
+            let i = side.index();
             if !st.arms[i].is_moving() {
                 continue;
             }
@@ -501,7 +494,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 if let Some(pose) = &goal.pose {
                     st.inputs.object_at(&goal.object, world_pose(pose)?);
                 }
-                st.inputs.grasped[slot(side)] = Some(goal.object.clone());
+                st.inputs.grasped[side.index()] = Some(goal.object.clone());
             }
             run_motion(s, &ctx, side, move |p, start, other| {
                 p.plan_grasp(side, &target, start, other, speed).map(|g| g.traj)
@@ -522,7 +515,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
         async move {
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
-            s.lock().inputs.carried[slot(side)] = None;
+            s.lock().inputs.carried[side.index()] = None;
             let done = run_motion(s.clone(), &ctx, side, move |p, start, other| {
                 let rest = p.cell().arm(side).rest_q.clone();
                 p.plan_joints_routed(side, start, &rest, other, speed)
@@ -530,7 +523,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             .await;
             // Back at rest, the hand is done with what it reached for.
             if done.is_ok() {
-                s.lock().inputs.grasped[slot(side)] = None;
+                s.lock().inputs.grasped[side.index()] = None;
             }
             done
         }
@@ -543,10 +536,10 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             let side = side_of(goal.side);
             let mut st = s.lock();
             let st = &mut *st;
-            let other = st.arms[1 - slot(side)].commanded.clone();
+            let other = st.arms[1 - side.index()].commanded.clone();
             let scene = st.inputs.scene(&s.cell);
             let cell = s.cell.clone();
-            let was = st.arms[slot(side)]
+            let was = st.arms[side.index()]
                 .recover(|q| cell.check_in(&scene, side, q, &other).map(|_| ()).map_err(|e| e.to_string()))
                 .map_err(SkillFailure::rejected)?;
             Ok(wire::RecoverResult { side: goal.side, was: was.to_string() })
@@ -566,14 +559,14 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 let now = s.now_s();
                 let mut st = s.lock();
                 for &side in &sides {
-                    let planned = match &mut st.planning[slot(side)] {
+                    let planned = match &mut st.planning[side.index()] {
                         Some((_, stop)) => {
                             *stop = true;
                             true
                         }
                         None => false,
                     };
-                    if st.arms[slot(side)].stop(None, StopReason::Cancelled, now) || planned {
+                    if st.arms[side.index()].stop(None, StopReason::Cancelled, now) || planned {
                         stopped.push(wire_side(side));
                     }
                 }
@@ -581,7 +574,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             // Done once they are at rest.
             while sides.iter().any(|&side| {
                 let st = s.lock();
-                st.arms[slot(side)].is_moving() || st.planning[slot(side)].is_some()
+                st.arms[side.index()].is_moving() || st.planning[side.index()].is_some()
             }) {
                 tokio::time::sleep(Duration::from_millis(10)).await;
             }
@@ -622,7 +615,7 @@ async fn handover(
                 goal.object, goal.object
             ))
         })?;
-        (seen, st.arms[slot(holder)].commanded.clone(), st.arms[slot(receiver)].commanded.clone())
+        (seen, st.arms[holder.index()].commanded.clone(), st.arms[receiver.index()].commanded.clone())
     };
     let holder_tool = s.cell.arm(holder).chain.fk(&holder_q);
     let grasps = HandoverGrasps {
@@ -654,7 +647,7 @@ async fn handover(
     .map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?
     .map_err(|e| SkillFailure::rejected(format!("unreachable: {e}")))?;
     // 1. The holder brings the object, which it carries.
-    s.lock().inputs.carried[slot(holder)] = Some(goal.object.clone());
+    s.lock().inputs.carried[holder.index()] = Some(goal.object.clone());
     let target = solved.holder_q.clone();
     let held = run_motion(s.clone(), ctx, holder, move |p, start, other| {
         p.plan_joints_routed(holder, start, &target, other, speed)
@@ -665,7 +658,7 @@ async fn handover(
     {
         let mut st = s.lock();
         st.inputs.move_assembly(&goal.object, at);
-        st.inputs.grasped[slot(receiver)] = Some(goal.object.clone());
+        st.inputs.grasped[receiver.index()] = Some(goal.object.clone());
     }
     let target = GraspTarget {
         world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), solved.receiver_turn_rad),
@@ -802,7 +795,7 @@ where
 {
     let goal_id = ctx.goal_id();
     let (end_tx, mut end_rx) = oneshot::channel();
-    let i = slot(side);
+    let i = side.index();
     let (start, other, scene) = {
         let mut st = server.lock();
         if let Some(why) = st.arms[i].refusal() {
@@ -856,16 +849,16 @@ where
             end = &mut end_rx => break end.unwrap_or(MotionEnd::Stopped(StopReason::Cancelled)),
             _ = ctx.cancelled(), if !cancel_sent => {
                 cancel_sent = true;
-                server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::Cancelled, server.now_s());
+                server.lock().arms[side.index()].stop(Some(goal_id), StopReason::Cancelled, server.now_s());
             }
             _ = &mut vanished, if !cancel_sent => {
                 cancel_sent = true;
                 let why = format!("the commander `{}` of goal {goal_id} vanished", ctx.client());
                 tracing::warn!(%side, "{why}: stopping the arm");
-                server.lock().arms[slot(side)].stop(Some(goal_id), StopReason::CommanderVanished(why), server.now_s());
+                server.lock().arms[side.index()].stop(Some(goal_id), StopReason::CommanderVanished(why), server.now_s());
             }
             _ = feedback.tick() => {
-                let p = server.lock().arms[slot(side)].progress();
+                let p = server.lock().arms[side.index()].progress();
                 if let Some((progress, distance_rad)) = p {
                     ctx.feedback(&wire::MotionFeedback { progress, distance_rad, t_s: server.now_s() - started }).await;
                 }

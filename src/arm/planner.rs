@@ -134,13 +134,6 @@ pub struct Planner {
     pub scene: SceneState,
 }
 
-fn index(side: Side) -> usize {
-    match side {
-        Side::Right => 0,
-        Side::Left => 1,
-    }
-}
-
 impl Planner {
     /// A planner for `cell` with the URDF's velocity limits and `acceleration_rad_s2` on every
     /// joint.
@@ -182,12 +175,12 @@ impl Planner {
     }
 
     pub fn limits(&self, side: Side) -> &JointLimitsRate {
-        &self.limits[index(side)]
+        &self.limits[side.index()]
     }
 
     /// The summed joint step between two checked samples (rad).
     pub fn check_step_rad(&self, side: Side) -> f64 {
-        self.step_rad[index(side)]
+        self.step_rad[side.index()]
     }
 
     /// A checked trajectory of arm `side` from `start` to `goal` (joints, rad) with the other
@@ -219,7 +212,7 @@ impl Planner {
     ) -> Result<Trajectory, PlanError> {
         let direct = self.plan_joints(side, start, goal, other_q, speed_scale);
         let Err(PlanError::Path { .. }) = direct else { return direct };
-        let i = index(side);
+        let i = side.index();
         let raise = |chain: &crate::kinematics::chain::SerialChain, q: &[f64]| raised(&chain.fk(q));
         let chain = self.cell.arm(side).chain.clone();
         let lift = solve_local(&mut self.solvers[i], &IkTarget::Pose(raise(&chain, start)), start);
@@ -298,7 +291,7 @@ impl Planner {
                     .collect()
             }
         };
-        let i = index(side);
+        let i = side.index();
         let mut last = PlanError::Ik("no candidate pose".into());
         for (k, c) in candidates.iter().enumerate() {
             self.solvers[i].reseed(k as u64);
@@ -349,7 +342,7 @@ impl Planner {
                 })
                 .collect()
         };
-        let i = index(side);
+        let i = side.index();
         let mut last = PlanError::Ik("no candidate grasp frame".into());
         for (k, world_from_object) in frames.iter().enumerate() {
             let world_from_tool = world_from_object * grasp.object_from_tool;
@@ -508,7 +501,7 @@ impl Planner {
         };
         check(t.end()).map_err(PlanError::Goal)?;
         let length = t.length();
-        let (floor, reach) = (self.check_step_rad(side), self.reach_m[index(side)]);
+        let (floor, reach) = (self.check_step_rad(side), self.reach_m[side.index()]);
         let (mut s, mut n) = (0.0, 1);
         while s < length {
             n += 1;

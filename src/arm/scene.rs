@@ -50,13 +50,6 @@ pub struct SceneInputs {
     pub carried: [Option<String>; 2],
 }
 
-fn slot(side: Side) -> usize {
-    match side {
-        Side::Right => 0,
-        Side::Left => 1,
-    }
-}
-
 impl SceneInputs {
     pub fn new(world_from_camera: Isometry3<f64>) -> Self {
         SceneInputs {
@@ -78,7 +71,7 @@ impl SceneInputs {
                 joint_index(n).map(|i| (crate::kinematics::shadow_hand::JOINT_NAMES[i].to_string(), *v))
             })
             .collect();
-        self.hands[slot(side)] = Some(map);
+        self.hands[side.index()] = Some(map);
     }
 
     /// A sighting of `object` (`camera_from_object`); ignored when not visible.
@@ -125,8 +118,8 @@ impl SceneInputs {
     pub fn scene(&self, cell: &Cell) -> SceneState {
         let mut scene = SceneState::default();
         for side in Side::BOTH {
-            if let Some(map) = &self.hands[slot(side)] {
-                scene.hand_q[slot(side)] = cell
+            if let Some(map) = &self.hands[side.index()] {
+                scene.hand_q[side.index()] = cell
                     .arm(side)
                     .hand_joints
                     .iter()
@@ -171,9 +164,11 @@ impl SceneInputs {
         }
         for o in &mut objects {
             for side in Side::BOTH {
-                if self.grasped[slot(side)].as_deref().is_some_and(|g| assembly(g).contains(&o.name.as_str()))
+                if self.grasped[side.index()]
+                    .as_deref()
+                    .is_some_and(|g| assembly(g).contains(&o.name.as_str()))
                 {
-                    o.touchable_by_hand[slot(side)] = true;
+                    o.touchable_by_hand[side.index()] = true;
                 }
             }
         }

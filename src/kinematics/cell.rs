@@ -167,6 +167,14 @@ impl Side {
     /// Both sides, right first.
     pub const BOTH: [Side; 2] = [Side::Right, Side::Left];
 
+    /// 0 for the right side, 1 for the left: where a side's entry is in a pair (`[right, left]`).
+    pub fn index(self) -> usize {
+        match self {
+            Side::Right => 0,
+            Side::Left => 1,
+        }
+    }
+
     /// The other arm's side.
     pub fn other(self) -> Side {
         match self {
@@ -268,7 +276,7 @@ impl Obstacle {
 
     /// The same obstacle, which the hand of `side` may touch.
     pub fn touchable_by(mut self, side: Side) -> Obstacle {
-        self.touchable_by_hand[side_slot(side)] = true;
+        self.touchable_by_hand[side.index()] = true;
         self
     }
 
@@ -312,13 +320,6 @@ impl Bounds {
     }
 }
 
-fn side_slot(side: Side) -> usize {
-    match side {
-        Side::Right => 0,
-        Side::Left => 1,
-    }
-}
-
 /// What of the scene changes while the cell runs: the hands' postures (from the hand
 /// servers) and the objects seen (the jar, the person's hand), beside the fixed table, frame
 /// and security box of the [`Cell`].
@@ -331,7 +332,7 @@ pub struct SceneState {
 
 impl SceneState {
     pub fn hand(&self, side: Side) -> &[f64] {
-        &self.hand_q[side_slot(side)]
+        &self.hand_q[side.index()]
     }
 }
 
@@ -668,7 +669,7 @@ impl Cell {
             }
             margin = margin.min(d);
         }
-        let slot = side_slot(me.side);
+        let slot = me.side.index();
         for obstacles in [&self.env[..], objects] {
             for o in obstacles {
                 if o.carried_by[slot] || me.bounds.distance(&o.bounds) - clearance >= margin {
