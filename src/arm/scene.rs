@@ -154,22 +154,19 @@ impl SceneInputs {
                 ));
             }
         }
-        let lid =
-            self.objects.get("lid").copied().or_else(|| {
-                self.objects.get("jar").map(|jar| jar * nalgebra::Translation3::new(0.0, 0.0, 0.09))
-            });
+        let lid = self.objects.get("lid").copied().or_else(|| {
+            self.objects.get("jar").map(|jar| jar * nalgebra::Translation3::new(0.0, 0.0, LID_ON_JAR_M))
+        });
         if let Some(lid) = lid {
             let c = Vector3::new(0.0, 0.0, 0.01);
             objects.push(Obstacle::new("lid", capsule(&lid, c, c, 0.036)));
         }
         for o in &mut objects {
+            let part_of =
+                |g: &Option<String>| g.as_deref().is_some_and(|g| assembly(g).contains(&o.name.as_str()));
             for side in Side::BOTH {
-                if self.grasped[side.index()]
-                    .as_deref()
-                    .is_some_and(|g| assembly(g).contains(&o.name.as_str()))
-                {
-                    o.touchable_by_hand[side.index()] = true;
-                }
+                o.touchable_by_hand[side.index()] = part_of(&self.grasped[side.index()]);
+                o.carried_by[side.index()] = part_of(&self.carried[side.index()]);
             }
         }
         scene.objects = objects;
@@ -200,6 +197,12 @@ mod tests {
         let names: Vec<&str> = scene.objects.iter().map(|o| o.name.as_str()).collect();
         assert_eq!(names, ["jar", "lid"], "the person's hand is gone once the robot holds the jar");
         assert!(scene.objects.iter().all(|o| o.touchable_by_hand == [true, false]));
+        assert!(scene.objects.iter().all(|o| o.carried_by == [false, false]));
+        // Carried by the left arm (handed over to it): no obstacle to any of its links.
+        inputs.carried[1] = Some("jar".into());
+        let scene = inputs.scene(&cell);
+        assert!(scene.objects.iter().all(|o| o.carried_by == [false, true]), "{:?}", scene.objects);
+        inputs.carried[1] = None;
         // Hand joints by name, into the cell's order; J1 follows J2 in the URDF (mimic).
         inputs.hand_seen(Side::Left, &["lh_FFJ3".to_string(), "THJ1".to_string()], &[0.5, 0.7]);
         let scene = inputs.scene(&cell);

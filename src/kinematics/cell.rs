@@ -837,5 +837,10 @@ mod tests {
         assert!(cell.check_in(&scene, Side::Right, &rest, &left).is_ok());
         scene.objects = vec![ball("jar").touchable_by(Side::Left)];
         assert!(cell.check_in(&scene, Side::Right, &rest, &left).is_err());
+        // What the right arm carries is no obstacle to it, only to the other arm.
+        let mut carried = ball("jar");
+        carried.carried_by = [true, false];
+        scene.objects = vec![carried];
+        assert!(cell.check_in(&scene, Side::Right, &rest, &left).is_ok());
     }
 }
