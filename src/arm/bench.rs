@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::planner::{GraspTarget, Planner};
+use super::planner::{prototype_grasp, GraspTarget, Planner};
 use super::scene::SceneInputs;
 use crate::hand::grasp::GraspSet;
 use crate::kinematics::cell::{Cell, Side};
@@ -63,15 +63,12 @@ pub fn run(root: &std::path::Path, repeats: usize) -> anyhow::Result<ArmBench> {
         .iter()
         .find(|g| g.name == "precision")
         .ok_or_else(|| anyhow::anyhow!("no `precision` grasp prototype"))?;
-    let palm_from_tool = cell.palm_from_grasp(Side::Right);
+    let (object_from_tool, tool_palm_normal) =
+        prototype_grasp(&precision.palm_from_object, [0.0, 0.0, 0.01], &cell.palm_from_grasp(Side::Right));
     let target = GraspTarget {
         world_from_object: world_from_lid,
-        object_from_tool: Translation3::new(0.0, 0.0, 0.01)
-            * precision.palm_from_object.inverse()
-            * palm_from_tool,
-        tool_palm_normal: nalgebra::Unit::new_normalize(
-            palm_from_tool.inverse_transform_vector(&-Vector3::y()),
-        ),
+        object_from_tool,
+        tool_palm_normal,
         symmetric: true,
         strategy: Strategy::Eq1,
         approach_m: 0.06,

@@ -23,7 +23,7 @@ use serde::Deserialize;
 use tokio::sync::oneshot;
 
 use super::controller::{ArmController, MotionEnd, StopReason};
-use super::planner::{GraspTarget, PlanError, Planner, PoseTarget};
+use super::planner::{prototype_grasp, GraspTarget, PlanError, Planner, PoseTarget};
 use super::scene::{SceneInputs, SEEN_OBJECTS};
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{GoalContext, Node, Skill, SkillFailure};
@@ -469,11 +469,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                     ToolAxis::Z => Vector3::z_axis(),
                 }),
             };
-            let strategy = match goal.strategy {
-                IkStrategy::Classic => Strategy::Classic,
-                IkStrategy::Eq1 => Strategy::Eq1,
-                IkStrategy::Search => Strategy::Search,
-            };
+            let strategy = strategy_of(goal.strategy);
             run_motion(s, &ctx, side, move |p, start, other| {
                 let q = p.solve_pose(side, &pose, target, strategy, start, other)?;
                 p.plan_joints(side, start, &q, other, speed)
@@ -597,16 +593,9 @@ async fn handover(
     let receiver = holder.other();
     let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
     let prototype = prototype(&s, &goal.grasp)?;
-    let point = goal.grasp_point_m.unwrap_or([0.0, 0.0, 0.045]);
-    if !point.iter().all(|v| v.is_finite() && v.abs() <= 1.0) {
-        return Err(SkillFailure::bad_goal(
-            "grasp_point_m must be finite and within 1 m of the object".to_string(),
-        ));
-    }
-    let palm_from_tool = s.cell.palm_from_grasp(receiver);
-    let object_from_receiver_tool = Translation3::new(point[0], point[1], point[2])
-        * prototype.palm_from_object.inverse()
-        * palm_from_tool;
+    let point = grasp_point(goal.grasp_point_m, [0.0, 0.0, 0.045])?;
+    let (object_from_receiver_tool, tool_palm_normal) =
+        prototype_grasp(&prototype.palm_from_object, point, &s.cell.palm_from_grasp(receiver));
     let (world_from_object, holder_q, receiver_q) = {
         let st = s.lock();
         let seen = st.inputs.world_pose(&goal.object).ok_or_else(|| {
@@ -663,9 +652,7 @@ async fn handover(
     let target = GraspTarget {
         world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), solved.receiver_turn_rad),
         object_from_tool: object_from_receiver_tool,
-        tool_palm_normal: nalgebra::Unit::new_normalize(
-            palm_from_tool.inverse_transform_vector(&-Vector3::y()),
-        ),
+        tool_palm_normal,
         symmetric: false,
         strategy: Strategy::Classic,
         approach_m: s.settings.approach_m,
@@ -721,33 +708,35 @@ fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, 
     if !(0.0..=0.3).contains(&approach_m) {
         return Err(SkillFailure::bad_goal(format!("approach_m must be within 0..=0.3 m, got {approach_m}")));
     }
-    let point = goal.grasp_point_m.unwrap_or([0.0; 3]);
-    if !point.iter().all(|v| v.is_finite() && v.abs() <= 1.0) {
-        return Err(SkillFailure::bad_goal(
-            "grasp_point_m must be finite and within 1 m of the object".to_string(),
-        ));
-    }
-    let side = side_of(goal.side);
-    let palm_from_tool = s.cell.palm_from_grasp(side);
-    let object_from_tool = Translation3::new(point[0], point[1], point[2])
-        * prototype.palm_from_object.inverse()
-        * palm_from_tool;
+    let point = grasp_point(goal.grasp_point_m, [0.0; 3])?;
+    let (object_from_tool, tool_palm_normal) =
+        prototype_grasp(&prototype.palm_from_object, point, &s.cell.palm_from_grasp(side_of(goal.side)));
     Ok(GraspTarget {
         world_from_object,
         object_from_tool,
-        // The palm's face looks along its -y (skills/grasps.yaml).
-        tool_palm_normal: nalgebra::Unit::new_normalize(
-            palm_from_tool.inverse_transform_vector(&-Vector3::y()),
-        ),
+        tool_palm_normal,
         symmetric: s.settings.symmetric_objects.contains(&goal.object),
-        strategy: match goal.strategy {
-            IkStrategy::Classic => Strategy::Classic,
-            IkStrategy::Eq1 => Strategy::Eq1,
-            IkStrategy::Search => Strategy::Search,
-        },
+        strategy: strategy_of(goal.strategy),
         approach_m,
         line_step_m: s.settings.line_step_m,
     })
+}
+
+/// A goal's grasp point on its object (m, object frame), or `default`.
+fn grasp_point(point: Option<[f64; 3]>, default: [f64; 3]) -> Result<[f64; 3], SkillFailure> {
+    let point = point.unwrap_or(default);
+    if !point.iter().all(|v| v.is_finite() && v.abs() <= 1.0) {
+        return Err(SkillFailure::bad_goal("grasp_point_m must be finite and within 1 m of the object"));
+    }
+    Ok(point)
+}
+
+fn strategy_of(s: IkStrategy) -> Strategy {
+    match s {
+        IkStrategy::Classic => Strategy::Classic,
+        IkStrategy::Eq1 => Strategy::Eq1,
+        IkStrategy::Search => Strategy::Search,
+    }
 }
 
 fn world_pose(pose: &wire::WorldPose) -> Result<Isometry3<f64>, SkillFailure> {

@@ -83,6 +83,20 @@ pub struct GraspTarget {
     pub line_step_m: f64,
 }
 
+/// How a hand holds an object by a grasp prototype: the hand's grasp frame in the object frame
+/// (the prototype's object frame at `grasp_point_m` of the object's, `palm_from_object`
+/// inverted, then the hand's `palm_from_grasp`), and the palm's normal in the grasp frame (the
+/// palm's face looks along its -y, `skills/grasps.yaml`).
+pub fn prototype_grasp(
+    palm_from_object: &Isometry3<f64>,
+    grasp_point_m: [f64; 3],
+    palm_from_grasp: &Isometry3<f64>,
+) -> (Isometry3<f64>, Unit<Vector3<f64>>) {
+    let [x, y, z] = grasp_point_m;
+    let object_from_tool = Translation3::new(x, y, z) * palm_from_object.inverse() * palm_from_grasp;
+    (object_from_tool, Unit::new_normalize(palm_from_grasp.inverse_transform_vector(&-Vector3::y())))
+}
+
 /// A planned grasp.
 #[derive(Debug, Clone)]
 pub struct GraspPlan {
@@ -661,9 +675,11 @@ mod tests {
         let mut p = planner();
         let grasps = GraspSet::load(&root.join("skills/grasps.yaml")).unwrap();
         let precision = grasps.prototypes.iter().find(|g| g.name == "precision").unwrap();
-        let palm_from_tool = p.cell().palm_from_grasp(Side::Right);
-        let object_from_tool =
-            Translation3::new(0.0, 0.0, 0.01) * precision.palm_from_object.inverse() * palm_from_tool;
+        let (object_from_tool, tool_palm_normal) = prototype_grasp(
+            &precision.palm_from_object,
+            [0.0, 0.0, 0.01],
+            &p.cell().palm_from_grasp(Side::Right),
+        );
         let rest = p.cell().arm(Side::Right).rest_q.clone();
         let left = p.cell().arm(Side::Left).rest_q.clone();
         let mut rng = rand::rngs::StdRng::seed_from_u64(20);
@@ -691,9 +707,7 @@ mod tests {
             let target = GraspTarget {
                 world_from_object: world_from_lid,
                 object_from_tool,
-                tool_palm_normal: Unit::new_normalize(
-                    palm_from_tool.inverse_transform_vector(&-Vector3::y()),
-                ),
+                tool_palm_normal,
                 symmetric: true,
                 strategy: Strategy::Eq1,
                 approach_m: 0.06,
