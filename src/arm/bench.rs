@@ -55,7 +55,7 @@ pub fn run(root: &std::path::Path, repeats: usize) -> anyhow::Result<ArmBench> {
     let mut inputs = SceneInputs::new(Isometry3::identity());
     inputs.object_at("jar", world_from_jar);
     inputs.object_at("lid", world_from_lid);
-    inputs.grasped[0] = Some("lid".into());
+    inputs.set_grasped(Side::Right, Some("lid"));
     planner.scene = inputs.scene(&cell);
     let grasps = GraspSet::load(&root.join(crate::hand::grasp::GRASPS_FILE))?;
     let precision = grasps

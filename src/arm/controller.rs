@@ -66,8 +66,9 @@ pub struct ArmController {
     motion: Option<Motion>,
     /// Path parameter commanded last (for progress).
     s: f64,
-    /// How far along the path it is verified clear, against which other-arm posture and scene.
-    verified: Option<(f64, Vec<f64>, SceneState)>,
+    /// How far along the path it is verified clear, against which other-arm posture and scene
+    /// revision.
+    verified: Option<(f64, Vec<f64>, u64)>,
     mode: StateMachine<ArmMode>,
 }
 
@@ -150,7 +151,7 @@ impl ArmController {
         checked_against: Option<(Vec<f64>, SceneState)>,
     ) {
         self.s = 0.0;
-        self.verified = checked_against.map(|(other, scene)| (traj.length(), other, scene));
+        self.verified = checked_against.map(|(other, scene)| (traj.length(), other, scene.revision));
         self.mode.handle(&ModeEvent::Start);
         self.motion = Some(Motion { goal_id, traj, started_s: now_s, stop: None });
     }
@@ -208,7 +209,9 @@ impl ArmController {
             let (s_rest, _) = m.traj.stop_from(t + horizon_s);
             let still = other_now == other_ahead;
             let from = match &self.verified {
-                Some((upto, against, seen)) if still && against.as_slice() == other_now && seen == scene => {
+                Some((upto, against, seen))
+                    if still && against.as_slice() == other_now && *seen == scene.revision =>
+                {
                     upto.max(s_now)
                 }
                 _ => s_now,
@@ -227,7 +230,7 @@ impl ArmController {
                 }
             }
             if blocked.is_ok() {
-                self.verified = Some((s_rest.max(from), other_now.to_vec(), scene.clone()));
+                self.verified = Some((s_rest.max(from), other_now.to_vec(), scene.revision));
             }
             if let Err(why) = blocked {
                 let reason = StopReason::CollisionPredicted(format!(

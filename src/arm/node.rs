@@ -369,6 +369,15 @@ struct State {
     scene: SceneState,
 }
 
+impl State {
+    /// Rebuilds the scene when its inputs changed since.
+    fn refresh_scene(&mut self, cell: &Cell) {
+        if self.scene.revision != self.inputs.revision() {
+            self.scene = self.inputs.scene(cell);
+        }
+    }
+}
+
 /// The node's shared parts: the scene (read by the control loop), the planner (used by one goal
 /// at a time, on the blocking pool), and the controllers with the driver (locked briefly, never
 /// across a plan).
@@ -402,7 +411,7 @@ async fn control_loop(server: Arc<Server>) {
         let now = server.now_s();
         let mut st = server.lock();
         let st = &mut *st;
-        st.scene = st.inputs.scene(&server.cell);
+        st.refresh_scene(&server.cell);
         for side in [Side::Right, Side::Left] {
             let i = side.index();
             if !st.arms[i].is_moving() {
@@ -490,7 +499,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 if let Some(pose) = &goal.pose {
                     st.inputs.object_at(&goal.object, world_pose(pose)?);
                 }
-                st.inputs.grasped[side.index()] = Some(goal.object.clone());
+                st.inputs.set_grasped(side, Some(&goal.object));
             }
             run_motion(s, &ctx, side, move |p, start, other| {
                 p.plan_grasp(side, &target, start, other, speed).map(|g| g.traj)
@@ -511,7 +520,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
         async move {
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
-            s.lock().inputs.carried[side.index()] = None;
+            s.lock().inputs.set_carried(side, None);
             let done = run_motion(s.clone(), &ctx, side, move |p, start, other| {
                 let rest = p.cell().arm(side).rest_q.clone();
                 p.plan_joints_routed(side, start, &rest, other, speed)
@@ -519,7 +528,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             .await;
             // Back at rest, the hand is done with what it reached for.
             if done.is_ok() {
-                s.lock().inputs.grasped[side.index()] = None;
+                s.lock().inputs.set_grasped(side, None);
             }
             done
         }
@@ -623,7 +632,8 @@ async fn handover(
     let scene = {
         let st = s.lock();
         let mut inputs = st.inputs.clone();
-        inputs.carried = [Some(goal.object.clone()), Some(goal.object.clone())];
+        inputs.set_carried(holder, Some(&goal.object));
+        inputs.set_carried(receiver, Some(&goal.object));
         inputs.scene(&s.cell)
     };
     let planning = s.clone();
@@ -636,7 +646,7 @@ async fn handover(
     .map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?
     .map_err(|e| SkillFailure::rejected(format!("unreachable: {e}")))?;
     // 1. The holder brings the object, which it carries.
-    s.lock().inputs.carried[holder.index()] = Some(goal.object.clone());
+    s.lock().inputs.set_carried(holder, Some(&goal.object));
     let target = solved.holder_q.clone();
     let held = run_motion(s.clone(), ctx, holder, move |p, start, other| {
         p.plan_joints_routed(holder, start, &target, other, speed)
@@ -647,7 +657,7 @@ async fn handover(
     {
         let mut st = s.lock();
         st.inputs.move_assembly(&goal.object, at);
-        st.inputs.grasped[receiver.index()] = Some(goal.object.clone());
+        st.inputs.set_grasped(receiver, Some(&goal.object));
     }
     let target = GraspTarget {
         world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), solved.receiver_turn_rad),
@@ -796,7 +806,7 @@ where
             )));
         }
         st.planning[i] = Some((goal_id, false));
-        st.scene = st.inputs.scene(&server.cell);
+        st.refresh_scene(&server.cell);
         (st.arms[i].commanded.clone(), st.arms[1 - i].commanded.clone(), st.scene.clone())
     };
     // However this handler ends (a failure, or dropped after a cancel), the arm is free again.

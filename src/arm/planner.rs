@@ -702,7 +702,7 @@ mod tests {
             let mut inputs = SceneInputs::new(Isometry3::identity());
             inputs.object_at("jar", world_from_jar);
             inputs.object_at("lid", world_from_lid);
-            inputs.grasped[0] = Some("lid".into());
+            inputs.set_grasped(Side::Right, Some("lid"));
             p.scene = inputs.scene(p.cell());
             let target = GraspTarget {
                 world_from_object: world_from_lid,

@@ -20,7 +20,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::kinematics::cell::{Cell, Obstacle, ObstacleShape, SceneState, Side};
 use crate::kinematics::collision::Capsule;
-use crate::kinematics::shadow_hand::joint_index;
+use crate::kinematics::shadow_hand::{joint_index, N_JOINTS};
 
 /// Height of the lid frame above the jar frame when screwed on (`config/objects.yaml`).
 pub const LID_ON_JAR_M: f64 = 0.09;
@@ -36,18 +36,20 @@ fn assembly(object: &str) -> &'static [&'static str] {
     }
 }
 
-/// The latest readings, and what the server's hands are after.
+/// The latest readings, and what the server's hands are after. Every change counts up
+/// [`Self::revision`], so that the scene is rebuilt (and paths checked again) only when it moved.
 #[derive(Debug, Clone)]
 pub struct SceneInputs {
     world_from_camera: Isometry3<f64>,
-    /// Each hand's joints by canonical Shadow hand name (`FFJ3`), as last published.
-    hands: [Option<HashMap<String, f64>>; 2],
+    /// Each hand's joints in the Shadow hand's canonical order, as last published.
+    hands: [Option<[f64; N_JOINTS]>; 2],
     /// Object -> world pose, when last seen.
     objects: HashMap<String, Isometry3<f64>>,
     /// The object each hand reached for (and may touch).
-    pub grasped: [Option<String>; 2],
+    grasped: [Option<String>; 2],
     /// The object each side carries (it moves with the arm: no obstacle to any of its links).
-    pub carried: [Option<String>; 2],
+    carried: [Option<String>; 2],
+    revision: u64,
 }
 
 impl SceneInputs {
@@ -58,32 +60,53 @@ impl SceneInputs {
             objects: HashMap::new(),
             grasped: [None, None],
             carried: [None, None],
+            revision: 0,
         }
     }
 
-    /// A hand server's joint state (names with or without a side prefix, radians).
+    /// Counts every change of the inputs.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// A hand server's joint state (names with or without a side prefix, radians; joints it
+    /// does not name are 0).
     pub fn hand_seen(&mut self, side: Side, names: &[String], position_rad: &[f64]) {
-        let map = names
-            .iter()
-            .zip(position_rad)
-            .filter(|(_, v)| v.is_finite())
-            .filter_map(|(n, v)| {
-                joint_index(n).map(|i| (crate::kinematics::shadow_hand::JOINT_NAMES[i].to_string(), *v))
-            })
-            .collect();
-        self.hands[side.index()] = Some(map);
+        let mut q = [0.0; N_JOINTS];
+        for (n, v) in names.iter().zip(position_rad) {
+            if let (Some(i), true) = (joint_index(n), v.is_finite()) {
+                q[i] = *v;
+            }
+        }
+        if self.hands[side.index()] != Some(q) {
+            self.hands[side.index()] = Some(q);
+            self.revision += 1;
+        }
+    }
+
+    /// The hand of `side` reaches for `object` (it may touch it), or for nothing.
+    pub fn set_grasped(&mut self, side: Side, object: Option<&str>) {
+        self.grasped[side.index()] = object.map(str::to_string);
+        self.revision += 1;
+    }
+
+    /// The arm of `side` carries `object`, or nothing.
+    pub fn set_carried(&mut self, side: Side, object: Option<&str>) {
+        self.carried[side.index()] = object.map(str::to_string);
+        self.revision += 1;
     }
 
     /// A sighting of `object` (`camera_from_object`); ignored when not visible.
     pub fn object_seen(&mut self, object: &str, visible: bool, camera_from_object: Isometry3<f64>) {
         if visible {
-            self.objects.insert(object.to_string(), self.world_from_camera * camera_from_object);
+            self.object_at(object, self.world_from_camera * camera_from_object);
         }
     }
 
     /// Sets an object's world pose directly (a goal that gives it).
     pub fn object_at(&mut self, object: &str, world_from_object: Isometry3<f64>) {
         self.objects.insert(object.to_string(), world_from_object);
+        self.revision += 1;
     }
 
     /// Moves `object` to `world_from_object`, and the rest of its assembly with it (the lid
@@ -99,7 +122,7 @@ impl SceneInputs {
                 *p = delta * *p;
             }
         }
-        self.objects.insert(object.to_string(), world_from_object);
+        self.object_at(object, world_from_object);
     }
 
     /// Where `object` was last seen (world); the jar from its lid when only the lid was (the
@@ -114,21 +137,13 @@ impl SceneInputs {
     }
 
     /// The scene for the checks: the hands' postures in the cell's hand-joint order and the
-    /// objects' shapes.
+    /// objects' shapes, of this revision.
     pub fn scene(&self, cell: &Cell) -> SceneState {
-        let mut scene = SceneState::default();
+        let mut scene = SceneState { revision: self.revision, ..SceneState::default() };
         for side in Side::BOTH {
-            if let Some(map) = &self.hands[side.index()] {
-                scene.hand_q[side.index()] = cell
-                    .arm(side)
-                    .hand_joints
-                    .iter()
-                    .map(|n| {
-                        joint_index(n)
-                            .and_then(|i| map.get(crate::kinematics::shadow_hand::JOINT_NAMES[i]).copied())
-                            .unwrap_or(0.0)
-                    })
-                    .collect();
+            if let Some(q) = &self.hands[side.index()] {
+                scene.hand_q[side.index()] =
+                    cell.arm(side).hand_joints.iter().map(|n| joint_index(n).map_or(0.0, |i| q[i])).collect();
             }
         }
         let capsule = |pose: &Isometry3<f64>, a: Vector3<f64>, b: Vector3<f64>, radius: f64| {
@@ -192,17 +207,17 @@ mod tests {
         let names: Vec<&str> = scene.objects.iter().map(|o| o.name.as_str()).collect();
         assert_eq!(names, ["jar", "person_hand", "lid"]);
         assert!(scene.objects.iter().all(|o| o.touchable_by_hand == [false, false]));
-        inputs.grasped[0] = Some("lid".into());
+        inputs.set_grasped(Side::Right, Some("lid"));
         let scene = inputs.scene(&cell);
         let names: Vec<&str> = scene.objects.iter().map(|o| o.name.as_str()).collect();
         assert_eq!(names, ["jar", "lid"], "the person's hand is gone once the robot holds the jar");
         assert!(scene.objects.iter().all(|o| o.touchable_by_hand == [true, false]));
         assert!(scene.objects.iter().all(|o| o.carried_by == [false, false]));
         // Carried by the left arm (handed over to it): no obstacle to any of its links.
-        inputs.carried[1] = Some("jar".into());
+        inputs.set_carried(Side::Left, Some("jar"));
         let scene = inputs.scene(&cell);
         assert!(scene.objects.iter().all(|o| o.carried_by == [false, true]), "{:?}", scene.objects);
-        inputs.carried[1] = None;
+        inputs.set_carried(Side::Left, None);
         // Hand joints by name, into the cell's order; J1 follows J2 in the URDF (mimic).
         inputs.hand_seen(Side::Left, &["lh_FFJ3".to_string(), "THJ1".to_string()], &[0.5, 0.7]);
         let scene = inputs.scene(&cell);

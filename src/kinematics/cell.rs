@@ -328,6 +328,9 @@ pub struct SceneState {
     /// Each hand's joints (right, left), in [`CellArm::hand_joints`] order; missing = 0.
     pub hand_q: [Vec<f64>; 2],
     pub objects: Vec<Obstacle>,
+    /// Which state of its producer's inputs this is: two scenes of one producer with the same
+    /// revision are the same (0: the empty scene).
+    pub revision: u64,
 }
 
 impl SceneState {
