@@ -227,10 +227,10 @@ impl Planner {
         let direct = self.plan_joints(side, start, goal, other_q, speed_scale);
         let Err(PlanError::Path { .. }) = direct else { return direct };
         let i = side.index();
-        let raise = |chain: &crate::kinematics::chain::SerialChain, q: &[f64]| raised(&chain.fk(q));
-        let chain = self.cell.arm(side).chain.clone();
-        let lift = solve_local(&mut self.solvers[i], &IkTarget::Pose(raise(&chain, start)), start);
-        let above = solve_local(&mut self.solvers[i], &IkTarget::Pose(raise(&chain, goal)), goal);
+        let chain = &self.cell.arm(side).chain;
+        let (up_from_start, up_from_goal) = (raised(&chain.fk(start)), raised(&chain.fk(goal)));
+        let lift = solve_local(&mut self.solvers[i], &IkTarget::Pose(up_from_start), start);
+        let above = solve_local(&mut self.solvers[i], &IkTarget::Pose(up_from_goal), goal);
         let mut routes = Vec::new();
         if let Some(l) = &lift {
             routes.push(vec![start.to_vec(), l.clone(), goal.to_vec()]);

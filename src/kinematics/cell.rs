@@ -348,14 +348,6 @@ pub struct SidePose {
     bounds: Bounds,
 }
 
-impl SidePose {
-    /// The world capsules of the side's links with their link names.
-    pub fn capsules<'a>(&'a self, cell: &'a Cell) -> impl Iterator<Item = (&'a str, Capsule)> + 'a {
-        let arm = cell.arm(self.side);
-        arm.shapes.iter().zip(&self.capsules).map(|(s, (c, _))| (cell.model.links[s.link].name.as_str(), *c))
-    }
-}
-
 /// How far a checked posture is from the nearest way to fail (m): no point of the side may
 /// move more than this before a check could change its verdict. Capped at [`MARGIN_CAP_M`].
 pub type Margin = f64;
@@ -428,13 +420,6 @@ impl Cell {
             // The side's links: the subtree below its base (the base itself is bolted to the
             // frame), posed joint by joint from the base, parents first.
             let zero_poses = model.link_poses(&vec![0.0; model.joints.len()]);
-            let source_of = |j: usize| -> JointSource {
-                if let Some(v) = joint_indices.iter().position(|&k| k == j) {
-                    JointSource::Arm(v)
-                } else {
-                    JointSource::Fixed
-                }
-            };
             let mut slot_of = std::collections::HashMap::from([(base, 0usize)]);
             let mut links = vec![base];
             let mut tree_joints = Vec::new();
@@ -475,9 +460,14 @@ impl Cell {
                 .collect();
             let hand_joints: Vec<String> =
                 hand_joint_ids.iter().map(|&j| model.joints[j].name.clone()).collect();
-            let source = |j: usize| match hand_joint_ids.iter().position(|&h| h == j) {
-                Some(h) => JointSource::Hand(h),
-                None => source_of(j),
+            let source = |j: usize| {
+                if let Some(v) = joint_indices.iter().position(|&k| k == j) {
+                    JointSource::Arm(v)
+                } else if let Some(h) = hand_joint_ids.iter().position(|&h| h == j) {
+                    JointSource::Hand(h)
+                } else {
+                    JointSource::Fixed
+                }
             };
             let tree = tree_joints
                 .iter()

@@ -15,7 +15,7 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::cell::{Cell, Infeasible, SceneState, Side};
+use super::cell::{Cell, SceneState, Side};
 use super::ik::{IkSolver, IkStatus, IkTarget};
 use super::trac_ik_protocol::random_configurations;
 
@@ -203,7 +203,7 @@ pub fn solve(
                         })
                     }
                     Err(e) => {
-                        why.get_or_insert_with(|| describe(&e));
+                        why.get_or_insert_with(|| e.to_string());
                         continue 'attempts;
                     }
                 }
@@ -224,10 +224,6 @@ fn converged(ik: &mut IkSolver, target: &IkTarget, seed: &[f64]) -> Option<Vec<f
     }
 }
 
-fn describe(e: &Infeasible) -> String {
-    e.to_string()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,6 +233,27 @@ mod tests {
         let solver = |side: Side| cell.arm(side).ik_solver(0.2, std::time::Duration::from_millis(20));
         let solvers = [solver(Side::Right), solver(Side::Left)];
         (cell, solvers)
+    }
+
+    /// Both arms from their rest postures, hands open, no objects.
+    fn solve_from_rest(
+        cell: &Cell,
+        solvers: [&mut IkSolver; 2],
+        grasps: &HandoverGrasps,
+        mode: HandoverMode,
+        search: &FlexibleSearch,
+    ) -> Result<Handover, NoHandover> {
+        let rest = |side: Side| cell.arm(side).rest_q.clone();
+        solve(
+            cell,
+            &SceneState::default(),
+            solvers,
+            grasps,
+            mode,
+            search,
+            &rest(Side::Right),
+            &rest(Side::Left),
+        )
     }
 
     /// Grasps that put both hands where they rest when the object is at `object`.
@@ -257,15 +274,12 @@ mod tests {
         assert_eq!(candidates(&cell, HandoverMode::Fixed, &FlexibleSearch::default()), vec![fixed]);
         let grasps = grasps_resting_at(&cell, &fixed);
         let rest = |side: Side| cell.arm(side).rest_q.clone();
-        let h = solve(
+        let h = solve_from_rest(
             &cell,
-            &SceneState::default(),
             [&mut r, &mut l],
             &grasps,
             HandoverMode::Fixed,
             &FlexibleSearch::default(),
-            &rest(Side::Right),
-            &rest(Side::Left),
         )
         .unwrap();
         assert_eq!((h.tried, h.world_from_object), (0, fixed));
@@ -287,16 +301,12 @@ mod tests {
         // pose: at the fixed pose the right hand would be 15 cm further out, past the box.
         let nearer = Translation3::new(-0.15, 0.0, 0.0) * fixed;
         let grasps = grasps_resting_at(&cell, &nearer);
-        let rest = |side: Side| cell.arm(side).rest_q.clone();
-        let e = solve(
+        let e = solve_from_rest(
             &cell,
-            &SceneState::default(),
             [&mut r, &mut l],
             &grasps,
             HandoverMode::Fixed,
             &FlexibleSearch::default(),
-            &rest(Side::Right),
-            &rest(Side::Left),
         )
         .unwrap_err();
         assert_eq!(e.tried, 1);
@@ -307,17 +317,7 @@ mod tests {
             tilts_rad: vec![],
             restarts: 1,
         };
-        let h = solve(
-            &cell,
-            &SceneState::default(),
-            [&mut r, &mut l],
-            &grasps,
-            HandoverMode::Flexible,
-            &search,
-            &rest(Side::Right),
-            &rest(Side::Left),
-        )
-        .unwrap();
+        let h = solve_from_rest(&cell, [&mut r, &mut l], &grasps, HandoverMode::Flexible, &search).unwrap();
         assert!(h.tried >= 1, "the fixed pose itself held");
         let dx = h.world_from_object.translation.x - fixed.translation.x;
         assert!(dx < -0.01, "found {dx} m from the fixed pose");
