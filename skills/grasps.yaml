@@ -53,3 +53,23 @@ prototypes:
     force_threshold_n: 1.0
     min_touching_fingers: 3
     object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}
+  wrap:
+    description: >-
+      the hand-over grasp of a jar body held by its lid: the palm against the body's back, the
+      four fingers wrapped round it across its width, the thumb along its axis
+    fingers: [thumb, index, middle, ring, little]
+    pre_shape_deg: {THJ4: 10}
+    target_deg: {FFJ3: 90, FFJ2: 60, FFJ1: 60, MFJ3: 90, MFJ2: 60, MFJ1: 60,
+                 RFJ3: 90, RFJ2: 60, RFJ1: 60, LFJ3: 90, LFJ2: 60, LFJ1: 60,
+                 THJ5: 30, THJ4: 70, THJ2: 20, THJ1: 40}
+    # The object frame is the jar's at the body's centre: its back (-x) against the palm's
+    # face, 5.5 cm in front of the palm (the 3.2 cm half-depth, the palm's 2 cm, 3 mm clear),
+    # 6.5 cm along the fingers, so that they curl round it from the knuckles (all five touch
+    # there on the kinematic hand; at 3.5 cm the thumb misses); its width (y) along the
+    # fingers, against them (-z); its axis (z) along the thumb (x). The hand's object is a
+    # cylinder of the body's half-depth.
+    palm_from_object: {xyz_m: [0.0, -0.055, 0.065], rpy_rad: [-1.5707963, 0.0, -1.5707963]}
+    force_threshold_n: 1.0
+    min_touching_fingers: 3
+    squeeze_deg: 5
+    object: {cylinder: {radius_m: 0.032, half_length_m: 0.045}}

@@ -142,8 +142,7 @@ impl SceneInputs {
         let mut scene = SceneState { revision: self.revision, ..SceneState::default() };
         for side in Side::BOTH {
             if let Some(q) = &self.hands[side.index()] {
-                scene.hand_q[side.index()] =
-                    cell.arm(side).hand_joints.iter().map(|n| joint_index(n).map_or(0.0, |i| q[i])).collect();
+                scene.hand_q[side.index()] = cell.hand_q(side, q);
             }
         }
         let capsule = |pose: &Isometry3<f64>, a: Vector3<f64>, b: Vector3<f64>, radius: f64| {

@@ -612,6 +612,23 @@ impl Cell {
     }
 
     /// [`Self::check`] in a scene: the hands at their postures, the objects seen.
+    /// A hand posture of `side` in [`CellArm::hand_joints`] order, from one in the canonical
+    /// order of [`super::shadow_hand::JOINT_NAMES`] (a joint it lacks is 0).
+    pub fn hand_q(&self, side: Side, canonical_q: &[f64]) -> Vec<f64> {
+        self.arm(side)
+            .hand_joints
+            .iter()
+            .map(|n| {
+                super::shadow_hand::joint_index(n).and_then(|i| canonical_q.get(i).copied()).unwrap_or(0.0)
+            })
+            .collect()
+    }
+
+    /// Whether `link` (a model link name) is a link of the hand of `side`.
+    pub fn is_hand_link(&self, side: Side, link: &str) -> bool {
+        self.arm(side).shapes.iter().any(|s| s.hand && self.model.links[s.link].name == link)
+    }
+
     pub fn check_in(
         &self,
         scene: &SceneState,

@@ -12,10 +12,14 @@
 //! A candidate holds when both arms' IK converge and each arm is clear of the box, the
 //! environment and the other arm at its hand-over posture ([`Cell::check_in`], the hands at
 //! the scene's postures).
+//!
+//! The two grasps fix the hands' relative pose (for each turn of the receiver's grasp), so a
+//! collision of one hand with the other is the same wherever the object goes: the search
+//! drops that turn at the first such collision, and stops when no turn is left.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::cell::{Cell, SceneState, Side};
+use super::cell::{Cell, Infeasible, SceneState, Side};
 use super::ik::{IkSolver, IkStatus, IkTarget};
 use super::trac_ik_protocol::random_configurations;
 
@@ -161,7 +165,14 @@ pub fn solve(
     let attempts = if mode == HandoverMode::Fixed { 1 } else { 1 + search.restarts };
     let mut reasons: std::collections::BTreeMap<String, usize> = Default::default();
     let poses = candidates(cell, mode, search);
-    for (tried, world_from_object) in poses.iter().enumerate() {
+    // Turns whose hands collide with each other (wherever the object is), with the reason.
+    let mut hands_collide: Vec<Option<String>> = vec![None; grasps.receiver_turns_rad.len()];
+    let mut tried = 0;
+    for world_from_object in &poses {
+        if hands_collide.iter().all(Option::is_some) {
+            break;
+        }
+        tried += 1;
         let holder_tool = world_from_object * grasps.holder_tool_from_object.inverse();
         let mut why = None;
         'attempts: for attempt in 0..attempts {
@@ -179,7 +190,10 @@ pub fn solve(
                 why.get_or_insert_with(|| format!("the {} arm cannot hold the object there", grasps.holder));
                 continue;
             };
-            for &turn in &grasps.receiver_turns_rad {
+            for (t, &turn) in grasps.receiver_turns_rad.iter().enumerate() {
+                if hands_collide[t].is_some() {
+                    continue;
+                }
                 let receiver_tool = world_from_object
                     * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn)
                     * grasps.object_from_receiver_tool;
@@ -199,8 +213,11 @@ pub fn solve(
                             holder_q,
                             receiver_q,
                             receiver_turn_rad: turn,
-                            tried,
+                            tried: tried - 1,
                         })
+                    }
+                    Err(e @ Infeasible::Collision { .. }) if hands_into_each_other(cell, &e) => {
+                        hands_collide[t] = Some(e.to_string());
                     }
                     Err(e) => {
                         why.get_or_insert_with(|| e.to_string());
@@ -209,11 +226,30 @@ pub fn solve(
                 }
             }
         }
-        *reasons.entry(why.unwrap_or_else(|| "no candidate".into())).or_default() += 1;
+        if let Some(why) = why {
+            *reasons.entry(why).or_default() += 1;
+        }
+    }
+    for why in hands_collide.into_iter().flatten() {
+        *reasons
+            .entry(format!("{why}, wherever the object is (the grasps put the hands there)"))
+            .or_default() += 1;
     }
     let mut reasons: Vec<(String, usize)> = reasons.into_iter().collect();
     reasons.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    Err(NoHandover { tried: poses.len(), reasons })
+    Err(NoHandover { tried, reasons })
+}
+
+/// A collision of a link of one hand with a link of the other.
+fn hands_into_each_other(cell: &Cell, e: &Infeasible) -> bool {
+    match e {
+        Infeasible::Collision { link, with } => {
+            let hand = |side: Side, link: &str| cell.is_hand_link(side, link);
+            (hand(Side::Right, link) && hand(Side::Left, with))
+                || (hand(Side::Left, link) && hand(Side::Right, with))
+        }
+        Infeasible::OutsideSecurityBox { .. } => false,
+    }
 }
 
 /// IK from `seed` (the solver restarts as its configuration says).

@@ -76,8 +76,8 @@ fn right() -> ArmSide {
 fn jar() -> String {
     "jar".into()
 }
-fn power() -> String {
-    "power".into()
+fn wrap() -> String {
+    "wrap".into()
 }
 
 crate::wire_messages! { family "arm";
@@ -164,8 +164,8 @@ crate::wire_messages! { family "arm";
         pub object: String,
         #[serde(default)]
         pub mode: HandoverKind,
-        /// The receiving hand's prototype of `skills/grasps.yaml` (default `power`) ...
-        #[serde(default = "power")]
+        /// The receiving hand's prototype of `skills/grasps.yaml` (default `wrap`) ...
+        #[serde(default = "wrap")]
         pub grasp: String,
         /// ... its object frame at this point of the object's (default the jar body's centre,
         /// [0, 0, 0.045]).

@@ -104,7 +104,7 @@ fn grasp_on_nothing_fails_with_a_reason() {
 
 #[test]
 fn every_shipped_prototype_holds_its_object_and_cancel_stops() {
-    for name in ["power", "pinch", "precision"] {
+    for name in ["power", "pinch", "precision", "wrap"] {
         let (mut hand, proto) = hand_with(name, true);
         let cfg = RoutineConfig::new(hand.model().max_speed_rad_s);
         let o = grasp(&mut hand, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
@@ -114,7 +114,7 @@ fn every_shipped_prototype_holds_its_object_and_cancel_stops() {
     let cfg = RoutineConfig::new(hand.model().max_speed_rad_s);
     let e = grasp(&mut hand, &proto, &cfg, &AtomicBool::new(true), &mut |_| {}).unwrap_err();
     assert!(matches!(e, HandError::Cancelled { .. }), "{e}");
-    assert!(grasps().get("hook").unwrap_err().to_string().contains("have: pinch, power, precision"));
+    assert!(grasps().get("hook").unwrap_err().to_string().contains("have: pinch, power, precision, wrap"));
 }
 
 #[test]

@@ -160,8 +160,8 @@ fn assert_samples_inside(seen: &[(Side, Vec<f64>)]) {
 }
 
 /// `arm.reach_grasp` on the simulated arms: the right hand to the precision grasp on the lid of
-/// the jar the simulated person presents, then back to rest; every joint state inside the
-/// limits and the box.
+/// the jar the simulated person presents, back to rest, again, and then `arm.handover` of the
+/// jar to the left hand; every joint state inside the limits and the box.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
     let port = port();
@@ -192,9 +192,24 @@ async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
     let r = client.call::<wire::ReachGrasp>(&goal, opts.clone()).await.unwrap();
     assert!(r.joint_error_rad <= 0.02 && r.tool_error_m < 0.02, "{r:?}");
     client
-        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts)
+        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts.clone())
         .await
         .unwrap();
+    // Again, then the jar (where the lid says it is) into the left hand's wrap grasp, at the
+    // pose the flexible search finds: both simulated arms move there.
+    client.call::<wire::ReachGrasp>(&goal, opts.clone()).await.unwrap();
+    let handover = wire::HandoverGoal {
+        holder: ArmSide::Right,
+        object: "jar".into(),
+        mode: wire::HandoverKind::Flexible,
+        grasp: "wrap".into(),
+        grasp_point_m: None,
+        speed_scale: None,
+    };
+    let h = client.call::<wire::Handover>(&handover, opts).await.unwrap();
+    for m in [&h.holder, &h.receiver] {
+        assert!(m.joint_error_rad <= 0.02 && m.tool_error_m < 0.02, "{h:?}");
+    }
     assert_samples_inside(&samples.lock().unwrap());
 }
 
@@ -295,7 +310,10 @@ async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
     assert_eq!(e.kind(), "rejected", "{e}");
     assert!(e.to_string().contains("unreachable: no hand-over pose holds (1 tried): 1 x "), "{e}");
     let e = client
-        .call::<wire::Handover>(&wire::HandoverGoal { grasp: "grip".into(), ..handover }, opts.clone())
+        .call::<wire::Handover>(
+            &wire::HandoverGoal { grasp: "grip".into(), ..handover.clone() },
+            opts.clone(),
+        )
         .await
         .unwrap_err();
     assert_eq!(e.kind(), "bad_goal", "{e}");
@@ -308,10 +326,33 @@ async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
         .unwrap_err();
     assert_eq!(e.kind(), "rejected", "{e}");
     assert!(e.to_string().contains("unreachable: no joint configuration reaches the grasp"), "{e}");
-    client
-        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(1.0) }, opts)
-        .await
-        .unwrap();
+
+    // The left hand's wrap grasp, the jar where the flexible search puts it: both arms move,
+    // and end with the hands in the relative pose of the two grasps.
+    let wrap = wire::HandoverGoal { grasp: "wrap".into(), mode: wire::HandoverKind::Flexible, ..handover };
+    let before = cell.arm(Side::Right).chain.fk(&r.q_rad);
+    let h = client.call::<wire::Handover>(&wrap, opts.clone()).await.unwrap();
+    assert_eq!(h.mode, wire::HandoverKind::Flexible);
+    assert!(h.holder.tool_error_m < 1e-3 && h.receiver.tool_error_m < 1e-3, "{h:?}");
+    let right = cell.arm(Side::Right).chain.fk(&h.holder.q_rad);
+    let left = cell.arm(Side::Left).chain.fk(&h.receiver.q_rad);
+    let proto = grasps.prototypes.iter().find(|g| g.name == "wrap").unwrap();
+    let jar_from_left = Translation3::new(0.0, 0.0, 0.045)
+        * proto.palm_from_object.inverse()
+        * cell.palm_from_grasp(Side::Left);
+    let right_from_jar = before.inverse() * world_from_jar;
+    let want = right_from_jar * jar_from_left;
+    let half_turn = right_from_jar
+        * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+        * jar_from_left;
+    let got = right.inverse() * left;
+    let off = |w: &Isometry3<f64>| {
+        ((got.translation.vector - w.translation.vector).norm(), got.rotation.angle_to(&w.rotation))
+    };
+    let (d, a) = if off(&want).0 < off(&half_turn).0 { off(&want) } else { off(&half_turn) };
+    assert!(d < 2e-3 && a < 0.01, "the hands {d} m and {a} rad off the two grasps' relative pose");
+    cell.check(Side::Right, &h.holder.q_rad, &h.receiver.q_rad).unwrap();
+    cell.check(Side::Left, &h.receiver.q_rad, &h.holder.q_rad).unwrap();
 }
 
 /// A commander that dies mid-motion (SIGKILL of `ambidex arm move-joints`) leaves the simulated
