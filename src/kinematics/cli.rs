@@ -9,7 +9,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector
 use super::budget_clock::BudgetClock;
 use super::cell::{Cell, Side};
 use super::chain::SerialChain;
-use super::handover::{FlexibleSearch, HandoverMode};
+use super::handover::HandoverMode;
 use super::ik::{IkConfig, IkSolver, IkStatus, IkTarget};
 use super::reach_map::{self, ReachMapConfig};
 use super::symmetry::Strategy;
@@ -46,7 +46,7 @@ pub struct ReachMapArgs {
     #[arg(long, value_enum)]
     pub handover: Option<HandoverMode>,
     /// The left hand's grasp prototype of skills/grasps.yaml for the hand-over.
-    #[arg(long, default_value = "power")]
+    #[arg(long, default_value = "wrap")]
     pub receiver_grasp: String,
     /// Where on the jar (its frame, m) the prototype's object frame goes: the body's centre.
     #[arg(long, value_delimiter = ',', default_value = "0,0,0.045")]
@@ -154,33 +154,20 @@ fn reach_map_cmd(a: ReachMapArgs) -> anyhow::Result<i32> {
         Some(mode) => {
             let path = crate::assets::root().join(crate::hand::grasp::GRASPS_FILE);
             let grasps = crate::hand::grasp::GraspSet::load(&path)?;
-            let proto = grasps.prototypes.iter().find(|p| p.name == a.receiver_grasp).ok_or_else(|| {
-                anyhow::anyhow!("no grasp prototype `{}` in {}", a.receiver_grasp, path.display())
-            })?;
-            // The right hand closed on the lid (the precision prototype's target), the left
-            // open in its prototype's pre-shape.
-            let holding = grasps
-                .prototypes
-                .iter()
-                .find(|p| p.name == "precision")
-                .ok_or_else(|| anyhow::anyhow!("no grasp prototype `precision` in {}", path.display()))?;
-            let names: Vec<String> =
-                crate::kinematics::shadow_hand::JOINT_NAMES.iter().map(|n| n.to_string()).collect();
-            let mut hands = crate::arm::scene::SceneInputs::new(nalgebra::Isometry3::identity());
-            hands.hand_seen(Side::Right, &names, &holding.target.q_rad);
-            hands.hand_seen(Side::Left, &names, &proto.pre_shape.q_rad);
             let [x, y, z] = <[f64; 3]>::try_from(a.receiver_grasp_point.as_slice())
                 .map_err(|_| anyhow::anyhow!("--receiver-grasp-point takes x,y,z (m)"))?;
-            Some(reach_map::HandoverCheck {
+            let located = |e: crate::hand::HandError| anyhow::anyhow!("{e} (in {})", path.display());
+            let receiving = grasps.get(&a.receiver_grasp).map_err(located)?;
+            // The right hand closed on the lid, the left open in its prototype's pre-shape.
+            let holding = grasps.get("precision").map_err(located)?;
+            Some(reach_map::HandoverCheck::new(
+                &cell,
                 mode,
-                jar_from_receiver_tool: nalgebra::Translation3::new(x, y, z)
-                    * proto.palm_from_object.inverse()
-                    * cell.palm_from_grasp(Side::Left),
-                // The oval jar is the same turned half a turn.
-                receiver_turns_rad: vec![0.0, std::f64::consts::PI],
-                search: FlexibleSearch::default(),
-                scene: hands.scene(&cell),
-            })
+                &receiving.palm_from_object,
+                [x, y, z],
+                &holding.target.q_rad,
+                &receiving.pre_shape.q_rad,
+            ))
         }
     };
     let cfg = ReachMapConfig { seed: a.seed, handover, ..ReachMapConfig::default() };

@@ -49,6 +49,37 @@ pub struct HandoverCheck {
     pub scene: super::cell::SceneState,
 }
 
+impl HandoverCheck {
+    /// The left hand takes the jar with a prototype whose object frame is `palm_from_object`
+    /// (its palm frame), put at `grasp_point_m` of the jar; the hands' postures (24 joints in
+    /// the canonical order of [`super::shadow_hand::JOINT_NAMES`]) are `holding_q` for the
+    /// right, closed on the lid, and `receiving_q` for the left, open.
+    pub fn new(
+        cell: &Cell,
+        mode: HandoverMode,
+        palm_from_object: &Isometry3<f64>,
+        grasp_point_m: [f64; 3],
+        holding_q: &[f64],
+        receiving_q: &[f64],
+    ) -> Self {
+        let [x, y, z] = grasp_point_m;
+        let scene = super::cell::SceneState {
+            hand_q: [cell.hand_q(Side::Right, holding_q), cell.hand_q(Side::Left, receiving_q)],
+            ..Default::default()
+        };
+        HandoverCheck {
+            mode,
+            jar_from_receiver_tool: Translation3::new(x, y, z)
+                * palm_from_object.inverse()
+                * cell.palm_from_grasp(Side::Left),
+            // The oval jar is the same turned half a turn.
+            receiver_turns_rad: vec![0.0, std::f64::consts::PI],
+            search: FlexibleSearch::default(),
+            scene,
+        }
+    }
+}
+
 impl Default for ReachMapConfig {
     fn default() -> Self {
         let grid = |a: f64, n: usize, step: f64| (0..n).map(|i| a + step * i as f64).collect();
@@ -98,7 +129,6 @@ pub struct ReachMap {
 struct Candidate {
     pick_ok: bool,
     handover_ok: bool,
-    quality: f64,
     failure: Option<String>,
     angle_rad: f64,
 }
@@ -154,6 +184,13 @@ pub fn run(cell: &Cell, strategy: Strategy, cfg: &ReachMapConfig) -> ReachMap {
     let n_rot = (360.0 / cfg.rotation_step_deg).round().max(1.0) as usize;
     let mut poses = Vec::new();
     let mut pose_index = 0u64;
+    // With both arms, the hand-over depends on the pick only through the grasp's turn about
+    // the jar's axis (the jar is held by its lid the same way wherever it was picked; only the
+    // IK's seed, the pick's joints, differs). A flexible search that finds nothing has tried
+    // every candidate from two seeds each: its failure is kept per degree of that turn and not
+    // searched again (a success ends its search early, and is not kept).
+    let flexible = cfg.handover.as_ref().is_some_and(|h| h.mode == HandoverMode::Flexible);
+    let mut handovers: std::collections::HashMap<i64, Result<(), String>> = Default::default();
     for &x in &cfg.xs_m {
         for &y in &cfg.ys_m {
             for &z in &cfg.heights_m {
@@ -180,41 +217,65 @@ pub fn run(cell: &Cell, strategy: Strategy, cfg: &ReachMapConfig) -> ReachMap {
                                 .collect()
                         }
                     };
-                    let mut best: Option<Candidate> = None;
+                    // Every candidate's pick, then the hand-over of the picks from the best
+                    // quality down, until one holds: the same choice as judging them all and
+                    // preferring pick + hand-over, then quality (a flexible search is costly).
+                    let mut picks = Vec::new();
+                    let mut pick_failure = None;
                     for (k, world_from_object) in frames.iter().enumerate() {
                         solver.reseed(cfg.seed ^ (pose_index << 8) ^ k as u64);
                         let world_from_tool = world_from_object * object_from_tool;
-                        let c = evaluate(
-                            cell,
-                            [&mut solver, &mut left_solver],
-                            &world_from_tool,
-                            &world_from_jar,
-                            &world_from_handover_jar,
-                            &rest,
-                            &left_rest,
-                            cfg.handover.as_ref(),
-                        );
-                        let c = Candidate {
-                            angle_rad: {
+                        match pick(cell, &mut solver, &world_from_tool, &rest, &left_rest) {
+                            Ok((q, quality)) => {
                                 let rel = world_from_jar.inverse() * world_from_object;
-                                rel.rotation.euler_angles().2
-                            },
-                            ..c
-                        };
-                        let key = |c: &Candidate| (c.pick_ok as u8 + c.handover_ok as u8, c.quality);
-                        let better = match &best {
-                            None => true,
-                            Some(b) => {
-                                let (ka, qa) = key(&c);
-                                let (kb, qb) = key(b);
-                                ka > kb || (ka == kb && qa > qb)
+                                picks.push((k, world_from_tool, q, quality, rel.rotation.euler_angles().2));
                             }
-                        };
-                        if better {
-                            best = Some(c);
+                            Err(why) => {
+                                pick_failure.get_or_insert(why);
+                            }
                         }
                     }
-                    let best = best.expect("at least one candidate");
+                    picks.sort_by(|a, b| b.3.total_cmp(&a.3));
+                    let mut best: Option<Candidate> = None;
+                    for (k, world_from_tool, q, _, angle_rad) in &picks {
+                        let turn_deg = angle_rad.to_degrees().round() as i64;
+                        let known = handovers.get(&turn_deg).cloned();
+                        let held = known.unwrap_or_else(|| {
+                            solver.reseed(cfg.seed ^ (pose_index << 8) ^ (0x80 | *k as u64));
+                            handover(
+                                cell,
+                                [&mut solver, &mut left_solver],
+                                world_from_tool,
+                                &world_from_jar,
+                                &world_from_handover_jar,
+                                q,
+                                &left_rest,
+                                cfg.handover.as_ref(),
+                            )
+                        });
+                        if flexible && held.is_err() {
+                            handovers.insert(turn_deg, held.clone());
+                        }
+                        let c = Candidate {
+                            pick_ok: true,
+                            handover_ok: held.is_ok(),
+                            failure: held.err(),
+                            angle_rad: *angle_rad,
+                        };
+                        let done = c.handover_ok;
+                        if done || best.is_none() {
+                            best = Some(c);
+                        }
+                        if done {
+                            break;
+                        }
+                    }
+                    let best = best.unwrap_or(Candidate {
+                        pick_ok: false,
+                        handover_ok: false,
+                        failure: pick_failure,
+                        angle_rad: 0.0,
+                    });
                     poses.push(PoseOutcome {
                         x_m: x,
                         y_m: y,
@@ -233,34 +294,40 @@ pub fn run(cell: &Cell, strategy: Strategy, cfg: &ReachMapConfig) -> ReachMap {
     summarize(strategy, poses, cfg.xs_m.len() * cfg.ys_m.len(), cfg.heights_m.len(), n_rot)
 }
 
+/// The right arm's pick of the lid at `world_from_tool` from rest: its joints and quality.
+fn pick(
+    cell: &Cell,
+    solver: &mut IkSolver,
+    world_from_tool: &Isometry3<f64>,
+    rest: &[f64],
+    left_rest: &[f64],
+) -> Result<(Vec<f64>, f64), String> {
+    let pick = match solver.solve(&IkTarget::Pose(*world_from_tool), rest) {
+        Ok(r) if r.status == IkStatus::Converged => r,
+        Ok(r) => return Err(format!("pick: ik {:?}", r.status).to_lowercase()),
+        Err(e) => return Err(format!("pick: {e}")),
+    };
+    if let Err(why) = cell.check(Side::Right, &pick.q, left_rest) {
+        return Err(format!("pick: {why:?}"));
+    }
+    let quality = quality(cell, &pick.q);
+    Ok((pick.q, quality))
+}
+
+/// The hand-over of the jar picked with `world_from_tool` (at `pick_q`): with both arms
+/// (`both_arms`), else the right arm alone at the fixed pose, the left at rest.
 #[allow(clippy::too_many_arguments)]
-fn evaluate(
+fn handover(
     cell: &Cell,
     solvers: [&mut IkSolver; 2],
     world_from_tool: &Isometry3<f64>,
     world_from_jar: &Isometry3<f64>,
     world_from_handover_jar: &Isometry3<f64>,
-    rest: &[f64],
+    pick_q: &[f64],
     left_rest: &[f64],
     both_arms: Option<&HandoverCheck>,
-) -> Candidate {
+) -> Result<(), String> {
     let [solver, left_solver] = solvers;
-    let fail = |why: String| Candidate {
-        pick_ok: false,
-        handover_ok: false,
-        quality: f64::NEG_INFINITY,
-        failure: Some(why),
-        angle_rad: 0.0,
-    };
-    let pick = match solver.solve(&IkTarget::Pose(*world_from_tool), rest) {
-        Ok(r) if r.status == IkStatus::Converged => r,
-        Ok(r) => return fail(format!("pick: ik {:?}", r.status).to_lowercase()),
-        Err(e) => return fail(format!("pick: {e}")),
-    };
-    if let Err(why) = cell.check(Side::Right, &pick.q, left_rest) {
-        return fail(format!("pick: {why:?}"));
-    }
-    let quality = quality(cell, &pick.q);
     let jar_from_tool = world_from_jar.inverse() * world_from_tool;
     if let Some(h) = both_arms {
         let grasps = HandoverGrasps {
@@ -269,32 +336,27 @@ fn evaluate(
             object_from_receiver_tool: h.jar_from_receiver_tool,
             receiver_turns_rad: h.receiver_turns_rad.clone(),
         };
-        let r = handover::solve(
+        return handover::solve(
             cell,
             &h.scene,
             [solver, left_solver],
             &grasps,
             h.mode,
             &h.search,
-            &pick.q,
+            pick_q,
             left_rest,
-        );
-        let (handover_ok, failure) = match r {
-            Ok(_) => (true, None),
-            Err(e) => (false, Some(format!("handover: {e}"))),
-        };
-        return Candidate { pick_ok: true, handover_ok, quality, failure, angle_rad: 0.0 };
+        )
+        .map(|_| ())
+        .map_err(|e| format!("handover: {e}"));
     }
     let handover_tool = world_from_handover_jar * jar_from_tool;
-    let (handover_ok, failure) = match solver.solve(&IkTarget::Pose(handover_tool), &pick.q) {
-        Ok(r) if r.status == IkStatus::Converged => match cell.check(Side::Right, &r.q, left_rest) {
-            Ok(()) => (true, None),
-            Err(why) => (false, Some(format!("handover: {why:?}"))),
-        },
-        Ok(r) => (false, Some(format!("handover: ik {:?}", r.status).to_lowercase())),
-        Err(e) => (false, Some(format!("handover: {e}"))),
-    };
-    Candidate { pick_ok: true, handover_ok, quality, failure, angle_rad: 0.0 }
+    match solver.solve(&IkTarget::Pose(handover_tool), pick_q) {
+        Ok(r) if r.status == IkStatus::Converged => {
+            cell.check(Side::Right, &r.q, left_rest).map_err(|why| format!("handover: {why:?}"))
+        }
+        Ok(r) => Err(format!("handover: ik {:?}", r.status).to_lowercase()),
+        Err(e) => Err(format!("handover: {e}")),
+    }
 }
 
 fn summarize(

@@ -158,3 +158,70 @@ fn cell_sees_the_hand_hitting_its_own_upper_arm() {
         "no hand / upper-arm collision found: {hits:?}"
     );
 }
+
+/// Both arms at the hand-over, the left taking the jar with the `wrap` prototype: the flexible
+/// search holds wherever the fixed pose does (that pose is its first candidate) and more, and
+/// every pose that does not hold says why.
+#[test]
+fn the_flexible_hand_over_holds_where_the_fixed_one_does_and_more() {
+    use ambidex::hand::grasp::GraspSet;
+    use ambidex::kinematics::handover::HandoverMode;
+    let cell = Cell::load(root()).unwrap();
+    let grasps = GraspSet::load(&root().join("skills/grasps.yaml")).unwrap();
+    let (wrap, precision) = (grasps.get("wrap").unwrap(), grasps.get("precision").unwrap());
+    let check = |mode| {
+        reach_map::HandoverCheck::new(
+            &cell,
+            mode,
+            &wrap.palm_from_object,
+            [0.0, 0.0, 0.045],
+            &precision.target.q_rad,
+            &wrap.pre_shape.q_rad,
+        )
+    };
+    let cfg = |mode| ReachMapConfig {
+        xs_m: vec![0.75],
+        ys_m: vec![-0.75],
+        heights_m: vec![0.15],
+        rotation_step_deg: 60.0,
+        search_steps: 12,
+        ik_timeout: Duration::from_secs(30),
+        ik_max_restarts: 3,
+        handover: Some(check(mode)),
+        ..ReachMapConfig::default()
+    };
+    let fixed = reach_map::run(&cell, Strategy::Search, &cfg(HandoverMode::Fixed));
+    let flexible = reach_map::run(&cell, Strategy::Search, &cfg(HandoverMode::Flexible));
+    assert_eq!((fixed.total, flexible.total), (6, 6));
+    for (a, b) in fixed.poses.iter().zip(&flexible.poses) {
+        assert!(!a.handover_ok || b.handover_ok, "fixed held, flexible not: {a:?} vs {b:?}");
+        for p in [a, b] {
+            assert_eq!(p.handover_ok, p.failure.is_none(), "{p:?}");
+        }
+    }
+    assert!(
+        flexible.handover_ok > fixed.handover_ok,
+        "fixed {} flexible {}",
+        fixed.handover_ok,
+        flexible.handover_ok
+    );
+    // Where the fixed pose fails because the right hand's fingers (on the lid) meet the left
+    // palm, the grasps put the hands there wherever the jar goes: with that one turn of the
+    // left hand's grasp, the flexible search stops at its first candidate and says so.
+    let one_turn = |mode| {
+        let mut c = cfg(mode);
+        c.handover.as_mut().unwrap().receiver_turns_rad = vec![0.0];
+        c
+    };
+    let fixed = reach_map::run(&cell, Strategy::Search, &one_turn(HandoverMode::Fixed));
+    let flexible = reach_map::run(&cell, Strategy::Search, &one_turn(HandoverMode::Flexible));
+    let mut hands = 0;
+    for (a, b) in fixed.poses.iter().zip(&flexible.poses) {
+        if a.failure.as_deref().is_some_and(|f| f.contains("right_") && f.contains("`left_palm`")) {
+            let f = b.failure.as_deref().unwrap_or_default();
+            assert!(f.contains("(1 tried)") && f.contains("wherever the object is"), "{f}");
+            hands += 1;
+        }
+    }
+    assert!(hands > 0, "{:?}", fixed.poses);
+}
