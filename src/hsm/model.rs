@@ -202,6 +202,8 @@ pub struct Invoke {
     /// Goal arguments: literals, or expressions written as `"=EXPR"`.
     pub with: Vec<(String, Pos, ValueSpec)>,
     pub timeout_ms: Option<u64>,
+    /// The node to ask (e.g. `hand/right`), when several serve the skill; default: any.
+    pub node: Option<String>,
 }
 
 impl Chart {

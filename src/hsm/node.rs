@@ -178,7 +178,7 @@ impl BusSkillRunner {
 }
 
 impl SkillRunner for BusSkillRunner {
-    fn start(&mut self, invoke_id: &str, skill: &str, args: &serde_json::Value) {
+    fn start(&mut self, invoke_id: &str, skill: &str, node: Option<&str>, args: &serde_json::Value) {
         let events = self.events.clone();
         let error = move |id: &str, kind: &str, message: String| {
             let _ = events.send(Event::with_data(
@@ -205,6 +205,7 @@ impl SkillRunner for BusSkillRunner {
         let skill = skill.to_string();
         let bus = self.client_bus.clone();
         let discover = self.discover;
+        let opts = CallOptions { node: node.map(str::to_string), ..CallOptions::default() };
         tokio::spawn(async move {
             // A node that is starting up may not be known yet: give it a moment to appear.
             if let Ok(false) = crate::bus::presence::wait_for_skill(&bus, &skill, discover).await {
@@ -213,7 +214,7 @@ impl SkillRunner for BusSkillRunner {
                 error(&id, e.kind(), format!("{e} (waited {discover:?})"));
                 return;
             }
-            let mut goal = match client.start_raw(&skill, goal, CallOptions::default()).await {
+            let mut goal = match client.start_raw(&skill, goal, opts).await {
                 Ok(g) => g,
                 Err(e) => {
                     error(&id, e.kind(), e.to_string());

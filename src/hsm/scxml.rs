@@ -5,7 +5,7 @@
 //! elements `<state> <parallel> <final> <history> <initial> <transition> <onentry> <onexit>
 //! <datamodel>/<data> <raise> <send> (event, target, delay/delayexpr, id, <param>) <cancel>
 //! <log> <assign> <if>/<elseif>/<else>`, plus ambidex's `<invoke type="ambidex:skill"
-//! src="SKILL">` with `<param>`s and `ambidex:timeout`, and `<ambidex:say>`.
+//! src="SKILL">` with `<param>`s, `ambidex:timeout` and `ambidex:node`, and `<ambidex:say>`.
 //! Export writes the same subset; `after:` becomes a delayed `<send>` on entry, cancelled on
 //! exit, so the exported document runs the same in any SCXML 1.0 processor.
 
@@ -354,7 +354,8 @@ impl Importer<'_> {
             with.push((name.to_string(), p.pos, spec));
         }
         let timeout_ms = el.attr("timeout").and_then(|t| parse_duration_ms(t).ok());
-        Some(Invoke { pos: el.pos, id, skill, skill_pos: el.pos, with, timeout_ms })
+        let node = el.attr("node").map(str::to_string);
+        Some(Invoke { pos: el.pos, id, skill, skill_pos: el.pos, with, timeout_ms, node })
     }
 
     fn expr(&mut self, src: &str, pos: Pos, what: &str) -> Option<Expr> {
@@ -631,6 +632,9 @@ fn export_state(c: &Chart, s: StateIdx, depth: usize, o: &mut String) {
         ));
         if let Some(t) = i.timeout_ms {
             o.push_str(&format!(" ambidex:timeout=\"{}\"", format_duration_ms(t)));
+        }
+        if let Some(n) = &i.node {
+            o.push_str(&format!(" ambidex:node=\"{}\"", esc(n)));
         }
         o.push_str(">\n");
         for (k, _, v) in &i.with {

@@ -238,8 +238,9 @@ impl SimSkillRunner {
 }
 
 impl SkillRunner for SimSkillRunner {
-    fn start(&mut self, invoke_id: &str, skill: &str, args: &serde_json::Value) {
-        self.calls.push(format!("start {invoke_id} {skill} {args}"));
+    fn start(&mut self, invoke_id: &str, skill: &str, node: Option<&str>, args: &serde_json::Value) {
+        let on = node.map(|n| format!(" on {n}")).unwrap_or_default();
+        self.calls.push(format!("start {invoke_id} {skill}{on} {args}"));
         let mut run = SkillRun::default().state_machine();
         run.handle(&RunEvent::Start);
         self.runs.insert(invoke_id.to_string(), run);

@@ -27,7 +27,7 @@ const STATE_KEYS: &[&str] = &[
 ];
 const HISTORY_KEYS: &[&str] = &["history", "target", "actions", "description"];
 const TRANSITION_KEYS: &[&str] = &["target", "guard", "actions", "type"];
-const INVOKE_KEYS: &[&str] = &["id", "skill", "with", "timeout"];
+const INVOKE_KEYS: &[&str] = &["id", "skill", "with", "timeout", "node"];
 const ACTION_KEYS: &[&str] = &["raise", "send", "cancel", "assign", "log", "say", "if"];
 const SEND_KEYS: &[&str] = &["event", "target", "delay", "delayexpr", "id", "data"];
 
@@ -478,6 +478,7 @@ impl Loader<'_> {
             skill_pos: n.pos,
             with: Vec::new(),
             timeout_ms: None,
+            node: None,
         };
         for (k, v) in m {
             let Some(key) = self.key(k) else { continue };
@@ -513,6 +514,7 @@ impl Loader<'_> {
                     }
                 }
                 "timeout" => inv.timeout_ms = self.duration(v, "`timeout`"),
+                "node" => inv.node = self.string(v, "invoke `node`"),
                 _ => self.unknown_key(k, INVOKE_KEYS, "`invoke`"),
             }
         }

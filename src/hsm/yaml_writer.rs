@@ -299,6 +299,9 @@ fn state(c: &Chart, s: StateIdx) -> Y {
                 if let Some(t) = i.timeout_ms {
                     im.insert("timeout".into(), json!(format_duration_ms(t)));
                 }
+                if let Some(n) = &i.node {
+                    im.insert("node".into(), json!(n));
+                }
                 Value::Object(im)
             })
             .collect();

@@ -152,3 +152,24 @@ fn final_outcomes_round_trip() {
         "{e}"
     );
 }
+
+/// An invoke's `node` (which of several servers to ask) survives SCXML and YAML round trips.
+#[test]
+fn an_invokes_node_round_trips() {
+    let src = "statechart: two_hands\ninitial: close\nstates:\n  close:\n    invoke: { skill: hand.grasp, with: { prototype: wrap }, node: hand/left }\n    on_done: done\n  done: { final: success }\n";
+    let chart = load_str(src, "n.yaml", SourceFormat::Yaml, None).unwrap_or_else(|e| panic!("{e}")).chart;
+    let node =
+        |c: &Chart| c.states.iter().flat_map(|s| &s.invokes).map(|i| i.node.clone()).collect::<Vec<_>>();
+    assert_eq!(node(&chart), vec![Some("hand/left".to_string())]);
+    let xml = scxml::export(&chart);
+    let back =
+        load_str(&xml, "n.scxml", SourceFormat::Scxml, None).unwrap_or_else(|e| panic!("{e}\n{xml}")).chart;
+    assert_eq!(node(&back), node(&chart), "{xml}");
+    let yaml = to_yaml(&chart);
+    let back =
+        load_str(&yaml, "w.yaml", SourceFormat::Yaml, None).unwrap_or_else(|e| panic!("{e}\n{yaml}")).chart;
+    assert_eq!(node(&back), node(&chart), "{yaml}");
+    let bad = src.replace("node: hand/left", "nodes: hand/left");
+    let e = load_str(&bad, "b.yaml", SourceFormat::Yaml, None).unwrap_err().to_string();
+    assert!(e.contains("nodes") && e.contains("node"), "{e}");
+}

@@ -10,7 +10,7 @@ struct Recorder {
     calls: Vec<String>,
 }
 impl SkillRunner for Recorder {
-    fn start(&mut self, id: &str, skill: &str, args: &serde_json::Value) {
+    fn start(&mut self, id: &str, skill: &str, _node: Option<&str>, args: &serde_json::Value) {
         self.calls.push(format!("start {id} {skill} {args}"));
     }
     fn cancel(&mut self, id: &str) {

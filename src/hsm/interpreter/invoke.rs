@@ -32,7 +32,7 @@ impl Interpreter {
             }
         }
         let args = serde_json::Value::Object(args);
-        runner.start(&inv.id, &inv.skill, &args);
+        runner.start(&inv.id, &inv.skill, inv.node.as_deref(), &args);
         trace.actions.push(Effect::StartSkill { invoke_id: inv.id.clone(), skill: inv.skill.clone(), args });
         self.inv[i].active = true;
         if let Some(ms) = inv.timeout_ms {

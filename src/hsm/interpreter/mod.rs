@@ -39,14 +39,15 @@ use timers::{Timer, TimerKind};
 /// Starts and cancels skills for the interpreter. The lead's implementation talks to the bus;
 /// completion must come back later as an event `done.invoke.ID` / `error.invoke.ID`.
 pub trait SkillRunner {
-    fn start(&mut self, invoke_id: &str, skill: &str, args: &serde_json::Value);
+    /// Starts `skill` with the goal `args`, on `node` when the chart names one.
+    fn start(&mut self, invoke_id: &str, skill: &str, node: Option<&str>, args: &serde_json::Value);
     fn cancel(&mut self, invoke_id: &str);
 }
 
 /// A runner that does nothing (charts without skills, benchmarks).
 pub struct NoSkills;
 impl SkillRunner for NoSkills {
-    fn start(&mut self, _: &str, _: &str, _: &serde_json::Value) {}
+    fn start(&mut self, _: &str, _: &str, _: Option<&str>, _: &serde_json::Value) {}
     fn cancel(&mut self, _: &str) {}
 }
 
