@@ -334,9 +334,9 @@ mod tests {
         let script =
             Script::parse("skill s error after 1s\nskill s done after 2s {\"v\": 1}\n", "e").unwrap();
         let mut r = SimSkillRunner::new(&script);
-        r.start("a", "s", &serde_json::Value::Null);
-        r.start("b", "s", &serde_json::Value::Null);
-        r.start("c", "s", &serde_json::Value::Null);
+        r.start("a", "s", None, &serde_json::Value::Null);
+        r.start("b", "s", None, &serde_json::Value::Null);
+        r.start("c", "s", None, &serde_json::Value::Null);
         r.cancel("b");
         assert_eq!(r.next_due_ms(), Some(1000));
         let evs = r.take_due(10_000);
@@ -348,7 +348,7 @@ mod tests {
             ]
         );
         r.now_ms = 5000;
-        r.start("d", "other", &serde_json::Value::Null);
+        r.start("d", "other", None, &serde_json::Value::Null);
         assert_eq!(r.take_due(5999), vec![]);
         assert_eq!(r.take_due(6000), vec![Event::new("done.invoke.d")]);
     }
