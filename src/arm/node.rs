@@ -116,6 +116,10 @@ pub struct ArmArgs {
     /// Default fraction of the velocity limits (default 0.5).
     #[arg(long)]
     pub speed_scale: Option<f64>,
+    /// With the simulated world: stop a motion after this long without a joint state of the
+    /// arm (ms; default 300).
+    #[arg(long)]
+    pub deadman_ms: Option<u64>,
 }
 
 /// A driver of the cell's two arms: what a real arm's driver implements.
@@ -207,6 +211,9 @@ impl NodeKind for ArmNode {
     fn apply_args(a: ArmArgs, s: &mut ArmSettings) {
         if a.sim_world {
             s.backend = ArmBackendChoice::SimWorld;
+        }
+        if let Some(v) = a.deadman_ms {
+            s.deadman_ms = v;
         }
         if let Some(v) = a.control_hz {
             s.control_hz = v;
@@ -493,6 +500,9 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
         async move {
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+            if goal.pose.is_none() {
+                await_sighting(&s, &goal.object).await;
+            }
             let target = grasp_target(&s, &goal)?;
             {
                 let mut st = s.lock();
@@ -605,6 +615,7 @@ async fn handover(
     let point = grasp_point(goal.grasp_point_m, [0.0, 0.0, 0.045])?;
     let (object_from_receiver_tool, tool_palm_normal) =
         prototype_grasp(&prototype.palm_from_object, point, &s.cell.palm_from_grasp(receiver));
+    await_sighting(&s, &goal.object).await;
     let (world_from_object, holder_q, receiver_q) = {
         let st = s.lock();
         let seen = st.inputs.world_pose(&goal.object).ok_or_else(|| {
@@ -701,6 +712,19 @@ fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
     world_pose(&wire::WorldPose { position_m: goal.position_m, quaternion_xyzw: goal.quaternion_xyzw })
 }
 
+/// How long a goal waits for a first sighting of an object vision has not reported yet (a
+/// chart may start a reach on the first `vision.jar.visible` event, before the pose of the lid
+/// on it has arrived here).
+const FIRST_SIGHTING_WAIT: std::time::Duration = std::time::Duration::from_millis(1500);
+
+/// Waits up to [`FIRST_SIGHTING_WAIT`] until `object` has a pose.
+async fn await_sighting(s: &Server, object: &str) {
+    let until = tokio::time::Instant::now() + FIRST_SIGHTING_WAIT;
+    while s.lock().inputs.world_pose(object).is_none() && tokio::time::Instant::now() < until {
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    }
+}
+
 /// What `arm.reach_grasp` reaches: the object where the goal puts it or vision last saw it, the
 /// prototype's hand-object transform, the approach.
 fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, SkillFailure> {
@@ -709,8 +733,8 @@ fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, 
         Some(p) => world_pose(p)?,
         None => s.lock().inputs.world_pose(&goal.object).ok_or_else(|| {
             SkillFailure::rejected(format!(
-                "unreachable: `{}` has not been seen on vision/objects/{} and the goal gives no pose",
-                goal.object, goal.object
+                "unreachable: `{}` has not been seen on vision/objects/{} (waited {:?}) and the goal gives no pose",
+                goal.object, goal.object, FIRST_SIGHTING_WAIT
             ))
         })?,
     };

@@ -93,6 +93,11 @@ async fn kinematic_arms_move_refuse_and_cancel() {
     assert_eq!(s.stopped, vec![ArmSide::Right]);
 }
 
+/// The stale-joint-state deadman of the tests that are not about it: the debug build's
+/// simulated world, on a loaded 2-core machine, has gone 332 ms without a joint state
+/// (the default is 300 ms; `a_silent_world_trips_the_deadman_into_a_protective_stop` keeps it).
+const SLOW_SIM_DEADMAN_MS: &str = "1500";
+
 /// On the simulated world: every joint sample the simulated arms report during a reach and a
 /// retract is inside the joint limits and the security box; a goal in collision or outside the
 /// box is refused before the arm moves.
@@ -100,7 +105,7 @@ async fn kinematic_arms_move_refuse_and_cancel() {
 async fn simulated_arms_stay_within_limits_and_the_box() {
     let port = port();
     let _sim = spawn("arm2", port, &["node", "sim", "--camera-hz", "0"]);
-    let _arm = spawn("arm2", port, &["node", "arm", "--sim-world"]);
+    let _arm = spawn("arm2", port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
     let bus = bus("arm2", port).await;
     wait_skill(&bus, "arm.move_joints").await;
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
@@ -166,7 +171,7 @@ fn assert_samples_inside(seen: &[(Side, Vec<f64>)]) {
 async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
     let port = port();
     let _sim = spawn("arm6", port, &["node", "sim", "--camera-hz", "0"]);
-    let _arm = spawn("arm6", port, &["node", "arm", "--sim-world"]);
+    let _arm = spawn("arm6", port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
     let bus = bus("arm6", port).await;
     wait_skill(&bus, "arm.reach_grasp").await;
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
@@ -363,7 +368,7 @@ async fn a_killed_commander_leaves_the_arm_still_within_500_ms() {
     use std::time::Instant;
     let port = port();
     let _sim = spawn("arm4", port, &["node", "sim", "--camera-hz", "0"]);
-    let arm = spawn("arm4", port, &["node", "arm", "--sim-world"]);
+    let arm = spawn("arm4", port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
     let bus = bus("arm4", port).await;
     wait_skill(&bus, "arm.move_joints").await;
     type Seen = Arc<Mutex<Vec<(Instant, Vec<f64>)>>>;
