@@ -52,6 +52,9 @@ prototypes:
     palm_from_object: {xyz_m: [0.021, -0.061, 0.119], rpy_rad: [-1.5707963, 0.0, 0.0]}
     force_threshold_n: 1.0
     min_touching_fingers: 3
+    # A finger stopped at its first touch relaxes below the threshold on the simulated hand;
+    # 5 degrees further press each with 1.5-2.2 N on 2.5-3.4 cm lids (tests/hand/sim.rs).
+    squeeze_deg: 5
     object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}
   wrap:
     description: >-

@@ -127,3 +127,24 @@ fn hand_cycle_sim_reports_the_lid_turn() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("jar.lid_radius_m") && stderr.contains("0.05"), "{stderr}");
 }
+
+/// The precision prototype (`hand.grasp precision`) holds lids of 2.5, 3 and 3.4 cm on the
+/// simulated hand: thumb, index and middle each press with at least the threshold after the
+/// squeeze (without it, a finger that stopped at the first touch relaxes below it).
+#[test]
+fn the_precision_grasp_holds_lids_in_the_simulated_world() {
+    use ambidex::hand::grasp::{grasp, GraspSet};
+    let proto = GraspSet::load(&root().join("skills/grasps.yaml")).unwrap().get("precision").unwrap().clone();
+    assert!(proto.squeeze_rad > 0.0);
+    let model = HandModel::load(root().join(HAND)).unwrap();
+    let cfg = RoutineConfig::new(model.max_speed_rad_s);
+    for r in [0.025, 0.03, 0.034] {
+        let mut w = world_with_hand_over_lid(r);
+        w.run_until(0.1);
+        let mut hand = SimHand::new(&mut w, CAP_TURNING_HAND).unwrap();
+        let o = grasp(&mut hand, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
+        println!("lid {r} m: {:?}", o.forces_n);
+        assert!(o.success && o.touching.len() == 3, "lid {r} m: {o:?}");
+        assert!(o.forces_n.iter().all(|f| f.is_finite() && *f < 10.0), "lid {r} m: {o:?}");
+    }
+}
