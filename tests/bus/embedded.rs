@@ -72,3 +72,18 @@ async fn nodes_and_clients_share_one_session() {
     assert_eq!(client.call::<Echo>(&EchoGoal { seq: 8 }, CallOptions::default()).await.unwrap().seq, 8);
     ambidex::cell::stop_all(nodes.collect()).await;
 }
+
+/// The shipped cell files and launch files load, each node with its settings checked.
+#[test]
+fn shipped_cell_and_launch_files_load() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let jar = CellConfig::load(&root.join("config/cells/jar.yaml")).unwrap();
+    let names: Vec<String> = jar.nodes.iter().map(|n| n.name()).collect();
+    for want in ["sim", "vision", "arm", "hand/right", "hand/left", "speech", "hsm"] {
+        assert!(names.iter().any(|n| n == want), "{want} not in {names:?}");
+    }
+    CellConfig::load(&root.join("config/cell.yaml")).unwrap();
+    for launch in ["config/launch/cell.yaml", "config/launch/jar.yaml"] {
+        ambidex::launch::LaunchFile::load(&root.join(launch)).unwrap_or_else(|e| panic!("{launch}: {e}"));
+    }
+}

@@ -13,7 +13,10 @@ fn root() -> &'static Path {
 #[test]
 fn shipped_charts_check_against_the_catalogue() {
     let catalogue = node::catalogue_with(Some(&root().join("skills/catalogue.yaml")), true).unwrap();
-    let mut charts = vec![root().join("statecharts/adaptive_primitives.yaml")];
+    let mut charts = vec![
+        root().join("statecharts/adaptive_primitives.yaml"),
+        root().join("statecharts/jar_unscrew.yaml"),
+    ];
     for e in std::fs::read_dir(root().join("statecharts/examples")).unwrap() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "yaml") {

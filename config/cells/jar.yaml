@@ -1,0 +1,38 @@
+# The jar-unscrew cell: the simulated world (a person presents the jar), marker vision on its
+# camera's pixels, the robot server for both arms, both Shadow hands, speech, and the chart
+# that drives them (statecharts/jar_unscrew.yaml). `ambidex node KIND --cell-config
+# config/cells/jar.yaml` runs one of them; config/launch/jar.yaml runs each as a process.
+cell: jar
+description: The jar-unscrew task of the seed, simulated.
+nodes:
+  - kind: sim
+    settings:
+      scenario: config/scenarios/handover.yaml
+      lockstep: false
+      camera_hz: 10
+  - kind: vision
+    settings:
+      source: bus
+  - kind: arm
+    settings:
+      backend: sim_world
+      # The precision grasp needs the hand within a few millimetres of the lid: settle to
+      # 4 mrad (about 2.4 mm at the hand), not the default 20 mrad.
+      settle_rad: 0.004
+  - kind: hand
+    name: hand/right
+    settings:
+      side: right
+      backend: sim_world
+  - kind: hand
+    name: hand/left
+    settings:
+      side: left
+      backend: sim_world
+  - kind: speech
+    settings:
+      output: wav
+      realtime: true
+  - kind: hsm
+    settings:
+      chart: statecharts/jar_unscrew.yaml

@@ -1,0 +1,166 @@
+statechart: jar_unscrew
+version: 1
+description: >-
+  The jar-unscrew task of the seed (bimanual-jar-opening, Secs. I and VI): a person hands the
+  jar over; the right hand takes it by the lid, passes it to the left hand at a hand-over pose,
+  grasps the lid again where vision now sees it, unscrews it by cycling the finger manifold and
+  lifts it off. The robot speaks when it cannot see the jar, and ends every failure in a named
+  state with a spoken reason.
+data:
+  tries: 0
+  max_tries: 2
+  cycles: 0
+  max_cycles: 8
+  reason: "''"
+states:
+  greet:
+    entry: [ { say: "Hello. Please hand me the jar." } ]
+    always: wait_for_jar
+
+  # 1. Wait until vision sees the jar in the person's hand.
+  wait_for_jar:
+    on:
+      vision.jar.visible: take_jar
+    after:
+      10s: { target: wait_for_jar, actions: [ { say: "I cannot see the jar. Please hold it up in front of me." } ] }
+
+  # 2. The right hand takes the jar by its lid. Vision watches the jar while the arm reaches:
+  #    lost, the robot says so and waits; moved, it says so and plans the reach again.
+  take_jar:
+    initial: reach_lid
+    entry:
+      - { assign: { tries: "tries + 1" } }
+      - { send: { event: reaching, target: vision, data: { object: "'jar'", reaching: true } } }
+    exit:
+      - { send: { event: reaching, target: vision, data: { object: "'jar'", reaching: false } } }
+    on:
+      done.state.take_jar: wait_let_go
+      vision.jar.lost: { target: jar_lost }
+      vision.jar.moved:
+        - { guard: "tries < max_tries", target: take_jar, actions: [ { say: "The jar moved. Let me look again." } ] }
+        - { target: failed_moving, actions: [ { assign: { reason: "'the jar kept moving'" } } ] }
+    states:
+      reach_lid:
+        invoke:
+          skill: arm.reach_grasp
+          with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: eq1 }
+          timeout: 60s
+        on_done: grasp_lid
+        on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+      grasp_lid:
+        invoke:
+          skill: hand.grasp
+          node: hand/right
+          with: { prototype: precision }
+          timeout: 20s
+        on_done: holding_lid
+        on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      holding_lid: { final: true }
+
+  jar_lost:
+    entry: [ { say: "I cannot see the jar any more. I will wait." } ]
+    on:
+      vision.jar.visible: take_jar
+    after:
+      20s: { target: failed_lost, actions: [ { assign: { reason: "'the jar stayed out of sight'" } } ] }
+
+  # 3. The person lets go once the hand holds.
+  wait_let_go:
+    entry: [ { say: "I have it. You can let go." } ]
+    after:
+      2s: handover
+
+  # 4. Both arms to the hand-over; the left hand takes the body; the right opens and retracts.
+  handover:
+    invoke:
+      skill: arm.handover
+      with: { holder: right, object: jar, mode: flexible, grasp: wrap }
+      timeout: 90s
+    on_done: grasp_body
+    on_error: { target: failed_handover, actions: [ { assign: { reason: "event.data.error" } } ] }
+  grasp_body:
+    invoke:
+      skill: hand.grasp
+      node: hand/left
+      with: { prototype: wrap }
+      timeout: 20s
+    on_done: release_lid
+    on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+  release_lid:
+    invoke:
+      skill: hand.open
+      node: hand/right
+      with: { prototype: precision }
+      timeout: 20s
+    on_done: retract_right
+    on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+  retract_right:
+    invoke:
+      skill: arm.retract
+      with: { side: right }
+      timeout: 60s
+    on_done: relocalise
+    on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+
+  # 5. Vision localises the lid again (the hand-over moved it); the right hand grasps it there.
+  relocalise:
+    after:
+      1s: regrasp_lid
+  regrasp_lid:
+    invoke:
+      skill: arm.reach_grasp
+      with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: eq1 }
+      timeout: 60s
+    on_done: close_on_lid
+    on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+  close_on_lid:
+    invoke:
+      skill: hand.grasp
+      node: hand/right
+      with: { prototype: precision }
+      timeout: 20s
+    on_done: unscrew
+    on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+
+  # 6. Unscrew by cycling the manifold, then lift the lid off.
+  unscrew:
+    entry: [ { assign: { cycles: "cycles + 1" } } ]
+    invoke:
+      skill: hand.ukr_cycle
+      node: hand/right
+      with: { radius_m: 0.034, speed: 0.2, cycles: 1 }
+      timeout: 30s
+    on_done:
+      - { guard: "cycles < max_cycles", target: unscrew }
+      - { target: lift }
+    on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+  lift:
+    invoke:
+      skill: arm.retract
+      with: { side: right }
+      timeout: 60s
+    on_done: opened
+    on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+
+  opened:
+    entry: [ { say: "The jar is open." } ]
+    final: success
+
+  failed_reach:
+    entry: [ { say: "I cannot reach the lid." }, { log: { label: reason, expr: reason } } ]
+    final: failure
+  failed_grasp:
+    entry: [ { say: "I could not grasp it." }, { log: { label: reason, expr: reason } } ]
+    final: failure
+  failed_handover:
+    entry: [ { say: "I cannot pass the jar to my other hand." }, { log: { label: reason, expr: reason } } ]
+    final: failure
+  failed_moving:
+    entry: [ { say: "The jar keeps moving. Please hold it still." }, { log: { label: reason, expr: reason } } ]
+    final: failure
+  failed_lost:
+    entry: [ { say: "I lost sight of the jar." }, { log: { label: reason, expr: reason } } ]
+    final: failure
+  failed_unscrew:
+    entry: [ { say: "I could not open the jar." }, { log: { label: reason, expr: reason } } ]
+    final: failure
