@@ -11,6 +11,8 @@ data:
   max_tries: 2
   cycles: 0
   max_cycles: 8
+  grasps: 0
+  max_grasps: 3
   reason: "''"
 states:
   greet:
@@ -48,12 +50,24 @@ states:
         on_done: grasp_lid
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
       grasp_lid:
+        entry: [ { assign: { grasps: "grasps + 1" } } ]
         invoke:
           skill: hand.grasp
           node: hand/right
           with: { prototype: precision }
           timeout: 20s
         on_done: holding_lid
+        on_error:
+          - { guard: "grasps < max_grasps", target: reopen, actions: [ { log: { label: regrasp, expr: "event.data.error" } } ] }
+          - { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # The fingers did not hold: open to the pre-shape and close again.
+      reopen:
+        invoke:
+          skill: hand.open
+          node: hand/right
+          with: { prototype: precision }
+          timeout: 20s
+        on_done: grasp_lid
         on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
       holding_lid: { final: true }
 

@@ -512,7 +512,10 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 st.inputs.set_grasped(side, Some(&goal.object));
             }
             run_motion(s, &ctx, side, move |p, start, other| {
-                p.plan_grasp(side, &target, start, other, speed).map(|g| g.traj)
+                p.plan_grasp(side, &target, start, other, speed).map(|g| {
+                    tracing::info!(side = %side, angle_deg = g.angle_rad.to_degrees(), "arm.reach_grasp: the grasp's turn about the object's axis");
+                    g.traj
+                })
             })
             .await
         }

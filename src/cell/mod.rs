@@ -6,6 +6,7 @@
 //! - [`kinds`]: the list of kinds of this build (adding a kind is one line there).
 //! - [`file`]: the cell file, each node with its kind's typed settings.
 
+pub mod demo;
 pub mod file;
 pub mod handle;
 pub mod kinds;

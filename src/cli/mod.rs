@@ -43,7 +43,7 @@ pub struct GlobalArgs {
         long = "cell-config",
         global = true,
         env = "AMBIDEX_CELL_CONFIG",
-        default_value = "config/cell.yaml"
+        default_value = DEFAULT_CELL_CONFIG
     )]
     pub cell_config: PathBuf,
     /// Zenoh JSON5 configuration (default: the built-in loopback peer, config/zenoh/peer.json5).
@@ -122,15 +122,33 @@ pub struct DemoArgs {
     /// Which demo.
     #[arg(value_enum, default_value = "hello")]
     pub which: DemoKind,
-    /// What the robot says.
+    /// What the robot says (`hello`).
     #[arg(long, default_value = "Hello, I am ambidex. Please hand me the jar.")]
     pub text: String,
+    /// `jar`: the scenario of the simulated world (default: the jar cell's).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// `jar`: the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// `jar`: the lid's radius (m).
+    #[arg(long)]
+    pub lid_radius_m: Option<f64>,
+    /// `jar`: the world at wall-clock pace (today the only pace: lockstep is not there yet).
+    #[arg(long)]
+    pub realtime: bool,
+    /// `jar`: the summary as one JSON object on the last line.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum DemoKind {
     /// All nodes of the cell in one process; a client calls `speech.say` over the bus.
     Hello,
+    /// The jar-unscrew task: every node of `config/cells/jar.yaml` in one process, driven by
+    /// `statecharts/jar_unscrew.yaml`; exits 0 only if the lid came off.
+    Jar,
 }
 
 #[derive(Args, Debug)]
@@ -336,10 +354,13 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 }
             })
         }
-        Command::Demo(args) => {
-            let cell = global.cell_config()?;
-            runtime()?.block_on(demo_hello(&global, &cell, &args))
-        }
+        Command::Demo(args) => match args.which {
+            DemoKind::Hello => {
+                let cell = global.cell_config()?;
+                runtime()?.block_on(demo_hello(&global, &cell, &args))
+            }
+            DemoKind::Jar => runtime()?.block_on(demo_jar(&global, &args)),
+        },
         Command::Launch(args) => {
             let cell = global.cell_config()?;
             let file = crate::launch::LaunchFile::load(&args.file)?;
@@ -384,6 +405,42 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             })
         }
     }
+}
+
+/// The cell file every command reads unless told another.
+const DEFAULT_CELL_CONFIG: &str = "config/cell.yaml";
+
+async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
+    // The jar cell, unless a cell file was named.
+    let cell = if global.cell_config == std::path::Path::new(DEFAULT_CELL_CONFIG) {
+        CellConfig::load(&crate::assets::resolve(std::path::Path::new("config/cells/jar.yaml")))?
+    } else {
+        global.cell_config()?
+    };
+    let bus = Bus::open(&global.bus_options(&cell)).await?;
+    let opts = crate::cell::demo::JarDemoOptions {
+        scenario: args.scenario.clone(),
+        seed: args.seed,
+        lid_radius_m: args.lid_radius_m,
+        json: args.json,
+    };
+    let (s, code) = crate::cell::demo::run_jar(&bus, cell, &opts).await?;
+    println!(
+        "{}: final state `{}`, lid turned {:.2} turns{}, {:.1} s simulated, {:.1} s wall, {} safety stops{}",
+        if s.opened { "opened" } else { "not opened" },
+        s.final_state,
+        s.lid_turns,
+        if s.lid_released { " and off the thread" } else { "" },
+        s.sim_s,
+        s.wall_s,
+        s.safety_stops,
+        s.reason.as_deref().map(|r| format!("; last failure: {r}")).unwrap_or_default()
+    );
+    if opts.json {
+        println!("{}", serde_json::to_string(&s)?);
+    }
+    bus.close().await.ok();
+    Ok(code)
 }
 
 async fn demo_hello(global: &GlobalArgs, cell: &CellConfig, args: &DemoArgs) -> anyhow::Result<i32> {

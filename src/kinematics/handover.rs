@@ -147,8 +147,9 @@ fn tilts(t: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Both arms at a hand-over of `mode`: IK of the holder (seeded at `holder_seed`) and of the
-/// receiver (at `receiver_seed`), each checked against the other where it would be, in `scene`
-/// (the hands at their postures: the holder's closed on what it holds).
+/// receiver (at `receiver_seed`, where it is now), each checked against the other where it
+/// would be, and the holder also against the receiver where it waits (the holder moves first),
+/// in `scene` (the hands at their postures: the holder's closed on what it holds).
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     cell: &Cell,
@@ -190,6 +191,11 @@ pub fn solve(
                 why.get_or_insert_with(|| format!("the {} arm cannot hold the object there", grasps.holder));
                 continue;
             };
+            // The holder goes there first, while the receiver waits where it is.
+            if let Err(e) = cell.check_in(scene, grasps.holder, &holder_q, receiver_seed) {
+                why.get_or_insert_with(|| format!("with the {receiver} arm where it waits: {e}"));
+                continue;
+            }
             for (t, &turn) in grasps.receiver_turns_rad.iter().enumerate() {
                 if hands_collide[t].is_some() {
                     continue;

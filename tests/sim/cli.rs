@@ -59,3 +59,27 @@ fn bench_reports_its_figures() {
     assert_eq!((b.width, b.height), (1280, 720));
     assert_eq!(b.physics_rate_hz, 500.0);
 }
+
+/// `ambidex demo jar` with a scenario that is not there, or a lid outside the scenario's range:
+/// a clear error naming the file or the field, exit code 2, before the robot moves.
+#[test]
+fn the_jar_demo_refuses_a_missing_scenario_and_a_bad_lid() {
+    let port = crate::common::port().to_string();
+    let demo = |args: &[&str]| {
+        std::process::Command::new(crate::common::exe())
+            .args(["--port", &port, "demo", "jar"])
+            .args(args)
+            .current_dir(root())
+            .env("RUST_LOG", "off")
+            .output()
+            .unwrap()
+    };
+    let o = demo(&["--scenario", "no/such/scenario.yaml"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("no/such/scenario.yaml") && err.contains("did not start"), "{err}");
+    let o = demo(&["--lid-radius-m=0.5"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("`jar.lid_radius_m`: 0.5 is outside"), "{err}");
+}

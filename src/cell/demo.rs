@@ -1,0 +1,185 @@
+//! `ambidex demo jar`: every node of the jar cell in this process, the chart driving them; what
+//! happens printed as it goes (state changes, skill calls with their durations, what the robot
+//! says), and a summary at the end, judged against the simulated world.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::bus::Bus;
+use crate::node_kind::{NodeEnv, NodeExit};
+
+use super::{AnySettings, CellConfig};
+
+/// What the user asked of the run.
+#[derive(Debug, Clone, Default)]
+pub struct JarDemoOptions {
+    /// The scenario instead of the cell file's.
+    pub scenario: Option<PathBuf>,
+    pub seed: Option<u64>,
+    pub lid_radius_m: Option<f64>,
+    /// Print the summary as one JSON object on the last line.
+    pub json: bool,
+}
+
+/// How the run ended.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct JarDemoSummary {
+    /// The chart ended in success and the simulated lid came off the thread.
+    pub opened: bool,
+    pub final_state: String,
+    /// The chart's outcome: `success`, `failure`, or none when it did not end.
+    pub outcome: Option<String>,
+    /// Turns of the lid against the jar (simulated world, positive = loosened).
+    pub lid_turns: f64,
+    pub lid_released: bool,
+    pub sim_s: f64,
+    pub wall_s: f64,
+    /// Skill failures that were safety stops (`protective_stop`, `collision_predicted`,
+    /// `deadman`).
+    pub safety_stops: u32,
+    /// The last failure's reason, if any.
+    pub reason: Option<String>,
+}
+
+/// Points the cell's simulated world at the scenario the options ask for (a copy under the data
+/// directory when the seed or the lid change).
+fn apply_scenario(cell: &mut CellConfig, opts: &JarDemoOptions, root: &Path) -> anyhow::Result<()> {
+    let Some(sim) = cell.nodes.iter_mut().find_map(|n| match &mut n.settings {
+        AnySettings::Sim(s) => Some(s),
+        _ => None,
+    }) else {
+        anyhow::bail!("{}: the cell has no `sim` node", cell.source.display());
+    };
+    if let Some(path) = &opts.scenario {
+        sim.scenario = path.clone();
+    }
+    if opts.seed.is_none() && opts.lid_radius_m.is_none() {
+        return Ok(());
+    }
+    let path = if sim.scenario.is_absolute() { sim.scenario.clone() } else { root.join(&sim.scenario) };
+    let mut scenario = crate::sim::Scenario::load(&path)?;
+    if let Some(seed) = opts.seed {
+        scenario.seed = seed;
+    }
+    if let Some(r) = opts.lid_radius_m {
+        scenario.jar.lid_radius_m = r;
+    }
+    scenario.validate(&path)?;
+    let dir = crate::assets::data_dir().join("demo");
+    std::fs::create_dir_all(&dir)?;
+    let out = dir.join(format!("jar_scenario_{}.yaml", std::process::id()));
+    std::fs::write(&out, serde_yaml::to_string(&scenario)?)?;
+    sim.scenario = out;
+    Ok(())
+}
+
+/// Runs the jar demo on `bus`; the summary, and the process exit code (0 only if opened).
+pub async fn run_jar(
+    bus: &Bus,
+    mut cell: CellConfig,
+    opts: &JarDemoOptions,
+) -> anyhow::Result<(JarDemoSummary, i32)> {
+    use crate::wire::topics;
+    let started = Instant::now();
+    apply_scenario(&mut cell, opts, &crate::assets::root())?;
+    let me = crate::bus::Node::join(bus, "demo").await?;
+    let truth: Arc<Mutex<Option<serde_json::Value>>> = Arc::default();
+    let gt = me.subscribe(&topics::sim_ground_truth()).await?;
+    let sink = truth.clone();
+    tokio::spawn(async move {
+        while let Some(s) = gt.recv().await {
+            if let Ok(v) = serde_json::from_str::<serde_json::Value>(&s.msg.json) {
+                *sink.lock().unwrap_or_else(|p| p.into_inner()) = Some(v);
+            }
+        }
+    });
+    let safety_stops = Arc::new(Mutex::new((0u32, None::<String>)));
+    let trace = me.subscribe(&topics::hsm_trace()).await?;
+    let stops = safety_stops.clone();
+    let printer = tokio::spawn(async move {
+        let mut skill_started: HashMap<String, (String, Instant)> = HashMap::new();
+        while let Some(s) = trace.recv().await {
+            let Ok(m) = serde_json::from_str::<serde_json::Value>(&s.msg.json) else { continue };
+            let t = m["time_ms"].as_f64().unwrap_or(0.0) / 1000.0;
+            let event = m["event"]["name"].as_str().unwrap_or("");
+            if let Some(id) = event.strip_prefix("done.invoke.").or(event.strip_prefix("error.invoke.")) {
+                if let Some((skill, at)) = skill_started.remove(id) {
+                    let ok = event.starts_with("done.");
+                    let why = m["event"]["data"]["error"].as_str().unwrap_or("");
+                    println!(
+                        "[{t:7.2} s]   {skill} {} after {:.2} s{}",
+                        if ok { "done" } else { "failed" },
+                        at.elapsed().as_secs_f64(),
+                        if ok { String::new() } else { format!(": {why}") }
+                    );
+                    if !ok {
+                        let mut st = stops.lock().unwrap_or_else(|p| p.into_inner());
+                        if ["protective_stop", "collision_predicted", "deadman"]
+                            .iter()
+                            .any(|k| why.contains(k))
+                        {
+                            st.0 += 1;
+                        }
+                        st.1 = Some(why.to_string());
+                    }
+                }
+            }
+            let entered: Vec<&str> =
+                m["entered"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
+            if !entered.is_empty() {
+                println!(
+                    "[{t:7.2} s] {} -> {}",
+                    if event.is_empty() { "start" } else { event },
+                    entered.join(", ")
+                );
+            }
+            for a in m["actions"].as_array().into_iter().flatten() {
+                match a["kind"].as_str() {
+                    Some("say") => println!("[{t:7.2} s]   says: {}", a["text"].as_str().unwrap_or("")),
+                    Some("start_skill") => {
+                        let id = a["invoke_id"].as_str().unwrap_or("").to_string();
+                        let skill = a["skill"].as_str().unwrap_or("").to_string();
+                        println!("[{t:7.2} s]   {skill} {}", a["args"]);
+                        skill_started.insert(id, (skill, Instant::now()));
+                    }
+                    _ => {}
+                }
+            }
+        }
+    });
+    let mut nodes = super::start_all(bus, &cell, &NodeEnv::from_process()).await?;
+    println!("cell `{}`: {} nodes in this process", bus.cell(), nodes.len());
+    let Some(chart) = nodes.iter().position(|n| n.kind() == "hsm") else {
+        super::stop_all(nodes).await;
+        anyhow::bail!("{}: the cell has no `hsm` node to drive it", cell.source.display());
+    };
+    let exit = nodes[chart].finished().await;
+    // The last trace records and sightings arrive before the nodes go.
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    super::stop_all(nodes).await;
+    printer.abort();
+    let (final_state, outcome) = match exit? {
+        NodeExit::Finished { summary: Some(s), .. } => {
+            (s["final"].as_str().unwrap_or("").to_string(), s["outcome"].as_str().map(str::to_string))
+        }
+        NodeExit::Finished { summary: None, .. } | NodeExit::Stopped => (String::new(), None),
+    };
+    let gt = truth.lock().unwrap_or_else(|p| p.into_inner()).clone().unwrap_or_default();
+    let (stops, reason) = safety_stops.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let lid_released = gt["lid_released"].as_bool().unwrap_or(false);
+    let opened = outcome.as_deref() == Some("success") && lid_released;
+    let summary = JarDemoSummary {
+        opened,
+        final_state,
+        outcome,
+        lid_turns: gt["lid_turns"].as_f64().unwrap_or(0.0),
+        lid_released,
+        sim_s: gt["time_s"].as_f64().unwrap_or(0.0),
+        wall_s: started.elapsed().as_secs_f64(),
+        safety_stops: stops,
+        reason,
+    };
+    Ok((summary, if opened { 0 } else { 1 }))
+}
