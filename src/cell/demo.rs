@@ -3,7 +3,7 @@
 //! says), and a summary at the end, judged against the simulated world.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -19,8 +19,6 @@ pub struct JarDemoOptions {
     pub scenario: Option<PathBuf>,
     pub seed: Option<u64>,
     pub lid_radius_m: Option<f64>,
-    /// Print the summary as one JSON object on the last line.
-    pub json: bool,
 }
 
 /// How the run ended.
@@ -45,7 +43,7 @@ pub struct JarDemoSummary {
 
 /// Points the cell's simulated world at the scenario the options ask for (a copy under the data
 /// directory when the seed or the lid change).
-fn apply_scenario(cell: &mut CellConfig, opts: &JarDemoOptions, root: &Path) -> anyhow::Result<()> {
+fn apply_scenario(cell: &mut CellConfig, opts: &JarDemoOptions) -> anyhow::Result<()> {
     let Some(sim) = cell.nodes.iter_mut().find_map(|n| match &mut n.settings {
         AnySettings::Sim(s) => Some(s),
         _ => None,
@@ -58,7 +56,7 @@ fn apply_scenario(cell: &mut CellConfig, opts: &JarDemoOptions, root: &Path) -> 
     if opts.seed.is_none() && opts.lid_radius_m.is_none() {
         return Ok(());
     }
-    let path = if sim.scenario.is_absolute() { sim.scenario.clone() } else { root.join(&sim.scenario) };
+    let path = crate::assets::resolve(&sim.scenario);
     let mut scenario = crate::sim::Scenario::load(&path)?;
     if let Some(seed) = opts.seed {
         scenario.seed = seed;
@@ -83,7 +81,7 @@ pub async fn run_jar(
 ) -> anyhow::Result<(JarDemoSummary, i32)> {
     use crate::wire::topics;
     let started = Instant::now();
-    apply_scenario(&mut cell, opts, &crate::assets::root())?;
+    apply_scenario(&mut cell, opts)?;
     let me = crate::bus::Node::join(bus, "demo").await?;
     let truth: Arc<Mutex<Option<serde_json::Value>>> = Arc::default();
     let gt = me.subscribe(&topics::sim_ground_truth()).await?;

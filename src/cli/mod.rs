@@ -422,7 +422,6 @@ async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
         scenario: args.scenario.clone(),
         seed: args.seed,
         lid_radius_m: args.lid_radius_m,
-        json: args.json,
     };
     let (s, code) = crate::cell::demo::run_jar(&bus, cell, &opts).await?;
     println!(
@@ -436,7 +435,7 @@ async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
         s.safety_stops,
         s.reason.as_deref().map(|r| format!("; last failure: {r}")).unwrap_or_default()
     );
-    if opts.json {
+    if args.json {
         println!("{}", serde_json::to_string(&s)?);
     }
     bus.close().await.ok();

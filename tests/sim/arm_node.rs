@@ -98,16 +98,24 @@ async fn kinematic_arms_move_refuse_and_cancel() {
 /// (the default is 300 ms; `a_silent_world_trips_the_deadman_into_a_protective_stop` keeps it).
 const SLOW_SIM_DEADMAN_MS: &str = "1500";
 
+/// The simulated world (no camera) and the robot server on it in cell `cell` (with
+/// [`SLOW_SIM_DEADMAN_MS`]), and a bus once the server serves `skill`: the world, the server,
+/// the bus and the port.
+async fn sim_and_arm(cell: &str, skill: &str) -> (Proc, Proc, ambidex::bus::Bus, u16) {
+    let port = port();
+    let sim = spawn(cell, port, &["node", "sim", "--camera-hz", "0"]);
+    let arm = spawn(cell, port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
+    let bus = bus(cell, port).await;
+    wait_skill(&bus, skill).await;
+    (sim, arm, bus, port)
+}
+
 /// On the simulated world: every joint sample the simulated arms report during a reach and a
 /// retract is inside the joint limits and the security box; a goal in collision or outside the
 /// box is refused before the arm moves.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn simulated_arms_stay_within_limits_and_the_box() {
-    let port = port();
-    let _sim = spawn("arm2", port, &["node", "sim", "--camera-hz", "0"]);
-    let _arm = spawn("arm2", port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
-    let bus = bus("arm2", port).await;
-    wait_skill(&bus, "arm.move_joints").await;
+    let (_sim, _arm, bus, _port) = sim_and_arm("arm2", "arm.move_joints").await;
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
     let samples = record_arm_samples(&me).await;
     let client = SkillClient::new(&bus, "test");
@@ -169,11 +177,7 @@ fn assert_samples_inside(seen: &[(Side, Vec<f64>)]) {
 /// jar to the left hand; every joint state inside the limits and the box.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
-    let port = port();
-    let _sim = spawn("arm6", port, &["node", "sim", "--camera-hz", "0"]);
-    let _arm = spawn("arm6", port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
-    let bus = bus("arm6", port).await;
-    wait_skill(&bus, "arm.reach_grasp").await;
+    let (_sim, _arm, bus, _port) = sim_and_arm("arm6", "arm.reach_grasp").await;
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
     let samples = record_arm_samples(&me).await;
     let client = SkillClient::new(&bus, "test");
@@ -366,11 +370,7 @@ async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_killed_commander_leaves_the_arm_still_within_500_ms() {
     use std::time::Instant;
-    let port = port();
-    let _sim = spawn("arm4", port, &["node", "sim", "--camera-hz", "0"]);
-    let arm = spawn("arm4", port, &["node", "arm", "--sim-world", "--deadman-ms", SLOW_SIM_DEADMAN_MS]);
-    let bus = bus("arm4", port).await;
-    wait_skill(&bus, "arm.move_joints").await;
+    let (_sim, arm, bus, port) = sim_and_arm("arm4", "arm.move_joints").await;
     type Seen = Arc<Mutex<Vec<(Instant, Vec<f64>)>>>;
     let seen: Seen = Arc::default();
     let me = ambidex::bus::Node::join(&bus, "test").await.unwrap();
