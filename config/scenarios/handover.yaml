@@ -1,5 +1,7 @@
 # The person presents the jar in the hand-over area and keeps holding it until the robot's
-# fingers press it with 5 N in total for 0.5 s.
+# fingers press it with 5 N in total for 1.5 s (a firm grip, not a first touch: a person
+# lets go of a jar once the other hand holds it, not while its fingers are still closing),
+# opening the hand over half a second.
 name: handover
 seed: 1
 physics: {rate_hz: 500, solver_iterations: 4, object_solver_iterations: 12}
@@ -11,5 +13,6 @@ person:
   hold_jitter_m: [0.02, 0.02, 0.01]
   hold_jitter_yaw_rad: 0.3
   let_go_on_grasp_n: 5.0
-  let_go_after_s: 0.5
+  let_go_after_s: 1.5
+  release_s: 0.5
 camera: {noise_sigma: 2.0, blur_sigma_px: 0.5, exposure: 1.0}

@@ -33,6 +33,8 @@ pub struct Person {
     /// Time the robot has pressed the jar with at least `let_go_on_grasp_n` (s).
     grasped_for_s: f64,
     let_go_at_s: Option<f64>,
+    /// The grip's force caps, per axis, at full strength (N, N m).
+    grip_caps: [(JointAxis, f32); 6],
 }
 
 impl Person {
@@ -56,14 +58,15 @@ impl Person {
         let f_lin = spec.grip_max_force_n as f32;
         // A hand of ~10 cm: the torque cap is the force cap times 5 cm.
         let f_ang = f_lin * 0.05;
-        for (axis, k, f) in [
+        let axes = [
             (JointAxis::LinX, k_lin, f_lin),
             (JointAxis::LinY, k_lin, f_lin),
             (JointAxis::LinZ, k_lin, f_lin),
             (JointAxis::AngX, k_ang, f_ang),
             (JointAxis::AngY, k_ang, f_ang),
             (JointAxis::AngZ, k_ang, f_ang),
-        ] {
+        ];
+        for (axis, k, f) in axes {
             // Critically damped for a ~0.4 kg jar.
             let c = 2.0 * (k * 0.4).sqrt();
             b = b
@@ -82,6 +85,7 @@ impl Person {
             active_move: None,
             grasped_for_s: 0.0,
             let_go_at_s: None,
+            grip_caps: axes.map(|(a, _, f)| (a, f)),
         }
     }
 
@@ -103,6 +107,18 @@ impl Person {
             }
             if self.grasped_for_s >= self.spec.let_go_after_s {
                 self.let_go(world, time_s);
+            }
+        }
+        if let (Some(h), Some(from_s)) = (self.grip, self.let_go_at_s) {
+            // Letting go over `release_s`: the grip's strength fades to nothing.
+            let left = 1.0 - (time_s - from_s) / self.spec.release_s.max(1e-9);
+            if left <= 0.0 {
+                world.remove_impulse_joint(h);
+                self.grip = None;
+            } else if let Some(j) = world.impulse_joints.get_mut(h, true) {
+                for (axis, f) in self.grip_caps {
+                    j.data.set_motor_max_force(axis, f * left as f32);
+                }
             }
         }
         if let Some(m) = &self.active_move {
@@ -136,19 +152,26 @@ impl Person {
     }
 
     /// Lets go of the jar now.
+    /// Lets go of the jar: at once, or over `release_s` (the grip fades from the next step).
     pub fn let_go(&mut self, world: &mut PhysicsWorld, time_s: f64) {
-        if let Some(h) = self.grip.take() {
-            world.remove_impulse_joint(h);
+        if self.let_go_at_s.is_some() {
+            return;
+        }
+        if let Some(h) = self.grip {
             self.let_go_at_s = Some(time_s);
+            if self.spec.release_s <= 0.0 {
+                world.remove_impulse_joint(h);
+                self.grip = None;
+            }
         }
     }
 
-    /// Whether the person still holds the jar.
+    /// Whether the person still holds the jar (while letting go too).
     pub fn holding(&self) -> bool {
         self.grip.is_some()
     }
 
-    /// When the person let go, if they did.
+    /// When the person began to let go, if they did.
     pub fn let_go_at_s(&self) -> Option<f64> {
         self.let_go_at_s
     }

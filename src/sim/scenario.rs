@@ -223,6 +223,9 @@ pub struct PersonSpec {
     /// for `let_go_after_s`; `None` = only on the schedule.
     pub let_go_on_grasp_n: Option<f64>,
     pub let_go_after_s: f64,
+    /// How long letting go takes (s): the grip fades to nothing over it, as a hand opens;
+    /// 0 = at once.
+    pub release_s: f64,
     pub schedule: Vec<PersonEvent>,
 }
 
@@ -239,6 +242,7 @@ impl Default for PersonSpec {
             grip_max_force_n: 30.0,
             let_go_on_grasp_n: None,
             let_go_after_s: 0.5,
+            release_s: 0.0,
             schedule: Vec::new(),
         }
     }
@@ -395,6 +399,8 @@ impl Scenario {
         }
         let p = &self.person;
         range("person.grip_max_force_n", p.grip_max_force_n, 0.0, 1000.0)?;
+        range("person.let_go_after_s", p.let_go_after_s, 0.0, 1e6)?;
+        range("person.release_s", p.release_s, 0.0, 60.0)?;
         for (i, e) in p.schedule.iter().enumerate() {
             range(&format!("person.schedule[{i}].at_s"), e.at_s, 0.0, 1e6)?;
             range(&format!("person.schedule[{i}].duration_s"), e.duration_s, 0.0, 1e6)?;

@@ -56,3 +56,37 @@ fn person_lets_go_once_the_robot_presses_the_jar() {
     w.run_until(1.2);
     assert!(!w.ground_truth().person_holding, "still holding after a 0.3 s grasp");
 }
+
+/// A person who lets go over `release_s` opens the hand gradually: the jar sinks as the grip
+/// weakens, not all at once, and falls when the grip is gone.
+#[test]
+fn person_lets_go_over_the_release_time() {
+    let s = Scenario::parse(
+        "robot: {enabled: false}\nperson: {release_s: 0.6, schedule: [{at_s: 0.5, let_go: true}]}",
+        Path::new("t.yaml"),
+    )
+    .unwrap();
+    let mut w = World::from_scenario(&s, root()).unwrap();
+    w.run_until(0.5);
+    let z0 = w.ground_truth().world_from_jar.translation.z;
+    w.run_until(0.7);
+    let early = w.ground_truth();
+    // A third of the way: the grip still carries the jar (it sags a few millimetres).
+    assert!(early.person_holding, "gone after 0.2 s of 0.6");
+    assert!(
+        z0 - early.world_from_jar.translation.z < 0.01,
+        "fell at once: {}",
+        early.world_from_jar.translation.z
+    );
+    w.run_until(1.5);
+    let late = w.ground_truth();
+    assert!(!late.person_holding, "still holding 1 s after letting go over 0.6 s");
+    assert!(
+        late.world_from_jar.translation.z < 0.1,
+        "the jar did not fall: {}",
+        late.world_from_jar.translation.z
+    );
+    // A negative release time is refused with its field named.
+    let e = Scenario::parse("person: {release_s: -1}", Path::new("t.yaml")).unwrap_err().to_string();
+    assert!(e.contains("person.release_s"), "{e}");
+}
