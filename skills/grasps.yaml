@@ -53,8 +53,10 @@ prototypes:
     force_threshold_n: 1.0
     min_touching_fingers: 3
     # A finger stopped at its first touch relaxes below the threshold on the simulated hand;
-    # 5 degrees further press each with 1.5-2.2 N on 2.5-3.4 cm lids (tests/hand/sim.rs).
-    squeeze_deg: 5
+    # 10 degrees further press each with 2.4-3.6 N on 2.5-3.4 cm lids on a stand and 1-5 N
+    # on the arm-mounted hand, enough to carry the jar by its lid when the person lets go
+    # (tests/hand/sim.rs, tests/sim/arm_lid_grasp.rs).
+    squeeze_deg: 15
     object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}
   wrap:
     description: >-

@@ -7,6 +7,7 @@
 mod common;
 use common::tempdir;
 
+mod arm_lid_grasp;
 mod arm_node;
 mod camera_render;
 mod cell;
