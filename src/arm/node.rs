@@ -630,9 +630,18 @@ async fn handover(
         (seen, st.arms[holder.index()].commanded.clone(), st.arms[receiver.index()].commanded.clone())
     };
     let holder_tool = s.cell.arm(holder).chain.fk(&holder_q);
+    // The object hangs in the holder's hand tipped a little (a jar held by its lid swings
+    // under it): the search places the hand as for the object upright, and the object comes
+    // along as it hangs.
+    let holder_tool_from_object = holder_tool.inverse() * world_from_object;
+    let upright =
+        UnitQuaternion::rotation_between(&(world_from_object.rotation * Vector3::z()), &Vector3::z())
+            .unwrap_or_else(UnitQuaternion::identity);
+    let holder_tool_from_upright = holder_tool.inverse()
+        * Isometry3::from_parts(world_from_object.translation, upright * world_from_object.rotation);
     let grasps = HandoverGrasps {
         holder,
-        holder_tool_from_object: holder_tool.inverse() * world_from_object,
+        holder_tool_from_object: holder_tool_from_upright,
         object_from_receiver_tool,
         // An oval jar is the same half a turn about its axis.
         receiver_turns_rad: vec![0.0, std::f64::consts::PI],
@@ -666,8 +675,10 @@ async fn handover(
         p.plan_joints_routed(holder, start, &target, other, speed)
     })
     .await?;
-    // 2. The receiver's grasp on the object where it now is.
-    let at = solved.world_from_object;
+    // 2. The receiver's grasp on the object where it now is: as vision sees it once the holder
+    // has stopped (fresh sightings), else where the holder's hand put it as it hung.
+    let predicted = solved.world_from_object * holder_tool_from_upright.inverse() * holder_tool_from_object;
+    let at = fresh_sighting(&s, &goal.object).await.unwrap_or(predicted);
     {
         let mut st = s.lock();
         st.inputs.move_assembly(&goal.object, at);
@@ -719,6 +730,27 @@ fn pose_of(goal: &wire::MovePoseGoal) -> Result<Isometry3<f64>, SkillFailure> {
 /// chart may start a reach on the first `vision.jar.visible` event, before the pose of the lid
 /// on it has arrived here).
 const FIRST_SIGHTING_WAIT: std::time::Duration = std::time::Duration::from_millis(1500);
+
+/// How many new sightings of an object make it seen afresh after a motion (vision runs at
+/// about 10 Hz: a few tenths of a second, the object settled).
+const FRESH_SIGHTINGS: u64 = 3;
+
+/// The object's pose from [`FRESH_SIGHTINGS`] sightings after now, waiting up to
+/// [`FIRST_SIGHTING_WAIT`]; `None` if vision did not see it that often.
+async fn fresh_sighting(s: &Server, object: &str) -> Option<Isometry3<f64>> {
+    let from = s.lock().inputs.sightings(object);
+    let until = tokio::time::Instant::now() + FIRST_SIGHTING_WAIT;
+    while tokio::time::Instant::now() < until {
+        {
+            let st = s.lock();
+            if st.inputs.sightings(object) >= from + FRESH_SIGHTINGS {
+                return st.inputs.world_pose(object);
+            }
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    }
+    None
+}
 
 /// Waits up to [`FIRST_SIGHTING_WAIT`] until `object` has a pose.
 async fn await_sighting(s: &Server, object: &str) {

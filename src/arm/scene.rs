@@ -25,6 +25,30 @@ use crate::kinematics::shadow_hand::{joint_index, N_JOINTS};
 /// Height of the lid frame above the jar frame when screwed on (`config/objects.yaml`).
 pub const LID_ON_JAR_M: f64 = 0.09;
 
+/// How far from the jar's axis, and from its seat along it, a lid may be seen and still be
+/// taken as on the jar (m).
+pub const SEATED_WITHIN_M: f64 = 0.01;
+
+/// The lid seen at `lid`, put on the axis of the jar seen at `jar` (turned about the axis as
+/// seen, at the height along it it was seen at); `None` when it is not on the jar.
+fn lid_on_jar(jar: &Isometry3<f64>, lid: &Isometry3<f64>) -> Option<Isometry3<f64>> {
+    let jar_from_lid = jar.inverse() * lid;
+    let p = jar_from_lid.translation.vector;
+    let axis_tilt = (jar_from_lid.rotation * Vector3::z()).angle(&Vector3::z());
+    if p.xy().norm() > SEATED_WITHIN_M || (p.z - LID_ON_JAR_M).abs() > SEATED_WITHIN_M || axis_tilt > 0.2 {
+        return None;
+    }
+    // The lid's turn about the jar's axis: its x axis in the jar's frame, projected.
+    let x = jar_from_lid.rotation * Vector3::x();
+    let turn = x.y.atan2(x.x);
+    Some(
+        jar * Isometry3::from_parts(
+            nalgebra::Translation3::new(0.0, 0.0, p.z),
+            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn),
+        ),
+    )
+}
+
 /// The objects the robot server follows on `vision/objects/<object>`.
 pub const SEEN_OBJECTS: [&str; 2] = ["jar", "lid"];
 
@@ -49,6 +73,8 @@ pub struct SceneInputs {
     grasped: [Option<String>; 2],
     /// The object each side carries (it moves with the arm: no obstacle to any of its links).
     carried: [Option<String>; 2],
+    /// Object -> number of sightings so far.
+    sightings: HashMap<String, u64>,
     revision: u64,
 }
 
@@ -60,6 +86,7 @@ impl SceneInputs {
             objects: HashMap::new(),
             grasped: [None, None],
             carried: [None, None],
+            sightings: HashMap::new(),
             revision: 0,
         }
     }
@@ -100,7 +127,13 @@ impl SceneInputs {
     pub fn object_seen(&mut self, object: &str, visible: bool, camera_from_object: Isometry3<f64>) {
         if visible {
             self.object_at(object, self.world_from_camera * camera_from_object);
+            *self.sightings.entry(object.to_string()).or_default() += 1;
         }
+    }
+
+    /// How many times vision has seen `object` so far.
+    pub fn sightings(&self, object: &str) -> u64 {
+        self.sightings.get(object).copied().unwrap_or(0)
     }
 
     /// Sets an object's world pose directly (a goal that gives it).
@@ -127,7 +160,18 @@ impl SceneInputs {
 
     /// Where `object` was last seen (world); the jar from its lid when only the lid was (the
     /// lid sits `LID_ON_JAR_M` up the jar's axis).
+    ///
+    /// A lid seen on its jar (within [`SEATED_WITHIN_M`] of the jar's axis at the seat) is put
+    /// on the jar's axis, turned as seen about it, at the height along it that it was seen at:
+    /// the jar's pose comes from its larger body markers and is several times more precise
+    /// than the small lid marker's (a 3 mm lateral error of the lid's alone defeats the
+    /// precision grasp).
     pub fn world_pose(&self, object: &str) -> Option<Isometry3<f64>> {
+        if object == "lid" {
+            if let (Some(lid), Some(jar)) = (self.objects.get("lid"), self.objects.get("jar")) {
+                return Some(lid_on_jar(jar, lid).unwrap_or(*lid));
+            }
+        }
         self.objects.get(object).copied().or_else(|| match object {
             "jar" => {
                 self.objects.get("lid").map(|lid| lid * nalgebra::Translation3::new(0.0, 0.0, -LID_ON_JAR_M))
@@ -224,5 +268,40 @@ mod tests {
         let at = |j: &str| scene.hand(Side::Left)[names.iter().position(|n| n.ends_with(j)).unwrap()];
         assert_eq!((at("FFJ3"), at("THJ1"), at("MFJ3")), (0.5, 0.7, 0.0));
         assert!(scene.hand(Side::Right).is_empty());
+    }
+
+    #[test]
+    fn a_lid_seen_on_its_jar_is_put_on_the_jar_axis_and_one_seen_off_it_is_where_it_was_seen() {
+        use nalgebra::{Translation3, UnitQuaternion};
+        let mut inputs = SceneInputs::new(Isometry3::identity());
+        let jar = Isometry3::from_parts(
+            Translation3::new(0.45, 0.0, 0.2),
+            UnitQuaternion::from_euler_angles(0.02, -0.01, 0.7),
+        );
+        inputs.object_at("jar", jar);
+        // Seen 3 mm off the axis, 1 mm above the seat, tipped 0.8 degrees, turned 0.3 rad.
+        let seen = jar
+            * Isometry3::from_parts(
+                Translation3::new(0.003, 0.0, LID_ON_JAR_M + 0.001),
+                UnitQuaternion::from_euler_angles(0.014, 0.0, 0.3),
+            );
+        inputs.object_at("lid", seen);
+        let lid = inputs.world_pose("lid").unwrap();
+        let on = jar.inverse() * lid;
+        assert!(
+            (on.translation.vector - Vector3::new(0.0, 0.0, LID_ON_JAR_M + 0.001)).norm() < 1e-9,
+            "{on:?}"
+        );
+        assert!((on.rotation * Vector3::z()).angle(&Vector3::z()) < 1e-9);
+        let x = on.rotation * Vector3::x();
+        assert!((x.y.atan2(x.x) - 0.3).abs() < 1e-3, "{x:?}");
+        // Off the jar (in the other hand, say): the lid where it was seen.
+        let off = jar * Isometry3::translation(0.0, 0.05, LID_ON_JAR_M + 0.04);
+        inputs.object_at("lid", off);
+        assert_eq!(inputs.world_pose("lid").unwrap(), off);
+        // No jar seen: the lid as seen.
+        let mut alone = SceneInputs::new(Isometry3::identity());
+        alone.object_at("lid", seen);
+        assert_eq!(alone.world_pose("lid").unwrap(), seen);
     }
 }
