@@ -45,7 +45,7 @@ states:
       reach_lid:
         invoke:
           skill: arm.reach_grasp
-          with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: eq1 }
+          with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: search }
           timeout: 60s
         on_done: grasp_lid
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
@@ -123,7 +123,7 @@ states:
   regrasp_lid:
     invoke:
       skill: arm.reach_grasp
-      with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: eq1 }
+      with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: search }
       timeout: 60s
     on_done: close_on_lid
     on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }

@@ -19,6 +19,8 @@ pub struct JarDemoOptions {
     pub scenario: Option<PathBuf>,
     pub seed: Option<u64>,
     pub lid_radius_m: Option<f64>,
+    /// Print each skill's result and the ground truth at each state change.
+    pub verbose: bool,
 }
 
 /// How the run ended.
@@ -96,6 +98,8 @@ pub async fn run_jar(
     let safety_stops = Arc::new(Mutex::new((0u32, None::<String>)));
     let trace = me.subscribe(&topics::hsm_trace()).await?;
     let stops = safety_stops.clone();
+    let verbose = opts.verbose;
+    let seen = truth.clone();
     let printer = tokio::spawn(async move {
         let mut skill_started: HashMap<String, (String, Instant)> = HashMap::new();
         while let Some(s) = trace.recv().await {
@@ -112,6 +116,9 @@ pub async fn run_jar(
                         at.elapsed().as_secs_f64(),
                         if ok { String::new() } else { format!(": {why}") }
                     );
+                    if ok && verbose {
+                        println!("[{t:7.2} s]     result {}", m["event"]["data"]);
+                    }
                     if !ok {
                         let mut st = stops.lock().unwrap_or_else(|p| p.into_inner());
                         if ["protective_stop", "collision_predicted", "deadman"]
@@ -132,6 +139,11 @@ pub async fn run_jar(
                     if event.is_empty() { "start" } else { event },
                     entered.join(", ")
                 );
+                if verbose {
+                    if let Some(g) = seen.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
+                        println!("[{t:7.2} s]     world: {}", truth_line(g));
+                    }
+                }
             }
             for a in m["actions"].as_array().into_iter().flatten() {
                 match a["kind"].as_str() {
@@ -180,4 +192,29 @@ pub async fn run_jar(
         reason,
     };
     Ok((summary, if opened { 0 } else { 1 }))
+}
+
+/// The jar and the lid where the simulated world has them, in one line.
+fn truth_line(g: &serde_json::Value) -> String {
+    let at = |key: &str| {
+        let v = &g[key];
+        // nalgebra's isometry: translation [x, y, z], rotation [x, y, z, w].
+        let p: Vec<f64> =
+            v["translation"].as_array().into_iter().flatten().filter_map(|x| x.as_f64()).collect();
+        let q: Vec<f64> = v["rotation"].as_array().into_iter().flatten().filter_map(|x| x.as_f64()).collect();
+        if p.len() != 3 || q.len() != 4 {
+            return "?".to_string();
+        }
+        let rot =
+            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]));
+        let tilt = (rot * nalgebra::Vector3::z()).angle(&nalgebra::Vector3::z()).to_degrees();
+        format!("({:.3}, {:.3}, {:.3}) m, tilted {tilt:.1} deg", p[0], p[1], p[2])
+    };
+    format!(
+        "jar {}, lid {}, lid turns {:.3}, person holding {}",
+        at("world_from_jar"),
+        at("world_from_lid"),
+        g["lid_turns"].as_f64().unwrap_or(f64::NAN),
+        g["person_holding"].as_bool().unwrap_or(false)
+    )
 }

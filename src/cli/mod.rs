@@ -140,6 +140,10 @@ pub struct DemoArgs {
     /// `jar`: the summary as one JSON object on the last line.
     #[arg(long)]
     pub json: bool,
+    /// `jar`: also each skill's result and, at each state change, where the simulated world
+    /// has the jar and the lid (ground truth, which the chart never sees).
+    #[arg(long)]
+    pub details: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -422,6 +426,7 @@ async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
         scenario: args.scenario.clone(),
         seed: args.seed,
         lid_radius_m: args.lid_radius_m,
+        verbose: args.details,
     };
     let (s, code) = crate::cell::demo::run_jar(&bus, cell, &opts).await?;
     println!(
