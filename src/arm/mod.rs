@@ -14,5 +14,6 @@ pub mod controller;
 pub mod mode;
 pub mod node;
 pub mod planner;
+pub mod rrt;
 pub mod scene;
 pub mod trajectory;

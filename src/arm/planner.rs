@@ -134,6 +134,8 @@ fn jump(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
+use super::rrt::RrtConfig;
+
 /// Plans the motions of both arms of one cell.
 pub struct Planner {
     cell: std::sync::Arc<Cell>,
@@ -243,7 +245,43 @@ impl Planner {
                 return Ok(t);
             }
         }
+        if let Some(r) = self.rrt_route(side, start, goal, other_q) {
+            if let Ok(t) = self.plan_waypoints(side, r, other_q, speed_scale) {
+                return Ok(t);
+            }
+        }
         direct
+    }
+
+    /// Joint waypoints from `start` to `goal` round whatever is in the way (RRT-Connect over
+    /// the planner's posture check, seeded by the two postures), or none found.
+    pub fn rrt_route(
+        &self,
+        side: Side,
+        start: &[f64],
+        goal: &[f64],
+        other_q: &[f64],
+    ) -> Option<Vec<Vec<f64>>> {
+        use rand::Rng;
+        let limits = self.cell.arm(side).chain.limits();
+        let sample = |r: &mut rand_chacha::ChaCha8Rng| {
+            limits
+                .iter()
+                .map(|l| {
+                    let (a, b) = l.sampling_range();
+                    if b > a {
+                        r.gen_range(a..=b)
+                    } else {
+                        a
+                    }
+                })
+                .collect()
+        };
+        let clear = |q: &[f64]| self.check(side, q, other_q).is_ok();
+        let seed = start.iter().chain(goal).fold(0u64, |h, v| h.rotate_left(7) ^ v.to_bits());
+        let cfg =
+            RrtConfig { edge_step_rad: self.check_step_rad(side).max(0.01), seed, ..RrtConfig::default() };
+        super::rrt::connect(start, goal, sample, clear, &cfg)
     }
 
     /// A checked trajectory along several waypoints (the first is the start).
@@ -431,19 +469,28 @@ impl Planner {
                     routes.push(vec![start.to_vec(), lift, via]);
                 }
             }
+            let plan = |traj| {
+                let rel = grasp.world_from_object.inverse() * world_from_object;
+                GraspPlan {
+                    traj,
+                    pre_grasp_q: pre_grasp.clone(),
+                    world_from_tool,
+                    angle_rad: rel.rotation.euler_angles().2,
+                }
+            };
             for mut waypoints in routes {
                 waypoints.extend(qs.iter().cloned());
                 match self.plan_waypoints(side, waypoints, other_q, speed_scale) {
-                    Ok(traj) => {
-                        let rel = grasp.world_from_object.inverse() * world_from_object;
-                        return Ok(GraspPlan {
-                            traj,
-                            pre_grasp_q: pre_grasp,
-                            world_from_tool,
-                            angle_rad: rel.rotation.euler_angles().2,
-                        });
-                    }
+                    Ok(traj) => return Ok(plan(traj)),
                     Err(e) => last = e,
+                }
+            }
+            // Last, a way round what is in the way.
+            if let Some(mut waypoints) = self.rrt_route(side, start, &pre_grasp, other_q) {
+                waypoints.pop();
+                waypoints.extend(qs.iter().cloned());
+                if let Ok(traj) = self.plan_waypoints(side, waypoints, other_q, speed_scale) {
+                    return Ok(plan(traj));
                 }
             }
         }
