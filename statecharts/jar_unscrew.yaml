@@ -88,7 +88,7 @@ states:
   handover:
     invoke:
       skill: arm.handover
-      with: { holder: right, object: jar, mode: flexible, grasp: wrap }
+      with: { holder: right, object: jar, mode: flexible, grasp: wrap, grasp_point_m: [0.0, 0.0, 0.03] }
       timeout: 90s
     on_done: grasp_body
     on_error: { target: failed_handover, actions: [ { assign: { reason: "event.data.error" } } ] }

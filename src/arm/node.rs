@@ -637,8 +637,9 @@ async fn handover(
     let upright =
         UnitQuaternion::rotation_between(&(world_from_object.rotation * Vector3::z()), &Vector3::z())
             .unwrap_or_else(UnitQuaternion::identity);
-    let holder_tool_from_upright = holder_tool.inverse()
-        * Isometry3::from_parts(world_from_object.translation, upright * world_from_object.rotation);
+    let world_from_upright =
+        Isometry3::from_parts(world_from_object.translation, upright * world_from_object.rotation);
+    let holder_tool_from_upright = holder_tool.inverse() * world_from_upright;
     let grasps = HandoverGrasps {
         holder,
         holder_tool_from_object: holder_tool_from_upright,
@@ -660,14 +661,83 @@ async fn handover(
         inputs.scene(&s.cell)
     };
     let planning = s.clone();
+    let start_q = holder_q.clone();
+    let receiver_targets = {
+        let (approach_m, line_step_m) = (s.settings.approach_m, s.settings.line_step_m);
+        let turns = grasps.receiver_turns_rad.clone();
+        move |at: Isometry3<f64>, first_turn: f64| -> Vec<GraspTarget> {
+            // The search's turn of the receiver's grasp first, then the object's other symmetric
+            // turns: a turn clear at the goal may have no clear path there.
+            let mut order = vec![first_turn];
+            order.extend(turns.iter().filter(|t| **t != first_turn));
+            order
+                .iter()
+                .map(|turn| GraspTarget {
+                    world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *turn),
+                    object_from_tool: object_from_receiver_tool,
+                    tool_palm_normal,
+                    symmetric: false,
+                    strategy: Strategy::Classic,
+                    approach_m,
+                    line_step_m,
+                })
+                .collect()
+        }
+    };
+    let targets_of = receiver_targets.clone();
     let solved = tokio::task::spawn_blocking(move || {
         let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
         p.scene = scene;
-        p.solve_handover(&grasps, mode, &FlexibleSearch::default(), &holder_q, &receiver_q)
+        // Flexible: first around where the holder has the object now (the person presented it
+        // at the hand-over area), the holder turning no joint by more than a radian (it carries
+        // the object hanging); then around the cell's hand-over pose. A pose is taken when the
+        // receiver also has a clear way to its grasp there.
+        let searches = match mode {
+            HandoverMode::Fixed => vec![FlexibleSearch::default()],
+            HandoverMode::Flexible => vec![
+                FlexibleSearch {
+                    around: Some(world_from_upright),
+                    max_holder_travel_rad: Some(1.0),
+                    ..FlexibleSearch::default()
+                },
+                FlexibleSearch::default(),
+            ],
+        };
+        let mut last = String::new();
+        for search in &searches {
+            match p.solve_handover(&grasps, mode, search, &holder_q, &receiver_q) {
+                Ok(h) => {
+                    let at =
+                        h.world_from_object * holder_tool_from_upright.inverse() * holder_tool_from_object;
+                    let mut why = None;
+                    for t in targets_of(at, h.receiver_turn_rad) {
+                        match p.plan_grasp(receiver, &t, &receiver_q, &h.holder_q, speed) {
+                            Ok(_) => return Ok(h),
+                            Err(e) => {
+                                why.get_or_insert(e);
+                            }
+                        }
+                    }
+                    last = format!(
+                        "the {receiver} arm has no way to its grasp at the hand-over pose: {}",
+                        why.map(|e| e.to_string()).unwrap_or_default()
+                    );
+                }
+                Err(e) => last = e.to_string(),
+            }
+        }
+        Err(last)
     })
     .await
     .map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?
     .map_err(|e| SkillFailure::rejected(format!("unreachable: {e}")))?;
+    tracing::info!(
+        tried = solved.tried,
+        object_m = ?solved.world_from_object.translation.vector.as_slice(),
+        holder_travel_rad = solved.holder_q.iter().zip(&start_q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max),
+        receiver_turn_rad = solved.receiver_turn_rad,
+        "hand-over pose"
+    );
     // 1. The holder brings the object, which it carries.
     s.lock().inputs.set_carried(holder, Some(&goal.object));
     let target = solved.holder_q.clone();
@@ -684,17 +754,18 @@ async fn handover(
         st.inputs.move_assembly(&goal.object, at);
         st.inputs.set_grasped(receiver, Some(&goal.object));
     }
-    let target = GraspTarget {
-        world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), solved.receiver_turn_rad),
-        object_from_tool: object_from_receiver_tool,
-        tool_palm_normal,
-        symmetric: false,
-        strategy: Strategy::Classic,
-        approach_m: s.settings.approach_m,
-        line_step_m: s.settings.line_step_m,
-    };
+    let targets = receiver_targets(at, solved.receiver_turn_rad);
     let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
-        p.plan_grasp(receiver, &target, start, other, speed).map(|g| g.traj)
+        let mut first = None;
+        for target in &targets {
+            match p.plan_grasp(receiver, target, start, other, speed) {
+                Ok(g) => return Ok(g.traj),
+                Err(e) => {
+                    first.get_or_insert(e);
+                }
+            }
+        }
+        Err(first.expect("at least one turn"))
     })
     .await?;
     let q = at.rotation.coords;

@@ -54,6 +54,12 @@ pub struct FlexibleSearch {
     pub tilts_rad: Vec<f64>,
     /// IK seeds per arm and candidate: the arm's given seed, then random restarts.
     pub restarts: usize,
+    /// Search around this object pose instead of the fixed one (where the holder has the
+    /// object now, say: a hand-over without a long carry first).
+    pub around: Option<Isometry3<f64>>,
+    /// The most any of the holder's joints may turn to get there (rad): a holder carrying a
+    /// hanging object should not swing it round.
+    pub max_holder_travel_rad: Option<f64>,
 }
 
 impl Default for FlexibleSearch {
@@ -64,6 +70,8 @@ impl Default for FlexibleSearch {
             yaws_rad: (0..12).map(|k| k as f64 * std::f64::consts::PI / 6.0).collect(),
             tilts_rad: steps(2, std::f64::consts::PI / 4.0),
             restarts: 1,
+            around: None,
+            max_holder_travel_rad: None,
         }
     }
 }
@@ -108,10 +116,10 @@ pub fn fixed_pose(cell: &Cell) -> Isometry3<f64> {
 
 /// Candidate object poses of `mode`, nearest the fixed pose first.
 pub fn candidates(cell: &Cell, mode: HandoverMode, search: &FlexibleSearch) -> Vec<Isometry3<f64>> {
-    let fixed = fixed_pose(cell);
     if mode == HandoverMode::Fixed {
-        return vec![fixed];
+        return vec![fixed_pose(cell)];
     }
+    let fixed = search.around.unwrap_or_else(|| fixed_pose(cell));
     let mut out = Vec::new();
     for &dx in &search.offsets_m[0] {
         for &dy in &search.offsets_m[1] {
@@ -191,6 +199,16 @@ pub fn solve(
                 why.get_or_insert_with(|| format!("the {} arm cannot hold the object there", grasps.holder));
                 continue;
             };
+            let travel = holder_q.iter().zip(holder_seed).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            if search.max_holder_travel_rad.is_some_and(|m| travel > m) {
+                why.get_or_insert_with(|| {
+                    format!(
+                        "the {} arm would turn a joint by {travel:.2} rad to hold the object there",
+                        grasps.holder
+                    )
+                });
+                continue;
+            }
             // The holder goes there first, while the receiver waits where it is.
             if let Err(e) = cell.check_in(scene, grasps.holder, &holder_q, receiver_seed) {
                 why.get_or_insert_with(|| format!("with the {receiver} arm where it waits: {e}"));
@@ -358,6 +376,8 @@ mod tests {
             yaws_rad: vec![0.0],
             tilts_rad: vec![],
             restarts: 1,
+            around: None,
+            max_holder_travel_rad: None,
         };
         let h = solve_from_rest(&cell, [&mut r, &mut l], &grasps, HandoverMode::Flexible, &search).unwrap();
         assert!(h.tried >= 1, "the fixed pose itself held");
@@ -365,5 +385,31 @@ mod tests {
         assert!(dx < -0.01, "found {dx} m from the fixed pose");
         cell.check(Side::Right, &h.holder_q, &h.receiver_q).unwrap();
         cell.check(Side::Left, &h.receiver_q, &h.holder_q).unwrap();
+    }
+
+    /// Searched around where the holder has the object, the first candidate is that pose, and
+    /// it holds where both arms are; a holder that may barely turn its joints finds nothing
+    /// round the fixed pose, and says why.
+    #[test]
+    fn the_search_around_the_holders_pose_and_the_holders_travel_bound() {
+        let (cell, [mut r, mut l]) = setup();
+        let nearer = Translation3::new(-0.15, 0.0, 0.0) * fixed_pose(&cell);
+        let grasps = grasps_resting_at(&cell, &nearer);
+        let around = FlexibleSearch { around: Some(nearer), ..FlexibleSearch::default() };
+        assert_eq!(candidates(&cell, HandoverMode::Flexible, &around)[0], nearer);
+        let h = solve_from_rest(&cell, [&mut r, &mut l], &grasps, HandoverMode::Flexible, &around).unwrap();
+        assert_eq!(h.world_from_object, nearer);
+        let travel = h
+            .holder_q
+            .iter()
+            .zip(&cell.arm(Side::Right).rest_q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(travel < 1e-3, "the holder moved {travel} rad");
+        let still =
+            FlexibleSearch { max_holder_travel_rad: Some(0.05), restarts: 0, ..FlexibleSearch::default() };
+        let e =
+            solve_from_rest(&cell, [&mut r, &mut l], &grasps, HandoverMode::Flexible, &still).unwrap_err();
+        assert!(e.to_string().contains("arm would turn a joint by"), "{e}");
     }
 }
