@@ -262,20 +262,9 @@ impl Planner {
         goal: &[f64],
         other_q: &[f64],
     ) -> Option<Vec<Vec<f64>>> {
-        use rand::Rng;
-        let limits = self.cell.arm(side).chain.limits();
+        let chain = &self.cell.arm(side).chain;
         let sample = |r: &mut rand_chacha::ChaCha8Rng| {
-            limits
-                .iter()
-                .map(|l| {
-                    let (a, b) = l.sampling_range();
-                    if b > a {
-                        r.gen_range(a..=b)
-                    } else {
-                        a
-                    }
-                })
-                .collect()
+            crate::kinematics::trac_ik_protocol::random_configuration(chain, r)
         };
         let clear = |q: &[f64]| self.check(side, q, other_q).is_ok();
         let seed = start.iter().chain(goal).fold(0u64, |h, v| h.rotate_left(7) ^ v.to_bits());

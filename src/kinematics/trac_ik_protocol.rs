@@ -39,20 +39,21 @@ pub struct Failures {
 /// Random configurations within the (sampling) limits, deterministic by `seed`.
 pub fn random_configurations(chain: &SerialChain, samples: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..samples)
-        .map(|_| {
-            chain
-                .limits()
-                .iter()
-                .map(|l| {
-                    let (a, b) = l.sampling_range();
-                    if b > a {
-                        rng.gen_range(a..=b)
-                    } else {
-                        a
-                    }
-                })
-                .collect()
+    (0..samples).map(|_| random_configuration(chain, &mut rng)).collect()
+}
+
+/// One random configuration within the (sampling) limits, uniform per joint.
+pub fn random_configuration(chain: &SerialChain, rng: &mut impl Rng) -> Vec<f64> {
+    chain
+        .limits()
+        .iter()
+        .map(|l| {
+            let (a, b) = l.sampling_range();
+            if b > a {
+                rng.gen_range(a..=b)
+            } else {
+                a
+            }
         })
         .collect()
 }
