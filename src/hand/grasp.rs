@@ -287,6 +287,86 @@ pub struct GraspOutcome {
     pub forces_n: [f64; 5],
     pub reason: Option<String>,
     pub elapsed_s: f64,
+    /// The posture the grasp left commanded (squeezed): where a [`GripHold`] starts.
+    #[serde(skip)]
+    pub commanded: Option<HandPosture>,
+}
+
+/// Keeps a grasp's grip as the load on it shifts (a jar hanging from a lid the person let go
+/// of, an arm that carries it): every control period, each finger of the prototype that
+/// presses less than `min_n` closes further along its closing direction (from pre-shape to
+/// target) at `rate_rad_s`, and one that presses more than `max_n` opens, never more than
+/// `max_extra_rad` past where the grasp left it, nor back beyond it by as much.
+#[derive(Debug, Clone)]
+pub struct GripHold {
+    base: HandPosture,
+    /// Per finger of the prototype: its joints and their unit closing direction.
+    fingers: Vec<(Finger, Vec<(usize, f64)>)>,
+    /// How far each finger has moved past `base` (rad, along its direction; negative = opened).
+    extra_rad: Vec<f64>,
+    pub min_n: f64,
+    pub max_n: f64,
+    pub rate_rad_s: f64,
+    pub max_extra_rad: f64,
+}
+
+impl GripHold {
+    /// Holding `proto`'s grasp from the posture the grasp commanded.
+    pub fn new(proto: &GraspPrototype, commanded: HandPosture) -> Self {
+        let fingers: Vec<(Finger, Vec<(usize, f64)>)> = proto
+            .fingers
+            .iter()
+            .map(|f| {
+                let d: Vec<(usize, f64)> =
+                    f.joints().map(|j| (j, proto.target.q_rad[j] - proto.pre_shape.q_rad[j])).collect();
+                let stretch = d.iter().map(|(_, v)| v.abs()).fold(0.0, f64::max);
+                let unit =
+                    d.into_iter().map(|(j, v)| (j, if stretch > 0.0 { v / stretch } else { 0.0 })).collect();
+                (*f, unit)
+            })
+            .collect();
+        let n = fingers.len();
+        GripHold {
+            base: commanded,
+            fingers,
+            extra_rad: vec![0.0; n],
+            min_n: 2.0 * proto.force_threshold_n,
+            max_n: 8.0,
+            rate_rad_s: 0.3,
+            max_extra_rad: 15f64.to_radians(),
+        }
+    }
+
+    /// One control period of `dt_s`: reads the fingertip forces, commands the adjusted posture
+    /// (the caller steps the hand).
+    pub fn step(&mut self, hand: &mut dyn HandBackend, dt_s: f64) {
+        let forces = hand.fingertip_forces_n();
+        let mut q = self.base;
+        for (k, (finger, dirs)) in self.fingers.iter().enumerate() {
+            let f = forces[finger.index()];
+            let step = self.rate_rad_s * dt_s;
+            if f < self.min_n {
+                self.extra_rad[k] = (self.extra_rad[k] + step).min(self.max_extra_rad);
+            } else if f > self.max_n {
+                self.extra_rad[k] = (self.extra_rad[k] - step).max(-self.max_extra_rad);
+            }
+            for (j, u) in dirs {
+                q.q_rad[*j] += u * self.extra_rad[k];
+            }
+        }
+        hand.command(q);
+    }
+
+    /// The posture this hold commands now.
+    pub fn commanded(&self) -> HandPosture {
+        let mut q = self.base;
+        for (k, (_, dirs)) in self.fingers.iter().enumerate() {
+            for (j, u) in dirs {
+                q.q_rad[*j] += u * self.extra_rad[k];
+            }
+        }
+        q
+    }
 }
 
 fn check_cancel(cancel: &AtomicBool, elapsed_s: f64) -> Result<(), HandError> {
@@ -389,6 +469,7 @@ pub fn grasp(
         q
     };
     let mut s = vec![0.0f64; groups.len()];
+    let mut last_command: HandPosture;
     let mut stopped = vec![false; groups.len()];
     let mut settle_s = 0.0;
     loop {
@@ -405,6 +486,7 @@ pub fn grasp(
             }
         }
         let cmd = posture_at(&s);
+        last_command = cmd;
         hand.command(cmd);
         hand.step(dt);
         elapsed_s += dt;
@@ -444,6 +526,7 @@ pub fn grasp(
             .collect();
         // The backend clamps the command into the joint limits.
         let squeezed = posture_at(&s_squeezed);
+        last_command = squeezed;
         let start_s = elapsed_s;
         elapsed_s += move_to(hand, &squeezed, cfg, cancel, &mut |t, h| {
             let forces_n = h.fingertip_forces_n();
@@ -474,7 +557,15 @@ pub fn grasp(
             threshold
         )
     });
-    Ok(GraspOutcome { prototype: proto.name.clone(), success, touching, forces_n, reason, elapsed_s })
+    Ok(GraspOutcome {
+        prototype: proto.name.clone(),
+        success,
+        touching,
+        forces_n,
+        reason,
+        elapsed_s,
+        commanded: Some(last_command),
+    })
 }
 
 /// Opens the hand: moves to `posture` (e.g. a prototype's pre-shape, or the flat hand).

@@ -334,7 +334,8 @@ impl LoadedHandServer {
         let latest = Arc::new(Mutex::new(hand.measured()));
         let paced = Paced { inner: hand, realtime: cfg.realtime, latest: latest.clone() };
         let period = Duration::from_secs_f64(config.control_period_s);
-        let skills = HandSkills { hand: Box::new(paced), grasps, manifold: Some(manifold), config };
+        let skills =
+            HandSkills { hand: Box::new(paced), grasps, manifold: Some(manifold), config, hold: None };
         Ok(LoadedHandServer { skills, latest, side: cfg.side, period })
     }
 
@@ -443,6 +444,19 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
         })
     })
     .await?;
+    // Between skills, the grip of the last grasp that held is kept (its fingers pressing as
+    // the load shifts), at the control period, while no skill holds the hand.
+    let holding = Arc::downgrade(&skills);
+    let hold_period = skills.lock().map(|s| s.config.control_period_s).unwrap_or(0.01);
+    tokio::spawn(async move {
+        loop {
+            tokio::time::sleep(std::time::Duration::from_secs_f64(hold_period)).await;
+            let Some(skills) = holding.upgrade() else { break };
+            if let Ok(mut s) = skills.try_lock() {
+                s.hold_step();
+            };
+        }
+    });
     let publisher: Publisher<JointState> =
         node.publisher_on(&topics::hand_joints(side.name()), Delivery::Latest).await?;
     tokio::spawn(async move {

@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 use super::backend::HandBackend;
 use super::cycle::{ukr_cycle, CycleFeedback, CycleOutcome, CycleParams};
 use super::error::HandError;
-use super::grasp::{grasp, open, GraspFeedback, GraspOutcome, GraspSet, RoutineConfig};
+use super::grasp::{grasp, open, GraspFeedback, GraspOutcome, GraspSet, GripHold, RoutineConfig};
 use super::posture::HandPosture;
 use super::ukr::UkrManifold;
 
@@ -26,6 +26,8 @@ pub struct HandSkills {
     pub grasps: GraspSet,
     pub manifold: Option<UkrManifold>,
     pub config: RoutineConfig,
+    /// The grip kept since the last grasp that held, until the next skill starts.
+    pub hold: Option<GripHold>,
 }
 
 impl HandSkills {
@@ -36,8 +38,23 @@ impl HandSkills {
         cancel: &AtomicBool,
         feedback: &mut dyn FnMut(&GraspFeedback),
     ) -> Result<GraspOutcome, HandError> {
+        self.hold = None;
         let proto = self.grasps.get(prototype)?.clone();
-        grasp(self.hand.as_mut(), &proto, &self.config, cancel, feedback)
+        let o = grasp(self.hand.as_mut(), &proto, &self.config, cancel, feedback)?;
+        if let (true, Some(q)) = (o.success, o.commanded) {
+            self.hold = Some(GripHold::new(&proto, q));
+        }
+        Ok(o)
+    }
+
+    /// One control period of the grip kept since the last grasp (nothing without one): the
+    /// fingers that press too little close a little, those that press too much open.
+    pub fn hold_step(&mut self) {
+        if let Some(h) = self.hold.as_mut() {
+            h.step(self.hand.as_mut(), self.config.control_period_s);
+            // The hold runs beside the hand's own pace: no wait here.
+            self.hand.step(0.0);
+        }
     }
 
     /// Opens to the pre-shape of `prototype`, or flat (all joints 0) without one.
@@ -46,6 +63,7 @@ impl HandSkills {
         prototype: Option<&str>,
         cancel: &AtomicBool,
     ) -> Result<OpenOutcome, HandError> {
+        self.hold = None;
         let posture = match prototype {
             Some(name) => self.grasps.get(name)?.pre_shape,
             None => HandPosture::ZERO,
@@ -61,6 +79,7 @@ impl HandSkills {
         cancel: &AtomicBool,
         feedback: &mut dyn FnMut(&CycleFeedback),
     ) -> Result<CycleOutcome, HandError> {
+        self.hold = None;
         let ukr = self.manifold.as_ref().ok_or_else(|| {
             HandError::Invalid("no UKR manifold loaded (skills/cap_turn/manifold.ukr)".into())
         })?;

@@ -136,6 +136,7 @@ fn too_fast_a_cycle_is_refused_and_skills_serve_goals() {
         .unwrap(),
         manifold: Some(ukr),
         config: cfg,
+        hold: None,
     };
     let goal: UkrCycleGoal =
         serde_json::from_str(r#"{"radius_m": 0.025, "speed": 0.2, "cycles": 1}"#).unwrap();
