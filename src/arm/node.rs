@@ -685,7 +685,8 @@ async fn handover(
         }
     };
     let targets_of = receiver_targets.clone();
-    let solved = tokio::task::spawn_blocking(move || {
+    // The hand-over, and where the object will be at it, hanging as it does now.
+    let (solved, predicted) = tokio::task::spawn_blocking(move || {
         let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
         p.scene = scene;
         // Flexible: first around where the holder has the object now (the person presented it
@@ -712,7 +713,7 @@ async fn handover(
                     let mut why = None;
                     for t in targets_of(at, h.receiver_turn_rad) {
                         match p.plan_grasp(receiver, &t, &receiver_q, &h.holder_q, speed) {
-                            Ok(_) => return Ok(h),
+                            Ok(_) => return Ok((h, at)),
                             Err(e) => {
                                 why.get_or_insert(e);
                             }
@@ -747,7 +748,6 @@ async fn handover(
     .await?;
     // 2. The receiver's grasp on the object where it now is: as vision sees it once the holder
     // has stopped (fresh sightings), else where the holder's hand put it as it hung.
-    let predicted = solved.world_from_object * holder_tool_from_upright.inverse() * holder_tool_from_object;
     let at = fresh_sighting(&s, &goal.object).await.unwrap_or(predicted);
     {
         let mut st = s.lock();

@@ -196,25 +196,19 @@ pub async fn run_jar(
 
 /// The jar and the lid where the simulated world has them, in one line.
 fn truth_line(g: &serde_json::Value) -> String {
-    let at = |key: &str| {
-        let v = &g[key];
-        // nalgebra's isometry: translation [x, y, z], rotation [x, y, z, w].
-        let p: Vec<f64> =
-            v["translation"].as_array().into_iter().flatten().filter_map(|x| x.as_f64()).collect();
-        let q: Vec<f64> = v["rotation"].as_array().into_iter().flatten().filter_map(|x| x.as_f64()).collect();
-        if p.len() != 3 || q.len() != 4 {
-            return "?".to_string();
-        }
-        let rot =
-            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]));
-        let tilt = (rot * nalgebra::Vector3::z()).angle(&nalgebra::Vector3::z()).to_degrees();
-        format!("({:.3}, {:.3}, {:.3}) m, tilted {tilt:.1} deg", p[0], p[1], p[2])
+    let Ok(g) = serde_json::from_value::<crate::sim::GroundTruth>(g.clone()) else {
+        return "(unreadable ground truth)".to_string();
+    };
+    let at = |p: &nalgebra::Isometry3<f64>| {
+        let v = p.translation.vector;
+        format!("({:.3}, {:.3}, {:.3}) m", v.x, v.y, v.z)
     };
     format!(
-        "jar {}, lid {}, lid turns {:.3}, person holding {}",
-        at("world_from_jar"),
-        at("world_from_lid"),
-        g["lid_turns"].as_f64().unwrap_or(f64::NAN),
-        g["person_holding"].as_bool().unwrap_or(false)
+        "jar {}, lid {}, tilted {:.1} deg, lid turns {:.3}, person holding {}",
+        at(&g.world_from_jar),
+        at(&g.world_from_lid),
+        g.jar_tilt_deg(),
+        g.lid_turns,
+        g.person_holding
     )
 }

@@ -341,20 +341,16 @@ impl GripHold {
     /// (the caller steps the hand).
     pub fn step(&mut self, hand: &mut dyn HandBackend, dt_s: f64) {
         let forces = hand.fingertip_forces_n();
-        let mut q = self.base;
-        for (k, (finger, dirs)) in self.fingers.iter().enumerate() {
+        let step = self.rate_rad_s * dt_s;
+        for (k, (finger, _)) in self.fingers.iter().enumerate() {
             let f = forces[finger.index()];
-            let step = self.rate_rad_s * dt_s;
             if f < self.min_n {
                 self.extra_rad[k] = (self.extra_rad[k] + step).min(self.max_extra_rad);
             } else if f > self.max_n {
                 self.extra_rad[k] = (self.extra_rad[k] - step).max(-self.max_extra_rad);
             }
-            for (j, u) in dirs {
-                q.q_rad[*j] += u * self.extra_rad[k];
-            }
         }
-        hand.command(q);
+        hand.command(self.commanded());
     }
 
     /// The posture this hold commands now.

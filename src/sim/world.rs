@@ -39,7 +39,7 @@ pub const SAFETY_LOOKAHEAD_S: f64 = 0.05;
 
 /// The true state of the objects, for tests and recording only: a controller must use the
 /// vision node's estimate instead.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct GroundTruth {
     /// Always true: marks the message as ground truth.
     pub ground_truth: bool,
