@@ -7,6 +7,10 @@ seed: 1
 physics: {rate_hz: 500, solver_iterations: 4, object_solver_iterations: 12}
 jar:
   lid_radius_m: 0.03
+  # The seed's jar had "a plastic lid whose surface was chosen to offer good contact friction
+  # with the finger tips" (Sec. VI): rubber fingertips on it, friction 2 (1 drops the jar
+  # hanging from three fingertips as the arms move).
+  friction: 2.0
   thread: {pitch_m: 0.003, turns_to_release: 1.5, static_torque_nm: 0.04, dynamic_torque_nm: 0.025}
 person:
   hold: {xyz_m: [0.45, 0.0, 0.20], rpy_rad: [0.0, 0.0, 1.5708]}

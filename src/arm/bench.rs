@@ -73,6 +73,7 @@ pub fn run(root: &std::path::Path, repeats: usize) -> anyhow::Result<ArmBench> {
         strategy: Strategy::Eq1,
         approach_m: 0.06,
         line_step_m: 0.01,
+        goal_seed: None,
     };
     let repeats = repeats.max(1);
     let mut plan_ms = Vec::with_capacity(repeats);

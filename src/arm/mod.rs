@@ -4,6 +4,7 @@
 //! - [`trajectory`]: joint paths timed by one synchronised trapezoidal profile;
 //! - [`planner`]: joint goals (given, or by IK with the seed's redundancy strategies), and the
 //!   whole-path check against the scene before anything moves;
+//! - [`handover`]: where the object is passed and the receiver's grasp there;
 //! - [`scene`]: the hands' postures and the objects seen, as obstacles;
 //! - [`mode`]: one arm's operating mode (idle, moving, holding, protective stop, recovering), statig;
 //! - [`controller`]: one arm's motion stepped at the control rate, stopping along its path;
@@ -11,6 +12,7 @@
 
 pub mod bench;
 pub mod controller;
+pub mod handover;
 pub mod mode;
 pub mod node;
 pub mod planner;

@@ -610,7 +610,8 @@ async fn handover(
     goal: wire::HandoverGoal,
     ctx: &GoalContext<wire::Handover>,
 ) -> Result<wire::HandoverResult, SkillFailure> {
-    use crate::kinematics::handover::{FlexibleSearch, HandoverGrasps, HandoverMode};
+    use super::handover::{plan_handover, HandoverPlan, HandoverRequest};
+    use crate::kinematics::handover::HandoverMode;
     let holder = side_of(goal.holder);
     let receiver = holder.other();
     let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
@@ -629,27 +630,23 @@ async fn handover(
         })?;
         (seen, st.arms[holder.index()].commanded.clone(), st.arms[receiver.index()].commanded.clone())
     };
-    let holder_tool = s.cell.arm(holder).chain.fk(&holder_q);
-    // The object hangs in the holder's hand tipped a little (a jar held by its lid swings
-    // under it): the search places the hand as for the object upright, and the object comes
-    // along as it hangs.
-    let holder_tool_from_object = holder_tool.inverse() * world_from_object;
-    let upright =
-        UnitQuaternion::rotation_between(&(world_from_object.rotation * Vector3::z()), &Vector3::z())
-            .unwrap_or_else(UnitQuaternion::identity);
-    let world_from_upright =
-        Isometry3::from_parts(world_from_object.translation, upright * world_from_object.rotation);
-    let holder_tool_from_upright = holder_tool.inverse() * world_from_upright;
-    let grasps = HandoverGrasps {
+    let request = HandoverRequest {
         holder,
-        holder_tool_from_object: holder_tool_from_upright,
+        mode: match goal.mode {
+            wire::HandoverKind::Fixed => HandoverMode::Fixed,
+            wire::HandoverKind::Flexible => HandoverMode::Flexible,
+        },
+        world_from_object,
+        world_from_holder_tool: s.cell.arm(holder).chain.fk(&holder_q),
+        holder_q: holder_q.clone(),
+        receiver_q,
         object_from_receiver_tool,
+        tool_palm_normal,
         // An oval jar is the same half a turn about its axis.
         receiver_turns_rad: vec![0.0, std::f64::consts::PI],
-    };
-    let mode = match goal.mode {
-        wire::HandoverKind::Fixed => HandoverMode::Fixed,
-        wire::HandoverKind::Flexible => HandoverMode::Flexible,
+        approach_m: s.settings.approach_m,
+        line_step_m: s.settings.line_step_m,
+        speed_scale: speed,
     };
     // The search sees the hands at their postures and every object but the one handed over,
     // which is between the hands wherever the candidate puts it.
@@ -661,77 +658,16 @@ async fn handover(
         inputs.scene(&s.cell)
     };
     let planning = s.clone();
-    let start_q = holder_q.clone();
-    let receiver_targets = {
-        let (approach_m, line_step_m) = (s.settings.approach_m, s.settings.line_step_m);
-        let turns = grasps.receiver_turns_rad.clone();
-        move |at: Isometry3<f64>, first_turn: f64| -> Vec<GraspTarget> {
-            // The search's turn of the receiver's grasp first, then the object's other symmetric
-            // turns: a turn clear at the goal may have no clear path there.
-            let mut order = vec![first_turn];
-            order.extend(turns.iter().filter(|t| **t != first_turn));
-            order
-                .iter()
-                .map(|turn| GraspTarget {
-                    world_from_object: at * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *turn),
-                    object_from_tool: object_from_receiver_tool,
-                    tool_palm_normal,
-                    symmetric: false,
-                    strategy: Strategy::Classic,
-                    approach_m,
-                    line_step_m,
-                })
-                .collect()
-        }
-    };
-    let targets_of = receiver_targets.clone();
-    // The hand-over, and where the object will be at it, hanging as it does now.
-    let (solved, predicted) = tokio::task::spawn_blocking(move || {
+    let req = request.clone();
+    let HandoverPlan { solved, world_from_object: predicted } = tokio::task::spawn_blocking(move || {
         let mut p = planning.planner.lock().unwrap_or_else(|p| p.into_inner());
         p.scene = scene;
-        // Flexible: first around where the holder has the object now (the person presented it
-        // at the hand-over area), the holder turning no joint by more than a radian (it carries
-        // the object hanging); then around the cell's hand-over pose. A pose is taken when the
-        // receiver also has a clear way to its grasp there.
-        let searches = match mode {
-            HandoverMode::Fixed => vec![FlexibleSearch::default()],
-            HandoverMode::Flexible => vec![
-                FlexibleSearch {
-                    around: Some(world_from_upright),
-                    max_holder_travel_rad: Some(1.0),
-                    ..FlexibleSearch::default()
-                },
-                FlexibleSearch::default(),
-            ],
-        };
-        let mut last = String::new();
-        for search in &searches {
-            match p.solve_handover(&grasps, mode, search, &holder_q, &receiver_q) {
-                Ok(h) => {
-                    let at =
-                        h.world_from_object * holder_tool_from_upright.inverse() * holder_tool_from_object;
-                    let mut why = None;
-                    for t in targets_of(at, h.receiver_turn_rad) {
-                        match p.plan_grasp(receiver, &t, &receiver_q, &h.holder_q, speed) {
-                            Ok(_) => return Ok((h, at)),
-                            Err(e) => {
-                                why.get_or_insert(e);
-                            }
-                        }
-                    }
-                    last = format!(
-                        "the {receiver} arm has no way to its grasp at the hand-over pose: {}",
-                        why.map(|e| e.to_string()).unwrap_or_default()
-                    );
-                }
-                Err(e) => last = e.to_string(),
-            }
-        }
-        Err(last)
+        plan_handover(&mut p, &req)
     })
     .await
     .map_err(|e| SkillFailure::aborted(format!("the planner failed: {e}")))?
     .map_err(|e| SkillFailure::rejected(format!("unreachable: {e}")))?;
+    let start_q = holder_q;
     tracing::info!(
         tried = solved.tried,
         object_m = ?solved.world_from_object.translation.vector.as_slice(),
@@ -754,7 +690,7 @@ async fn handover(
         st.inputs.move_assembly(&goal.object, at);
         st.inputs.set_grasped(receiver, Some(&goal.object));
     }
-    let targets = receiver_targets(at, solved.receiver_turn_rad);
+    let targets = request.receiver_targets(at, solved.receiver_turn_rad, Some(&solved.receiver_q));
     let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
         let mut first = None;
         for target in &targets {
@@ -859,6 +795,7 @@ fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, 
         strategy: strategy_of(goal.strategy),
         approach_m,
         line_step_m: s.settings.line_step_m,
+        goal_seed: None,
     })
 }
 

@@ -81,6 +81,9 @@ pub struct GraspTarget {
     pub approach_m: f64,
     /// Largest tool step between two IK points of the line (m).
     pub line_step_m: f64,
+    /// Where the grasp's IK starts (a posture known to reach it clear: the receiver's at a
+    /// hand-over); else the arm's start.
+    pub goal_seed: Option<Vec<f64>>,
 }
 
 /// How a hand holds an object by a grasp prototype: the hand's grasp frame in the object frame
@@ -384,6 +387,14 @@ impl Planner {
                 .collect()
         };
         let i = side.index();
+        // The scene with nothing the hand of `side` may touch.
+        let strict = {
+            let mut scene = self.scene.clone();
+            for o in &mut scene.objects {
+                o.touchable_by_hand[i] = false;
+            }
+            scene
+        };
         let mut last = PlanError::Ik("no candidate grasp frame".into());
         for (k, world_from_object) in frames.iter().enumerate() {
             let world_from_tool = world_from_object * grasp.object_from_tool;
@@ -404,7 +415,8 @@ impl Planner {
             // The grasp first (its own IK, seeded at the start), then the line backwards from
             // it, each point seeded at its neighbour, so that the line is continuous.
             self.solvers[i].reseed(k as u64);
-            let goal = match self.solvers[i].solve(&IkTarget::Pose(*line.last().expect("a point")), start) {
+            let seed = grasp.goal_seed.as_deref().unwrap_or(start);
+            let goal = match self.solvers[i].solve(&IkTarget::Pose(*line.last().expect("a point")), seed) {
                 Ok(r) if r.status == IkStatus::Converged => r.q,
                 Ok(r) => {
                     last = PlanError::Ik(format!(
@@ -468,14 +480,28 @@ impl Planner {
                 }
             };
             for mut waypoints in routes {
+                // The hand may touch what it grasps on the straight approach, not on its way
+                // to the pre-grasp (it would sweep through the object).
+                let mut transit = waypoints.clone();
+                transit.push(pre_grasp.clone());
+                let loose = std::mem::replace(&mut self.scene, strict.clone());
+                let clear = self.plan_waypoints(side, transit, other_q, speed_scale);
+                self.scene = loose;
+                if let Err(e) = clear {
+                    last = e;
+                    continue;
+                }
                 waypoints.extend(qs.iter().cloned());
                 match self.plan_waypoints(side, waypoints, other_q, speed_scale) {
                     Ok(traj) => return Ok(plan(traj)),
                     Err(e) => last = e,
                 }
             }
-            // Last, a way round what is in the way.
-            if let Some(mut waypoints) = self.rrt_route(side, start, &pre_grasp, other_q) {
+            // Last, a way round what is in the way (the hand touching nothing on it).
+            let loose = std::mem::replace(&mut self.scene, strict.clone());
+            let round = self.rrt_route(side, start, &pre_grasp, other_q);
+            self.scene = loose;
+            if let Some(mut waypoints) = round {
                 waypoints.pop();
                 waypoints.extend(qs.iter().cloned());
                 if let Ok(traj) = self.plan_waypoints(side, waypoints, other_q, speed_scale) {
@@ -748,6 +774,7 @@ mod tests {
                 strategy: Strategy::Eq1,
                 approach_m: 0.06,
                 line_step_m: 0.01,
+                goal_seed: None,
             };
             match p.plan_grasp(Side::Right, &target, &rest, &left, 0.5) {
                 Ok(plan) => {

@@ -60,6 +60,9 @@ pub struct FlexibleSearch {
     /// The most any of the holder's joints may turn to get there (rad): a holder carrying a
     /// hanging object should not swing it round.
     pub max_holder_travel_rad: Option<f64>,
+    /// Candidates to pass over first (of [`candidates`]' order): a search resumed after a
+    /// hand-over it found was refused, at its [`Handover::tried`] + 1.
+    pub skip: usize,
 }
 
 impl Default for FlexibleSearch {
@@ -72,6 +75,7 @@ impl Default for FlexibleSearch {
             restarts: 1,
             around: None,
             max_holder_travel_rad: None,
+            skip: 0,
         }
     }
 }
@@ -176,8 +180,8 @@ pub fn solve(
     let poses = candidates(cell, mode, search);
     // Turns whose hands collide with each other (wherever the object is), with the reason.
     let mut hands_collide: Vec<Option<String>> = vec![None; grasps.receiver_turns_rad.len()];
-    let mut tried = 0;
-    for world_from_object in &poses {
+    let mut tried = search.skip.min(poses.len());
+    for world_from_object in &poses[tried..] {
         if hands_collide.iter().all(Option::is_some) {
             break;
         }
@@ -378,6 +382,7 @@ mod tests {
             restarts: 1,
             around: None,
             max_holder_travel_rad: None,
+            skip: 0,
         };
         let h = solve_from_rest(&cell, [&mut r, &mut l], &grasps, HandoverMode::Flexible, &search).unwrap();
         assert!(h.tried >= 1, "the fixed pose itself held");

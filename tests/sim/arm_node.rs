@@ -173,8 +173,8 @@ fn assert_samples_inside(seen: &[(Side, Vec<f64>)]) {
 }
 
 /// `arm.reach_grasp` on the simulated arms: the right hand to the precision grasp on the lid of
-/// the jar the simulated person presents, back to rest, again, and then `arm.handover` of the
-/// jar to the left hand; every joint state inside the limits and the box.
+/// the jar the simulated person presents, back to rest, and again; every joint state inside
+/// the limits and the box.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
     let (_sim, _arm, bus, _port) = sim_and_arm("arm6", "arm.reach_grasp").await;
@@ -204,21 +204,12 @@ async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
         .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts.clone())
         .await
         .unwrap();
-    // Again, then the jar (where the lid says it is) into the left hand's wrap grasp, at the
-    // pose the flexible search finds: both simulated arms move there.
-    client.call::<wire::ReachGrasp>(&goal, opts.clone()).await.unwrap();
-    let handover = wire::HandoverGoal {
-        holder: ArmSide::Right,
-        object: "jar".into(),
-        mode: wire::HandoverKind::Flexible,
-        grasp: "wrap".into(),
-        grasp_point_m: None,
-        speed_scale: None,
-    };
-    let h = client.call::<wire::Handover>(&handover, opts).await.unwrap();
-    for m in [&h.holder, &h.receiver] {
-        assert!(m.joint_error_rad <= 0.02 && m.tool_error_m < 0.02, "{h:?}");
-    }
+    // And again. (The hand-over of the jar, which needs a hand holding it, runs on the
+    // simulated world in tests/sim/jar_handover.rs, and over the bus on the kinematic arms
+    // below: here the person still holds the jar stiffly, and a hand-over where it is would
+    // press the left hand against it.)
+    let r = client.call::<wire::ReachGrasp>(&goal, opts).await.unwrap();
+    assert!(r.joint_error_rad <= 0.02 && r.tool_error_m < 0.02, "{r:?}");
     assert_samples_inside(&samples.lock().unwrap());
 }
 
@@ -305,19 +296,21 @@ async fn kinematic_arm_reaches_for_the_lid_that_vision_reports() {
     }
     assert!(r.tool_error_m < 1e-6, "{r:?}");
 
-    // Handing the jar to the left hand's power grasp at the cell's fixed hand-over pose:
-    // refused before anything moves, with how many poses were tried and why they fail.
+    // Handing the jar to the left hand's power grasp: refused before anything moves, with how
+    // many poses were tried and why they fail.
     let handover = wire::HandoverGoal {
         holder: ArmSide::Right,
         object: "jar".into(),
-        mode: wire::HandoverKind::Fixed,
+        mode: wire::HandoverKind::Flexible,
         grasp: "power".into(),
         grasp_point_m: None,
         speed_scale: Some(1.0),
     };
     let e = client.call::<wire::Handover>(&handover, opts.clone()).await.unwrap_err();
     assert_eq!(e.kind(), "rejected", "{e}");
-    assert!(e.to_string().contains("unreachable: no hand-over pose holds (1 tried): 1 x "), "{e}");
+    // The two grasps put the hands into each other wherever the jar is.
+    assert!(e.to_string().contains("unreachable: no hand-over pose holds ("), "{e}");
+    assert!(e.to_string().contains("wherever the object is (the grasps put the hands there)"), "{e}");
     let e = client
         .call::<wire::Handover>(
             &wire::HandoverGoal { grasp: "grip".into(), ..handover.clone() },

@@ -1,0 +1,116 @@
+//! The hand-over in one process: the right hand takes the jar by its lid from the person, the
+//! arms pass it to the left hand, which grasps the body; the right hand lets go and retracts.
+
+use super::rig::Rig;
+use ambidex::kinematics::cell::Side;
+
+/// The jar after the hand-over: in the left hand, or where it fell.
+struct Passed {
+    log: Vec<String>,
+    /// Where each step failed, if one did.
+    failed: Option<String>,
+    /// How far the jar moved in the left hand from its grasp until 1 s after the right arm
+    /// retracted (m).
+    moved_in_left_m: f64,
+    tilt_deg: f64,
+}
+
+fn pass_jar(seed: u64) -> Passed {
+    let mut r = Rig::at_handover_scenario(seed);
+    let mut log = Vec::new();
+    let mut failed = None;
+    let mut moved_in_left_m = f64::NAN;
+    'run: {
+        if let Err(e) = r.reach_grasp(Side::Right, "lid", "precision", [0.0, 0.0, 0.01], true) {
+            failed = Some(format!("reach lid: {e}"));
+            break 'run;
+        }
+        let g = r.grasp(Side::Right, "precision");
+        log.push(format!("lid grasp {} {:.1?}", g.success, g.forces_n));
+        if !g.success {
+            failed = Some(format!("lid grasp: {:?}", g.reason));
+            break 'run;
+        }
+        r.wait(2.5);
+        let t = r.truth();
+        log.push(format!("after let-go: person {} jar tilt {:.1} deg", t.person_holding, t.jar_tilt_deg()));
+        let jar_before = r.truth().world_from_jar.translation.vector;
+        let holder_before = r.arm_q[0].clone();
+        match r.handover(Side::Right, "wrap", [0.0, 0.0, 0.03]) {
+            Ok(p) => log.push(format!(
+                "hand-over from {:.3?} at {:.3?}, turn {:.2}, tried {}, holder travel {:.2} rad",
+                jar_before.as_slice(),
+                p.world_from_object.translation.vector.as_slice(),
+                p.solved.receiver_turn_rad,
+                p.solved.tried,
+                p.solved.holder_q.iter().zip(&holder_before).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+            )),
+            Err(e) => {
+                failed = Some(format!("hand-over: {e}"));
+                break 'run;
+            }
+        }
+        let t = r.truth();
+        log.push(format!(
+            "at the hand-over: jar at {:.3?} tilt {:.1} deg; right forces {:.1?}",
+            t.world_from_jar.translation.vector.as_slice(),
+            t.jar_tilt_deg(),
+            r.forces_n(Side::Right)
+        ));
+        let g = r.grasp(Side::Left, "wrap");
+        log.push(format!("wrap grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason));
+        if !g.success {
+            failed = Some(format!("wrap grasp: {:?}", g.reason));
+            break 'run;
+        }
+        let jar_at_grasp = r.in_hand_m(Side::Left, &r.truth().world_from_jar);
+        r.open(Side::Right, "precision");
+        let t = r.truth();
+        log.push(format!(
+            "right open: jar tilt {:.1} deg, moved {:.1} mm in the left hand; left forces {:.1?}",
+            t.jar_tilt_deg(),
+            (r.in_hand_m(Side::Left, &t.world_from_jar) - jar_at_grasp).norm() * 1e3,
+            r.forces_n(Side::Left)
+        ));
+        if let Err(e) = r.retract(Side::Right) {
+            failed = Some(format!("retract: {e}"));
+            break 'run;
+        }
+        r.wait(1.0);
+        moved_in_left_m = (r.in_hand_m(Side::Left, &r.truth().world_from_jar) - jar_at_grasp).norm();
+        log.push(format!("retracted: left forces {:.1?}", r.forces_n(Side::Left)));
+    }
+    if let Some(e) = r.refused.take() {
+        failed.get_or_insert(format!("the world refused a set-point: {e}"));
+    }
+    Passed { log, failed, moved_in_left_m, tilt_deg: r.truth().jar_tilt_deg() }
+}
+
+/// Over seeds 1-10 on 2026-12-24 the left hand had the jar, 1 s after the right arm was back
+/// at rest, at seeds 1, 3 and 9 (it moved 7.3-9.2 mm in the hand). Elsewhere: the jar slipped
+/// from the fingertips on the lid as the holder carried it to a hand-over pose 0.24-0.26 rad
+/// of joint travel away (2, 6), or from the left hand as the right let go or retracted (4, 8),
+/// or the left arm found no way to its grasp (5, 7, 10). `RIG_TRACE=1` prints the jar and the
+/// fingertip forces every 0.1 s of simulated time.
+#[test]
+fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
+    let mut kept = Vec::new();
+    for seed in 1..=10 {
+        let p = pass_jar(seed);
+        println!("seed {seed}:");
+        for l in &p.log {
+            println!("  {l}");
+        }
+        println!(
+            "  -> {}; moved {:.1} mm in the left hand, tilt {:.1} deg",
+            p.failed.as_deref().unwrap_or("through"),
+            p.moved_in_left_m * 1e3,
+            p.tilt_deg
+        );
+        if p.failed.is_none() && p.moved_in_left_m < 0.01 && p.tilt_deg < 45.0 {
+            kept.push(seed);
+        }
+    }
+    println!("the left hand kept the jar at seeds {kept:?}");
+    assert!(kept.len() >= 3, "the left hand kept the jar at seeds {kept:?} only");
+}
