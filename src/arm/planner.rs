@@ -124,6 +124,9 @@ fn solve_local(solver: &mut IkSolver, target: &IkTarget, seed: &[f64]) -> Option
     }
 }
 
+/// Random restarts of the planner's IK after its seeded attempt (each of `max_iterations`).
+pub const IK_RESTARTS: usize = 40;
+
 /// How far above the pre-grasp a grasp's path may pass on its way there (m).
 pub const VIA_RISE_M: f64 = 0.15;
 
@@ -175,8 +178,14 @@ impl Planner {
             // The hand's fingers reach about 0.12 m beyond the grasp frame.
             (tip - first).norm() + 0.12 + 0.05
         };
-        // A plan may take tens of milliseconds: no pose is given up for lack of time.
-        let solver_of = |side: Side| cell.arm(side).ik_solver(0.1, std::time::Duration::from_millis(20));
+        // A plan may take tens of milliseconds: no pose is given up for lack of time. The
+        // restarts are counted, not timed, so that a plan is the same on a loaded machine, in
+        // a debug build and in a release one (the second only a bound on a runaway).
+        let solver_of = |side: Side| {
+            let mut ik = cell.arm(side).ik_solver(0.1, std::time::Duration::from_secs(2));
+            ik.config.max_restarts = IK_RESTARTS;
+            ik
+        };
         let limits = [limits_of(Side::Right), limits_of(Side::Left)];
         let reach_m = [step_of(Side::Right), step_of(Side::Left)];
         let step_rad = reach_m.map(|r| cell.geometry.clearance_m.max(1e-3) / r);

@@ -2,6 +2,7 @@
 //! arms pass it to the left hand, which grasps the body; the right hand lets go and retracts.
 
 use super::rig::Rig;
+use ambidex::hand::cycle::CycleParams;
 use ambidex::kinematics::cell::Side;
 
 /// The jar after the hand-over: in the left hand, or where it fell.
@@ -16,7 +17,10 @@ struct Passed {
 }
 
 fn pass_jar(seed: u64) -> Passed {
-    let mut r = Rig::at_handover_scenario(seed);
+    pass_jar_in(&mut Rig::at_handover_scenario(seed))
+}
+
+fn pass_jar_in(r: &mut Rig) -> Passed {
     let mut log = Vec::new();
     let mut failed = None;
     let mut moved_in_left_m = f64::NAN;
@@ -113,4 +117,42 @@ fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
     }
     println!("the left hand kept the jar at seeds {kept:?}");
     assert!(kept.len() >= 3, "the left hand kept the jar at seeds {kept:?} only");
+}
+
+/// After the hand-over, the right arm brings its hand to the lid where it now is (the
+/// precision prototype at the lid's mid-height: the manifold's lid circle on its rim, Eq. 1's
+/// turn first) and the hand cycles the manifold six times: the lid turns while the left hand
+/// holds the jar. On 2026-12-24, of the seeds through the hand-over, seed 3 turned it 0.22
+/// turns (0.08-0.09 in each of the first two cycles, then 0.05 over four), the jar tipped 31
+/// deg and 18 mm from where it was; at seed 1 the cycles pushed the jar out of the left hand;
+/// at seed 9 the right arm found no clear way to the lid (its thumb by the left little finger).
+#[test]
+fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
+    let mut turned = Vec::new();
+    for seed in [1, 3, 9] {
+        let mut r = Rig::at_handover_scenario(seed);
+        let p = pass_jar_in(&mut r);
+        assert!(p.failed.is_none(), "seed {seed}: {:?}", p.failed);
+        let before = r.truth();
+        if let Err(e) = r.reach_grasp(Side::Right, "lid", "precision", [0.0, 0.0, 0.01], true) {
+            println!("seed {seed}: no reach: {e}");
+            continue;
+        }
+        let radius = r.w.scenario().jar.lid_radius_m;
+        let turns = r.ukr_cycle(Side::Right, &CycleParams::new(radius, 0.2, 6)).unwrap();
+        let t = r.truth();
+        let moved_m = (t.world_from_jar.translation.vector - before.world_from_jar.translation.vector).norm();
+        println!(
+            "seed {seed}: lid turns after each cycle {:.3?} (from {:.3}); the jar tipped {:.1} deg, {:.1} mm from where it was",
+            turns,
+            before.lid_turns,
+            t.jar_tilt_deg(),
+            moved_m * 1e3
+        );
+        if t.lid_turns - before.lid_turns >= 0.1 && moved_m < 0.03 && t.jar_tilt_deg() < 45.0 {
+            turned.push(seed);
+        }
+    }
+    println!("the lid turned in the left hand's jar at seeds {turned:?}");
+    assert!(!turned.is_empty(), "the lid turned at no seed");
 }

@@ -9,9 +9,11 @@ use ambidex::arm::planner::{prototype_grasp, GraspPlan, GraspTarget, Planner};
 use ambidex::arm::scene::SceneInputs;
 use ambidex::arm::trajectory::Trajectory;
 use ambidex::hand::backend::HandBackend;
+use ambidex::hand::cycle::{ukr_cycle, CycleParams};
 use ambidex::hand::grasp::{grasp, open, GraspOutcome, GraspPrototype, GraspSet, GripHold, RoutineConfig};
 use ambidex::hand::posture::HandPosture;
 use ambidex::hand::sim_backend::finger_index_of_reading;
+use ambidex::hand::ukr::UkrManifold;
 use ambidex::hand::HandModel;
 use ambidex::kinematics::cell::{Cell, Side};
 use ambidex::kinematics::handover::HandoverMode;
@@ -275,7 +277,7 @@ impl Rig {
             object_from_tool,
             tool_palm_normal,
             symmetric,
-            strategy: if symmetric { Strategy::Eq1 } else { Strategy::Classic },
+            strategy: if symmetric { Strategy::Search } else { Strategy::Classic },
             approach_m: self.approach_m,
             line_step_m: 0.01,
             goal_seed: None,
@@ -301,6 +303,31 @@ impl Rig {
             self.holds[side.index()] = Some(GripHold::new(&p, out.commanded.unwrap()));
         }
         out
+    }
+
+    /// `hand.ukr_cycle` on hand `side`, one cycle at a time (each ends where the next
+    /// starts): the hand's kept grip ends, the other hand keeps its grip; the lid's turns
+    /// (from the world) after each cycle.
+    pub fn ukr_cycle(&mut self, side: Side, params: &CycleParams) -> Result<Vec<f64>, String> {
+        let ukr =
+            UkrManifold::load(&root().join("skills/cap_turn/manifold.ukr")).map_err(|e| e.to_string())?;
+        self.holds[side.index()] = None;
+        let cfg = self.cfg.clone();
+        let one = CycleParams { cycles: 1, ..params.clone() };
+        let mut turns = Vec::new();
+        for _ in 0..params.cycles {
+            ukr_cycle(
+                &mut RigHand { rig: self, side },
+                &ukr,
+                &one,
+                &cfg,
+                &AtomicBool::new(false),
+                &mut |_| {},
+            )
+            .map_err(|e| e.to_string())?;
+            turns.push(self.w.ground_truth().lid_turns);
+        }
+        Ok(turns)
     }
 
     /// `hand.open` to the prototype's pre-shape.
