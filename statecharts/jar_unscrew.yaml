@@ -36,7 +36,7 @@ states:
     exit:
       - { send: { event: reaching, target: vision, data: { object: "'jar'", reaching: false } } }
     on:
-      done.state.take_jar: wait_let_go
+      done.state.take_jar: right_holds_jar
       vision.jar.lost: { target: jar_lost }
       vision.jar.moved:
         - { guard: "tries < max_tries", target: take_jar, actions: [ { say: "The jar moved. Let me look again." } ] }
@@ -78,83 +78,95 @@ states:
     after:
       20s: { target: failed_lost, actions: [ { assign: { reason: "'the jar stayed out of sight'" } } ] }
 
-  # 3. The person lets go once the hand holds.
-  wait_let_go:
-    entry: [ { say: "I have it. You can let go." } ]
-    after:
-      2s: handover
+  # 3.-4. The right hand holds the jar by its lid: the person lets go; both arms to the
+  #    hand-over; the left hand takes the body. Should the jar slip out of the right hand's
+  #    grip, the hand server says so (`hand.right.grip.lost`).
+  right_holds_jar:
+    initial: wait_let_go
+    on:
+      hand.right.grip.lost: { target: failed_dropped, actions: [ { assign: { reason: "'the jar slipped out of the right hand'" } } ] }
+    states:
+      wait_let_go:
+        entry: [ { say: "I have it. You can let go." } ]
+        after:
+          2s: handover
+      handover:
+        invoke:
+          skill: arm.handover
+          with: { holder: right, object: jar, mode: flexible, grasp: wrap, grasp_point_m: [0.0, 0.0, 0.03] }
+          timeout: 90s
+        on_done: grasp_body
+        on_error: { target: failed_handover, actions: [ { assign: { reason: "event.data.error" } } ] }
+      grasp_body:
+        invoke:
+          skill: hand.grasp
+          node: hand/left
+          with: { prototype: wrap }
+          timeout: 20s
+        on_done: left_holds_jar
+        on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
 
-  # 4. Both arms to the hand-over; the left hand takes the body; the right opens and retracts.
-  handover:
-    invoke:
-      skill: arm.handover
-      with: { holder: right, object: jar, mode: flexible, grasp: wrap, grasp_point_m: [0.0, 0.0, 0.03] }
-      timeout: 90s
-    on_done: grasp_body
-    on_error: { target: failed_handover, actions: [ { assign: { reason: "event.data.error" } } ] }
-  grasp_body:
-    invoke:
-      skill: hand.grasp
-      node: hand/left
-      with: { prototype: wrap }
-      timeout: 20s
-    on_done: release_lid
-    on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
-  release_lid:
-    invoke:
-      skill: hand.open
-      node: hand/right
-      with: { prototype: precision }
-      timeout: 20s
-    on_done: retract_right
-    on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
-  retract_right:
-    invoke:
-      skill: arm.retract
-      with: { side: right }
-      timeout: 60s
-    on_done: relocalise
-    on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+  # 5.-6. The left hand holds the jar from here on (`hand.left.grip.lost` if it slips out).
+  left_holds_jar:
+    initial: release_lid
+    on:
+      hand.left.grip.lost: { target: failed_dropped, actions: [ { assign: { reason: "'the jar slipped out of the left hand'" } } ] }
+    states:
+      release_lid:
+        invoke:
+          skill: hand.open
+          node: hand/right
+          with: { prototype: precision }
+          timeout: 20s
+        on_done: retract_right
+        on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      retract_right:
+        invoke:
+          skill: arm.retract
+          with: { side: right }
+          timeout: 60s
+        on_done: relocalise
+        on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
 
-  # 5. Vision localises the lid again (the hand-over moved it); the right hand grasps it there.
-  relocalise:
-    after:
-      1s: regrasp_lid
-  regrasp_lid:
-    invoke:
-      skill: arm.reach_grasp
-      with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: search }
-      timeout: 60s
-    on_done: close_on_lid
-    on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
-  close_on_lid:
-    invoke:
-      skill: hand.grasp
-      node: hand/right
-      with: { prototype: precision }
-      timeout: 20s
-    on_done: unscrew
-    on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # 5. Vision localises the lid again (the hand-over moved it); the right hand grasps it there.
+      relocalise:
+        after:
+          1s: regrasp_lid
+      regrasp_lid:
+        invoke:
+          skill: arm.reach_grasp
+          with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: search }
+          timeout: 60s
+        on_done: close_on_lid
+        on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+      close_on_lid:
+        invoke:
+          skill: hand.grasp
+          node: hand/right
+          with: { prototype: precision }
+          timeout: 20s
+        on_done: unscrew
+        on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
 
-  # 6. Unscrew by cycling the manifold, then lift the lid off.
-  unscrew:
-    entry: [ { assign: { cycles: "cycles + 1" } } ]
-    invoke:
-      skill: hand.ukr_cycle
-      node: hand/right
-      with: { radius_m: 0.034, speed: 0.2, cycles: 1 }
-      timeout: 30s
-    on_done:
-      - { guard: "cycles < max_cycles", target: unscrew }
-      - { target: lift }
-    on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
-  lift:
-    invoke:
-      skill: arm.retract
-      with: { side: right }
-      timeout: 60s
-    on_done: opened
-    on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # 6. Unscrew by cycling the manifold, then lift the lid off.
+      unscrew:
+        entry: [ { assign: { cycles: "cycles + 1" } } ]
+        invoke:
+          skill: hand.ukr_cycle
+          node: hand/right
+          with: { radius_m: 0.034, speed: 0.2, cycles: 1 }
+          timeout: 30s
+        on_done:
+          - { guard: "cycles < max_cycles", target: unscrew }
+          - { target: lift }
+        on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+      lift:
+        invoke:
+          skill: arm.retract
+          with: { side: right }
+          timeout: 60s
+        on_done: opened
+        on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
 
   opened:
     entry: [ { say: "The jar is open." } ]
@@ -177,4 +189,7 @@ states:
     final: failure
   failed_unscrew:
     entry: [ { say: "I could not open the jar." }, { log: { label: reason, expr: reason } } ]
+    final: failure
+  failed_dropped:
+    entry: [ { say: "I dropped the jar." }, { log: { label: reason, expr: reason } } ]
     final: failure

@@ -308,7 +308,17 @@ pub struct GripHold {
     pub max_n: f64,
     pub rate_rad_s: f64,
     pub max_extra_rad: f64,
+    /// The prototype held, its contact threshold and how many fingers must press it.
+    pub prototype: String,
+    threshold_n: f64,
+    min_touching: usize,
+    /// How long fewer than `min_touching` fingers have pressed the threshold (s).
+    lost_s: f64,
 }
+
+/// How long a kept grip may have too few fingers on the object before it counts as lost (s):
+/// longer than a finger's slip and re-press, shorter than a fall.
+pub const GRIP_LOST_AFTER_S: f64 = 0.3;
 
 impl GripHold {
     /// Holding `proto`'s grasp from the posture the grasp commanded.
@@ -334,13 +344,25 @@ impl GripHold {
             max_n: 8.0,
             rate_rad_s: 0.3,
             max_extra_rad: 15f64.to_radians(),
+            prototype: proto.name.clone(),
+            threshold_n: proto.force_threshold_n,
+            min_touching: proto.min_touching_fingers,
+            lost_s: 0.0,
         }
+    }
+
+    /// The object is gone from the grip: fewer than the prototype's `min_touching_fingers`
+    /// have pressed its threshold for [`GRIP_LOST_AFTER_S`].
+    pub fn lost(&self) -> bool {
+        self.lost_s >= GRIP_LOST_AFTER_S
     }
 
     /// One control period of `dt_s`: reads the fingertip forces, commands the adjusted posture
     /// (the caller steps the hand).
     pub fn step(&mut self, hand: &mut dyn HandBackend, dt_s: f64) {
         let forces = hand.fingertip_forces_n();
+        let touching = self.fingers.iter().filter(|(f, _)| forces[f.index()] >= self.threshold_n).count();
+        self.lost_s = if touching < self.min_touching { self.lost_s + dt_s } else { 0.0 };
         let step = self.rate_rad_s * dt_s;
         for (k, (finger, _)) in self.fingers.iter().enumerate() {
             let f = forces[finger.index()];
@@ -572,4 +594,62 @@ pub fn open(
     cancel: &AtomicBool,
 ) -> Result<f64, HandError> {
     move_to(hand, posture, cfg, cancel, &mut |_, _| {})
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand whose fingertip forces the test sets.
+    struct Pressed {
+        forces_n: [f64; 5],
+        commanded: HandPosture,
+    }
+
+    impl HandBackend for Pressed {
+        fn command(&mut self, posture: HandPosture) {
+            self.commanded = posture;
+        }
+        fn measured(&self) -> HandPosture {
+            self.commanded
+        }
+        fn fingertip_forces_n(&self) -> [f64; 5] {
+            self.forces_n
+        }
+        fn step(&mut self, _dt_s: f64) {}
+    }
+
+    #[test]
+    fn a_kept_grip_closes_fingers_that_press_too_little_and_is_lost_when_too_few_press() {
+        let set =
+            GraspSet::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("skills/grasps.yaml"))
+                .unwrap();
+        let proto = set.get("precision").unwrap().clone();
+        let mut hand = Pressed { forces_n: [3.0, 3.0, 3.0, 0.0, 0.0], commanded: proto.target };
+        let mut hold = GripHold::new(&proto, proto.target);
+        // Thumb, index and middle press 3 N: more than twice the 1 N threshold, nothing moves.
+        for _ in 0..100 {
+            hold.step(&mut hand, 0.01);
+        }
+        assert!(!hold.lost());
+        assert!(hand.commanded.max_abs_diff(&proto.target) < 1e-12);
+        // The index presses 1.5 N: it closes, the others stay; two fingers still press.
+        hand.forces_n = [3.0, 1.5, 3.0, 0.0, 0.0];
+        hold.step(&mut hand, 0.01);
+        let j = Finger::Index.joints().next().unwrap();
+        assert!(hand.commanded.q_rad[j] != proto.target.q_rad[j]);
+        // Only the thumb presses: lost after GRIP_LOST_AFTER_S, not before.
+        hand.forces_n = [3.0, 0.5, 0.2, 0.0, 0.0];
+        let mut t = 0.0;
+        while !hold.lost() {
+            hold.step(&mut hand, 0.01);
+            t += 0.01;
+            assert!(t < 1.0, "never lost");
+        }
+        assert!((t - GRIP_LOST_AFTER_S).abs() < 0.015, "lost after {t} s");
+        // Pressing again resets it.
+        hand.forces_n = [3.0, 3.0, 3.0, 0.0, 0.0];
+        hold.step(&mut hand, 0.01);
+        assert!(!hold.lost());
+    }
 }

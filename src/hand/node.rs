@@ -446,15 +446,23 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
     .await?;
     // Between skills, the grip of the last grasp that held is kept (its fingers pressing as
     // the load shifts), at the control period, while no skill holds the hand.
+    // When the object leaves the grip, the chart hears `hand.<side>.grip.lost` (data: the
+    // prototype held, the fingertip forces).
     let holding = Arc::downgrade(&skills);
     let hold_period = skills.lock().map(|s| s.config.control_period_s).unwrap_or(0.01);
+    let events = node.clone();
     tokio::spawn(async move {
         loop {
             tokio::time::sleep(std::time::Duration::from_secs_f64(hold_period)).await;
             let Some(skills) = holding.upgrade() else { break };
-            if let Ok(mut s) = skills.try_lock() {
-                s.hold_step();
-            };
+            let lost = skills.try_lock().ok().and_then(|mut s| s.hold_step());
+            if let Some((prototype, forces_n)) = lost {
+                tracing::warn!(%prototype, ?forces_n, "the grip lost its object");
+                let data = serde_json::json!({ "prototype": prototype, "forces_n": forces_n });
+                if let Err(e) = events.emit_event("grip.lost", &data).await {
+                    tracing::warn!("grip.lost not sent: {e}");
+                }
+            }
         }
     });
     let publisher: Publisher<JointState> =

@@ -48,13 +48,20 @@ impl HandSkills {
     }
 
     /// One control period of the grip kept since the last grasp (nothing without one): the
-    /// fingers that press too little close a little, those that press too much open.
-    pub fn hold_step(&mut self) {
-        if let Some(h) = self.hold.as_mut() {
-            h.step(self.hand.as_mut(), self.config.control_period_s);
-            // The hold runs beside the hand's own pace: no wait here.
-            self.hand.step(0.0);
+    /// fingers that press too little close a little, those that press too much open. When the
+    /// object is gone from the grip ([`GripHold::lost`]) the hold ends, and this returns the
+    /// prototype it held and the fingertip forces (N, thumb..little), once.
+    pub fn hold_step(&mut self) -> Option<(String, [f64; 5])> {
+        let h = self.hold.as_mut()?;
+        h.step(self.hand.as_mut(), self.config.control_period_s);
+        // The hold runs beside the hand's own pace: no wait here.
+        self.hand.step(0.0);
+        if h.lost() {
+            let prototype = h.prototype.clone();
+            self.hold = None;
+            return Some((prototype, self.hand.fingertip_forces_n()));
         }
+        None
     }
 
     /// Opens to the pre-shape of `prototype`, or flat (all joints 0) without one.

@@ -4,8 +4,8 @@
 //!
 //! It uses the kinematics' [`Cell`] check (the security box lives there, where the arm server
 //! uses it too) (the one the reach map uses: the
-//! arm's and hand's capsules inside the box and `clearance_m` clear of the environment, of the
-//! other arm and of the arm's own shoulder). Two guards:
+//! arm's and hand's capsules inside the box and half of `clearance_m` clear of the environment,
+//! of the other arm and of the arm's own shoulder: plans keep all of it). Two guards:
 //! - a commanded target that fails the check is refused with the reason (the arm keeps its
 //!   previous target);
 //! - before every physics step, the next set-point of a moving arm is checked; if it fails
@@ -20,8 +20,14 @@ pub struct SafetyGuard {
     cell: Cell,
 }
 
+/// The guard's clearance as a fraction of the cell's `clearance_m`, which plans keep: an arm
+/// tracks its set-points within a few millimetres (it sags under a load), and a plan at the
+/// clearance must not stop it for that; a link still never comes nearer than this.
+pub const GUARD_CLEARANCE_FRACTION: f64 = 0.5;
+
 impl SafetyGuard {
-    pub fn new(cell: Cell) -> Self {
+    pub fn new(mut cell: Cell) -> Self {
+        cell.geometry.clearance_m *= GUARD_CLEARANCE_FRACTION;
         SafetyGuard { cell }
     }
 

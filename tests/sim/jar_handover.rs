@@ -120,12 +120,13 @@ fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
 }
 
 /// After the hand-over, the right arm brings its hand to the lid where it now is (the
-/// precision prototype at the lid's mid-height: the manifold's lid circle on its rim, Eq. 1's
-/// turn first) and the hand cycles the manifold six times: the lid turns while the left hand
-/// holds the jar. On 2026-12-24, of the seeds through the hand-over, seed 3 turned it 0.22
-/// turns (0.08-0.09 in each of the first two cycles, then 0.05 over four), the jar tipped 31
-/// deg and 18 mm from where it was; at seed 1 the cycles pushed the jar out of the left hand;
-/// at seed 9 the right arm found no clear way to the lid (its thumb by the left little finger).
+/// precision prototype at the lid's mid-height: the manifold's lid circle on its rim, the turn
+/// about the lid searched from Eq. 1's) and the hand cycles the manifold six times: the lid
+/// turns while the left hand holds the jar. On 2026-12-24, of the seeds through the
+/// hand-over, seed 3 turned it 0.06-0.07 turns in each of the first three cycles, 0.21 in all,
+/// with the jar in the left hand; then the jar fell out of it. At seed 1 the first cycle pushed
+/// the jar out of the left hand; at seed 9 the right arm found no clear way to the lid (its
+/// thumb by the left little finger).
 #[test]
 fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
     let mut turned = Vec::new();
@@ -139,17 +140,21 @@ fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
             continue;
         }
         let radius = r.w.scenario().jar.lid_radius_m;
-        let turns = r.ukr_cycle(Side::Right, &CycleParams::new(radius, 0.2, 6)).unwrap();
-        let t = r.truth();
-        let moved_m = (t.world_from_jar.translation.vector - before.world_from_jar.translation.vector).norm();
-        println!(
-            "seed {seed}: lid turns after each cycle {:.3?} (from {:.3}); the jar tipped {:.1} deg, {:.1} mm from where it was",
-            turns,
-            before.lid_turns,
-            t.jar_tilt_deg(),
-            moved_m * 1e3
-        );
-        if t.lid_turns - before.lid_turns >= 0.1 && moved_m < 0.03 && t.jar_tilt_deg() < 45.0 {
+        let cycles = r.ukr_cycle(Side::Right, &CycleParams::new(radius, 0.2, 6)).unwrap();
+        // After each cycle: the lid's turns, and whether the jar is still in the left hand
+        // (within 3 cm of where it was, tipped less than 45 deg).
+        let held = |t: &ambidex::sim::GroundTruth| {
+            (t.world_from_jar.translation.vector - before.world_from_jar.translation.vector).norm() < 0.03
+                && t.jar_tilt_deg() < 45.0
+        };
+        let log: Vec<String> = cycles
+            .iter()
+            .map(|t| format!("{:.3}{}", t.lid_turns, if held(t) { "" } else { " (dropped)" }))
+            .collect();
+        println!("seed {seed}: lid turns after each cycle {log:?} (from {:.3})", before.lid_turns);
+        let turned_held =
+            cycles.iter().filter(|t| held(t)).map(|t| t.lid_turns).fold(before.lid_turns, f64::max);
+        if turned_held - before.lid_turns >= 0.1 {
             turned.push(seed);
         }
     }

@@ -306,9 +306,9 @@ impl Rig {
     }
 
     /// `hand.ukr_cycle` on hand `side`, one cycle at a time (each ends where the next
-    /// starts): the hand's kept grip ends, the other hand keeps its grip; the lid's turns
-    /// (from the world) after each cycle.
-    pub fn ukr_cycle(&mut self, side: Side, params: &CycleParams) -> Result<Vec<f64>, String> {
+    /// starts): the hand's kept grip ends, the other hand keeps its grip;
+    /// the world's ground truth after each cycle.
+    pub fn ukr_cycle(&mut self, side: Side, params: &CycleParams) -> Result<Vec<GroundTruth>, String> {
         let ukr =
             UkrManifold::load(&root().join("skills/cap_turn/manifold.ukr")).map_err(|e| e.to_string())?;
         self.holds[side.index()] = None;
@@ -325,7 +325,7 @@ impl Rig {
                 &mut |_| {},
             )
             .map_err(|e| e.to_string())?;
-            turns.push(self.w.ground_truth().lid_turns);
+            turns.push(self.w.ground_truth());
         }
         Ok(turns)
     }
