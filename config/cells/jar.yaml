@@ -16,6 +16,9 @@ nodes:
   - kind: arm
     settings:
       backend: sim_world
+      # Vision's poses are in the camera frame: the cell's mounting file turns them into the
+      # world's (the same file the simulator's camera is mounted by).
+      camera_mounting: config/camera_mounting.yaml
       # The precision grasp needs the hand within a few millimetres of the lid: settle to
       # 4 mrad (about 2.4 mm at the hand), not the default 20 mrad.
       settle_rad: 0.004

@@ -19,4 +19,7 @@ person:
   let_go_on_grasp_n: 5.0
   let_go_after_s: 1.5
   release_s: 0.5
-camera: {noise_sigma: 2.0, blur_sigma_px: 0.5, exposure: 1.0}
+camera: {mounting: config/camera_mounting.yaml, noise_sigma: 2.0, blur_sigma_px: 0.5, exposure: 1.0}
+# The marker board on the table that `ambidex vision calibrate-mounting` measures the camera's
+# mounting from.
+board: config/boards/table.yaml

@@ -31,7 +31,7 @@ use crate::hand::grasp::GraspSet;
 use crate::kinematics::cell::{Cell, SceneState, Side};
 use crate::kinematics::symmetry::Strategy;
 use crate::node_kind::{NodeEnv, NodeKind, Running, StopSignal};
-use crate::sim::scenario::{CameraSpec, PoseSpec};
+use crate::sim::scenario::{CameraSpec, MountingFile, PoseSpec};
 use crate::wire::arm::{self as wire, ArmSide, IkStrategy, PoseKind, ToolAxis};
 use crate::wire::{topics, JointState};
 
@@ -81,6 +81,10 @@ pub struct ArmSettings {
     /// `world_from_camera` of the camera whose sightings `vision/objects/*` are (OpenCV
     /// camera frame); default: the simulated world's camera.
     pub camera_pose: PoseSpec,
+    /// The cell's mounting file (relative to the repository root, as
+    /// `config/camera_mounting.yaml`, which `ambidex vision calibrate-mounting -o` writes):
+    /// its `world_from_camera` replaces `camera_pose`.
+    pub camera_mounting: Option<std::path::PathBuf>,
 }
 
 impl Default for ArmSettings {
@@ -100,6 +104,7 @@ impl Default for ArmSettings {
             line_step_m: 0.01,
             symmetric_objects: vec!["lid".into()],
             camera_pose: CameraSpec::default().pose,
+            camera_mounting: None,
         }
     }
 }
@@ -238,7 +243,11 @@ impl NodeKind for ArmNode {
         check(s.line_step_m >= 0.001 && s.line_step_m <= 0.1, "line_step_m must be within 0.001..=0.1")?;
         let cell = Arc::new(Cell::load(&env.root)?);
         let grasps = GraspSet::load(&env.resolve(&s.grasps))?;
-        Ok(LoadedArms { planner: Planner::new(cell, s.acceleration_rad_s2), grasps, settings: s.clone() })
+        let mut settings = s.clone();
+        if let Some(f) = &s.camera_mounting {
+            settings.camera_pose = MountingFile::load(&env.resolve(f))?.world_from_camera;
+        }
+        Ok(LoadedArms { planner: Planner::new(cell, s.acceleration_rad_s2), grasps, settings })
     }
 
     async fn start(node: Arc<Node>, loaded: LoadedArms, stop: StopSignal) -> anyhow::Result<Running> {

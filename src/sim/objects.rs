@@ -38,8 +38,7 @@ struct Transform {
     rpy_deg: [f64; 3],
 }
 
-/// Reads the `jar` and `lid` markers of an objects file.
-pub fn load_jar_markers(path: &Path) -> Result<Vec<MarkerSpec>, SimError> {
+fn read(path: &Path) -> Result<File, SimError> {
     let text =
         std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let f: File = serde_yaml::from_str(&text).map_err(|e| SimError::from_yaml(path, &e))?;
@@ -50,6 +49,12 @@ pub fn load_jar_markers(path: &Path) -> Result<Vec<MarkerSpec>, SimError> {
             format!("the simulation renders 4x4_50 markers, not `{}`", f.dictionary),
         ));
     }
+    Ok(f)
+}
+
+/// Reads the `jar` and `lid` markers of an objects file.
+pub fn load_jar_markers(path: &Path) -> Result<Vec<MarkerSpec>, SimError> {
+    let f = read(path)?;
     let mut out = Vec::new();
     for (name, on) in [("jar", "body"), ("lid", "lid")] {
         let obj = f
@@ -57,6 +62,30 @@ pub fn load_jar_markers(path: &Path) -> Result<Vec<MarkerSpec>, SimError> {
             .iter()
             .find(|o| o.name == name)
             .ok_or_else(|| SimError::invalid(path, "objects", format!("no object named `{name}`")))?;
+        out.extend(markers_of(path, obj, on)?);
+    }
+    Ok(out)
+}
+
+/// Reads a marker board (`config/boards/table.yaml`): an objects file with one object whose
+/// frame is the world, so that each marker's `object_from_marker` is its pose in the world.
+/// The markers come back `on` `board`.
+pub fn load_board_markers(path: &Path) -> Result<Vec<MarkerSpec>, SimError> {
+    let f = read(path)?;
+    match f.objects.as_slice() {
+        [one] => markers_of(path, one, "board"),
+        other => Err(SimError::invalid(
+            path,
+            "objects",
+            format!("a board has one object (the world), this file has {}", other.len()),
+        )),
+    }
+}
+
+fn markers_of(path: &Path, obj: &Object, on: &str) -> Result<Vec<MarkerSpec>, SimError> {
+    let name = &obj.name;
+    let mut out = Vec::new();
+    {
         for (i, m) in obj.markers.iter().enumerate() {
             if m.id >= 50 || m.length_m.is_nan() || m.length_m <= 0.0 {
                 return Err(SimError::invalid(
@@ -86,5 +115,15 @@ mod tests {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/objects.yaml");
         let m = load_jar_markers(&p).unwrap();
         assert!(m.iter().any(|m| m.on == "lid") && m.iter().any(|m| m.on == "body"));
+    }
+
+    #[test]
+    fn reads_the_shipped_board_and_refuses_a_jar_file_as_one() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let b = load_board_markers(&root.join("config/boards/table.yaml")).unwrap();
+        assert_eq!(b.iter().map(|m| m.id).collect::<Vec<_>>(), [10, 11, 12, 13]);
+        assert!(b.iter().all(|m| m.on == "board" && m.pose.xyz_m[2] > 0.0));
+        let e = load_board_markers(&root.join("config/objects.yaml")).unwrap_err().to_string();
+        assert!(e.contains("objects.yaml") && e.contains("one object"), "{e}");
     }
 }

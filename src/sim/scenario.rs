@@ -31,6 +31,30 @@ impl PoseSpec {
     }
 }
 
+/// The cell camera's mounting file (`config/camera_mounting.yaml`, what `ambidex vision
+/// calibrate-mounting -o` writes): `world_from_camera: {xyz_m, rpy_rad}`, the OpenCV camera
+/// frame in the world. One file that the simulator (a scenario's `camera.mounting`) and the
+/// robot server (which turns vision's camera-frame poses into the world's) both read.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MountingFile {
+    pub world_from_camera: PoseSpec,
+}
+
+impl MountingFile {
+    /// Reads a mounting file; errors name the file and the line.
+    pub fn load(path: &Path) -> Result<MountingFile, SimError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+        let m: MountingFile = serde_yaml::from_str(&text).map_err(|e| SimError::from_yaml(path, &e))?;
+        let p = m.world_from_camera;
+        if !p.xyz_m.iter().chain(&p.rpy_rad).all(|v| v.is_finite()) {
+            return Err(SimError::invalid(path, "world_from_camera", "every number must be finite"));
+        }
+        Ok(m)
+    }
+}
+
 /// Physics settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -256,6 +280,9 @@ pub struct CameraSpec {
     pub calibration: PathBuf,
     /// `world_from_camera`, OpenCV camera frame (x right, y down, z forward).
     pub pose: PoseSpec,
+    /// A mounting file (relative to the repository root, as `config/camera_mounting.yaml`)
+    /// whose `world_from_camera` replaces `pose` when the world is built.
+    pub mounting: Option<PathBuf>,
     /// Standard deviation of additive Gaussian pixel noise (grey levels, 0..255).
     pub noise_sigma: f64,
     /// Gaussian blur standard deviation (px); 0 = sharp.
@@ -278,6 +305,7 @@ impl Default for CameraSpec {
                     std::f64::consts::FRAC_PI_2,
                 ],
             },
+            mounting: None,
             noise_sigma: 2.0,
             blur_sigma_px: 0.0,
             exposure: 1.0,
@@ -328,6 +356,10 @@ pub struct Scenario {
     pub camera: CameraSpec,
     pub robot: RobotSpec,
     pub faults: Vec<FaultSpec>,
+    /// A marker board lying on the table (relative to the repository root; the format of
+    /// `config/objects.yaml` with one object, the world: `config/boards/table.yaml`), drawn by
+    /// the camera; `ambidex vision calibrate-mounting` measures the camera's mounting from it.
+    pub board: Option<PathBuf>,
 }
 
 impl Scenario {
@@ -431,6 +463,30 @@ impl Scenario {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shipped mounting file is the simulated cell's camera; a broken one names its line.
+    #[test]
+    fn the_mounting_file_is_the_cell_camera_and_errors_name_the_line() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let m = MountingFile::load(&root.join("config/camera_mounting.yaml")).unwrap().world_from_camera;
+        let d = CameraSpec::default().pose;
+        let off = (m.isometry().inverse() * d.isometry()).translation.vector.norm();
+        assert!(
+            off < 1e-9 && m.isometry().rotation.angle_to(&d.isometry().rotation) < 1e-9,
+            "{m:?} vs {d:?}"
+        );
+        let dir = std::env::temp_dir().join(format!("ambidex-mounting-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bad = dir.join("m.yaml");
+        std::fs::write(&bad, "# a comment\nworld_from_camera: {xyz_m: [1.0, 0.0], rpy_rad: [0, 0, 0]}\n")
+            .unwrap();
+        let e = MountingFile::load(&bad).unwrap_err().to_string();
+        assert!(e.contains("m.yaml") && e.contains("line 2"), "{e}");
+        std::fs::write(&bad, "world_from_camera: {xyz_m: [.nan, 0.0, 0.0]}\n").unwrap();
+        let e = MountingFile::load(&bad).unwrap_err().to_string();
+        assert!(e.contains("world_from_camera") && e.contains("finite"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn empty_scenario_is_the_default_cell() {

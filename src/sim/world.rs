@@ -88,6 +88,8 @@ pub struct World {
     safety: Option<SafetyGuard>,
     /// Safety stops not yet taken by [`World::take_safety_stops`].
     safety_stops: Vec<String>,
+    /// The markers of the scenario's board: paper on the table, no collider of their own.
+    board: Vec<MarkerView>,
 }
 
 impl World {
@@ -168,9 +170,27 @@ impl World {
         let faults_applied = vec![false; scenario.faults.len()];
         let model = CameraModel::load(&repo_root.join(&scenario.camera.calibration))?;
         let mut camera_rng = ChaCha8Rng::seed_from_u64(scenario.seed ^ 0x5eed_ca3e_0000_0001);
+        let mut scenario = scenario.clone();
+        if let Some(f) = &scenario.camera.mounting {
+            scenario.camera.pose = super::scenario::MountingFile::load(&repo_root.join(f))?.world_from_camera;
+        }
         let renderer = Renderer::new(model, scenario.camera.pose.isometry(), &mut camera_rng);
+        let board = match &scenario.board {
+            Some(f) => super::objects::load_board_markers(&repo_root.join(f))?
+                .into_iter()
+                .map(|m| MarkerView {
+                    id: m.id,
+                    size_m: m.size_m,
+                    world_from_marker: m.pose.isometry(),
+                    // Nothing to leave out of the occlusion test: the table under the paper
+                    // is behind its plane.
+                    carrier: ColliderHandle::invalid(),
+                })
+                .collect(),
+            None => Vec::new(),
+        };
         Ok(World {
-            scenario: scenario.clone(),
+            scenario,
             repo_root: repo_root.to_path_buf(),
             phys,
             jar,
@@ -187,6 +207,7 @@ impl World {
             camera_rng,
             safety,
             safety_stops: Vec::new(),
+            board,
         })
     }
 
@@ -290,7 +311,7 @@ impl World {
         }
     }
 
-    /// The markers on the jar at their true poses now.
+    /// The markers on the jar at their true poses now, and those of the board on the table.
     pub fn marker_views(&self) -> Vec<MarkerView> {
         self.jar
             .markers
@@ -304,6 +325,7 @@ impl World {
                     Part::Lid => self.jar.lid_collider,
                 },
             })
+            .chain(self.board.iter().cloned())
             .collect()
     }
 

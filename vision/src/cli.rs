@@ -77,6 +77,27 @@ Example:\n  ambidex vision calibrate shots/ --cols 9 --rows 6 --square-m 0.025 -
         #[arg(long)]
         json: bool,
     },
+    /// Measure the camera's mounting (world_from_camera) from an image of the table's board.
+    #[command(long_about = "Detect the marker board lying in the cell (an objects file whose one \
+object is the world: its markers' poses in the world frame, as config/boards/table.yaml) in an \
+image from the camera, fit all its corners seen, and print the camera's pose in the world \
+(OpenCV camera frame: x right, y down, z forward; xyz_m and fixed-axis rpy_rad, as the cell's \
+files write poses). At least two of the board's markers must be seen.\n\n\
+Example:\n  ambidex vision calibrate-mounting frame.png --board config/boards/table.yaml \
+-o /tmp/mounting.yaml --json")]
+    CalibrateMounting {
+        image: PathBuf,
+        #[arg(long, default_value = "config/boards/table.yaml")]
+        board: PathBuf,
+        /// Camera calibration and detector parameters.
+        #[arg(long, default_value = "config/vision.yaml")]
+        config: PathBuf,
+        /// Write `world_from_camera: {xyz_m, rpy_rad}` (YAML) here.
+        #[arg(short = 'o', long)]
+        output: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Time detection and detection + pose on a rendered 1280x720 frame with two markers.
     #[command(long_about = "Render a 1280x720 frame with two 4 cm markers at 0.6 m and time \
 detection and detection + pose on one thread, for OpenCV's default detector parameters and for \
@@ -282,6 +303,61 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 outln!("{summary}");
             } else {
                 outln!("{}", serde_json::to_string_pretty(&summary)?);
+            }
+            Ok(0)
+        }
+        Command::CalibrateMounting { image, board, config, output, json } => {
+            let cfg = load_config(&config)?;
+            let cam_path = repo_path(&cfg.camera);
+            let camera = CameraModel::load(&cam_path)?;
+            let board_path = repo_path(&board);
+            let set = ObjectSet::load(&board_path)?;
+            let detector =
+                Detector::new(DetectorConfig { dictionary: set.dictionary, ..cfg.detector.clone() })?;
+            let img = read_gray(&image)?;
+            let m = crate::mounting::measure_mounting(&img, camera, &detector, &set)
+                .with_context(|| format!("{}: the board {}", image.display(), board_path.display()))?;
+            let t = m.world_from_camera.translation.vector;
+            let rpy = crate::mounting::rpy_rad(&m.world_from_camera);
+            let summary = json!({
+                "xyz_m": [t.x, t.y, t.z],
+                "rpy_rad": rpy,
+                "marker_ids": m.marker_ids,
+                "reprojection_rms_px": m.reprojection_rms_px,
+            });
+            if let Some(out) = &output {
+                let text = format!(
+                    "# The camera's mounting measured by `ambidex vision calibrate-mounting` from {} \
+                     (markers {:?}, RMS reprojection {:.3} px).\n\
+                     # OpenCV camera frame (x right, y down, z forward) in the world frame; fixed-axis rpy.\n\
+                     world_from_camera: {{xyz_m: [{:.5}, {:.5}, {:.5}], rpy_rad: [{:.6}, {:.6}, {:.6}]}}\n",
+                    image.display(),
+                    m.marker_ids,
+                    m.reprojection_rms_px,
+                    t.x,
+                    t.y,
+                    t.z,
+                    rpy[0],
+                    rpy[1],
+                    rpy[2]
+                );
+                std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+            }
+            if json {
+                outln!("{summary}");
+            } else {
+                outln!(
+                    "world_from_camera: xyz_m [{:.4}, {:.4}, {:.4}], rpy_rad [{:.4}, {:.4}, {:.4}] from \
+                     markers {:?} (RMS {:.3} px)",
+                    t.x,
+                    t.y,
+                    t.z,
+                    rpy[0],
+                    rpy[1],
+                    rpy[2],
+                    m.marker_ids,
+                    m.reprojection_rms_px
+                );
             }
             Ok(0)
         }

@@ -25,6 +25,7 @@ pub mod draw;
 pub mod edge_refine;
 pub mod error;
 pub mod marker;
+pub mod mounting;
 pub mod objects;
 pub mod pose;
 pub mod source;
