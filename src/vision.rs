@@ -197,7 +197,10 @@ impl PreparedVision {
         node.bus().settle(std::time::Duration::from_secs(1)).await;
         let (out_tx, mut out_rx) = mpsc::unbounded_channel::<Out>();
         let shown = names.join(", ");
-        // OpenCV works on a thread of its own; the async side only publishes.
+        // OpenCV works on a thread of its own; the async side only publishes. The count of
+        // frames processed is shared: a shutdown does not wait for the thread's own tally.
+        let processed = Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let counted = processed.clone();
         std::thread::spawn(move || {
             let opened = match from_bus {
                 Some(src) => Ok(Box::new(src) as Box<dyn FrameSource>),
@@ -225,6 +228,7 @@ impl PreparedVision {
                     Err(e) => break Err(e.to_string()),
                 };
                 frames += 1;
+                counted.store(frames, std::sync::atomic::Ordering::Relaxed);
                 match tracker.update(&frame.image, frame.t_s) {
                     Ok(events) => {
                         for e in events {
@@ -274,9 +278,9 @@ impl PreparedVision {
                         }
                     }
                     Some(Out::Ended(r)) => break r.map_err(|e| anyhow::anyhow!("vision source: {e}"))?,
-                    None => break 0,
+                    None => break processed.load(std::sync::atomic::Ordering::Relaxed),
                 },
-                _ = &mut shutdown => break 0,
+                _ = &mut shutdown => break processed.load(std::sync::atomic::Ordering::Relaxed),
             }
         };
         if let Some(h) = frame_sub {

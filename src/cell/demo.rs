@@ -39,7 +39,8 @@ pub struct JarDemoSummary {
     /// Skill failures that were safety stops (`protective_stop`, `collision_predicted`,
     /// `deadman`).
     pub safety_stops: u32,
-    /// The last failure's reason, if any.
+    /// Why the run failed: the `reason` a failure state of the chart logged, else the last
+    /// skill failure's, if any.
     pub reason: Option<String>,
 }
 
@@ -95,7 +96,8 @@ pub async fn run_jar(
             }
         }
     });
-    let safety_stops = Arc::new(Mutex::new((0u32, None::<String>)));
+    // (safety stops, the last skill failure's reason, the reason the chart logged)
+    let safety_stops = Arc::new(Mutex::new((0u32, None::<String>, None::<String>)));
     let trace = me.subscribe(&topics::hsm_trace()).await?;
     let stops = safety_stops.clone();
     let verbose = opts.verbose;
@@ -148,6 +150,15 @@ pub async fn run_jar(
             for a in m["actions"].as_array().into_iter().flatten() {
                 match a["kind"].as_str() {
                     Some("say") => println!("[{t:7.2} s]   says: {}", a["text"].as_str().unwrap_or("")),
+                    // A failure state logs why (`log: {label: reason}`): the summary's reason.
+                    Some("log") if a["label"].as_str() == Some("reason") => {
+                        let why = match &a["value"] {
+                            serde_json::Value::String(s) => s.clone(),
+                            v => v.to_string(),
+                        };
+                        println!("[{t:7.2} s]   reason: {why}");
+                        stops.lock().unwrap_or_else(|p| p.into_inner()).2 = Some(why);
+                    }
                     Some("start_skill") => {
                         let id = a["invoke_id"].as_str().unwrap_or("").to_string();
                         let skill = a["skill"].as_str().unwrap_or("").to_string();
@@ -177,7 +188,8 @@ pub async fn run_jar(
         NodeExit::Finished { summary: None, .. } | NodeExit::Stopped => (String::new(), None),
     };
     let gt = truth.lock().unwrap_or_else(|p| p.into_inner()).clone().unwrap_or_default();
-    let (stops, reason) = safety_stops.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let (stops, last_failure, chart_reason) = safety_stops.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let reason = chart_reason.filter(|r| !r.is_empty()).or(last_failure);
     let lid_released = gt["lid_released"].as_bool().unwrap_or(false);
     let opened = outcome.as_deref() == Some("success") && lid_released;
     let summary = JarDemoSummary {

@@ -438,7 +438,7 @@ async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
         s.sim_s,
         s.wall_s,
         s.safety_stops,
-        s.reason.as_deref().map(|r| format!("; last failure: {r}")).unwrap_or_default()
+        s.reason.as_deref().map(|r| format!("; because {r}")).unwrap_or_default()
     );
     if args.json {
         println!("{}", serde_json::to_string(&s)?);
