@@ -43,6 +43,10 @@ pub struct ProcessSpec {
     pub max_restarts: u32,
     #[serde(default)]
     pub env: BTreeMap<String, String>,
+    /// When this process ends and is not restarted, the launch stops every other process and
+    /// exits with its outcome (ROS's `required`): a demo's chart, whose end is the run's.
+    #[serde(default)]
+    pub ends_launch: bool,
 }
 
 fn default_max_restarts() -> u32 {
@@ -154,7 +158,7 @@ pub fn run(file: &LaunchFile, extra_env: &[(String, String)], stop: Arc<AtomicBo
         })
         .collect();
     let mut failed = false;
-    while !stop.load(Ordering::SeqCst) {
+    'run: while !stop.load(Ordering::SeqCst) {
         let now = Instant::now();
         for p in &mut procs {
             if p.child.is_none() && p.next_start.is_some_and(|t| t <= now) {
@@ -197,6 +201,10 @@ pub fn run(file: &LaunchFile, extra_env: &[(String, String)], stop: Arc<AtomicBo
                     eprintln!("[launch] {} failed {} times; not restarting", p.spec.name, p.restarts + 1);
                 }
                 failed |= failure;
+                if p.spec.ends_launch {
+                    eprintln!("[launch] {} ended the launch", p.spec.name);
+                    break 'run;
+                }
             }
         }
         if procs.iter().all(|p| p.child.is_none() && p.next_start.is_none()) {

@@ -57,3 +57,24 @@ fn broken_launch_and_cell_files_are_located_errors() {
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/cell.yaml: cannot read"), "{err}");
 }
+
+/// A process marked `ends_launch` ends the launch when it exits: the others are stopped and
+/// the launch exits with its outcome.
+#[test]
+fn a_process_that_ends_the_launch_stops_the_others_with_its_outcome() {
+    let dir = TempDir::new("launchend");
+    let file = dir.0.join("launch.yaml");
+    // `ambidex nosuchcommand` exits at once with a usage error, ending the launch.
+    std::fs::write(
+        &file,
+        "processes:\n  - name: diag\n    args: [node, diag]\n  - name: brief\n    args: [nosuchcommand]\n    ends_launch: true\n",
+    )
+    .unwrap();
+    let port = port();
+    let launcher = spawn("te", port, &["launch", file.to_str().unwrap()]);
+    launcher.wait_for("[launch] brief ended the launch", Duration::from_secs(60)).expect("ended");
+    launcher.wait_for("[launch] diag stopped", Duration::from_secs(10)).expect("the other stopped");
+    let mut launcher = launcher;
+    let status = launcher.child.wait().unwrap();
+    assert_eq!(status.code(), Some(1), "{status}");
+}
