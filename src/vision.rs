@@ -215,7 +215,6 @@ impl PreparedVision {
                 }
             };
             eprintln!("vision: tracking {shown} from {}", src.describe());
-            let mut frames = 0u64;
             let result = loop {
                 while let Ok((object, reaching)) = reach_rx.try_recv() {
                     if let Err(e) = tracker.set_reaching(&object, reaching) {
@@ -224,11 +223,10 @@ impl PreparedVision {
                 }
                 let frame = match src.next_frame() {
                     Ok(Some(f)) => f,
-                    Ok(None) => break Ok(frames),
+                    Ok(None) => break Ok(counted.load(std::sync::atomic::Ordering::Relaxed)),
                     Err(e) => break Err(e.to_string()),
                 };
-                frames += 1;
-                counted.store(frames, std::sync::atomic::Ordering::Relaxed);
+                counted.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 match tracker.update(&frame.image, frame.t_s) {
                     Ok(events) => {
                         for e in events {

@@ -44,6 +44,16 @@ pub struct JarDemoSummary {
     pub reason: Option<String>,
 }
 
+/// What the trace said went wrong, as the run goes.
+#[derive(Debug, Clone, Default)]
+struct Failures {
+    /// Skill failures that were safety stops.
+    safety_stops: u32,
+    last_skill_failure: Option<String>,
+    /// The `reason` a failure state of the chart logged.
+    chart_reason: Option<String>,
+}
+
 /// Points the cell's simulated world at the scenario the options ask for (a copy under the data
 /// directory when the seed or the lid change).
 fn apply_scenario(cell: &mut CellConfig, opts: &JarDemoOptions) -> anyhow::Result<()> {
@@ -96,10 +106,9 @@ pub async fn run_jar(
             }
         }
     });
-    // (safety stops, the last skill failure's reason, the reason the chart logged)
-    let safety_stops = Arc::new(Mutex::new((0u32, None::<String>, None::<String>)));
+    let failures = Arc::new(Mutex::new(Failures::default()));
     let trace = me.subscribe(&topics::hsm_trace()).await?;
-    let stops = safety_stops.clone();
+    let stops = failures.clone();
     let verbose = opts.verbose;
     let seen = truth.clone();
     let printer = tokio::spawn(async move {
@@ -127,9 +136,9 @@ pub async fn run_jar(
                             .iter()
                             .any(|k| why.contains(k))
                         {
-                            st.0 += 1;
+                            st.safety_stops += 1;
                         }
-                        st.1 = Some(why.to_string());
+                        st.last_skill_failure = Some(why.to_string());
                     }
                 }
             }
@@ -157,7 +166,7 @@ pub async fn run_jar(
                             v => v.to_string(),
                         };
                         println!("[{t:7.2} s]   reason: {why}");
-                        stops.lock().unwrap_or_else(|p| p.into_inner()).2 = Some(why);
+                        stops.lock().unwrap_or_else(|p| p.into_inner()).chart_reason = Some(why);
                     }
                     Some("start_skill") => {
                         let id = a["invoke_id"].as_str().unwrap_or("").to_string();
@@ -188,8 +197,9 @@ pub async fn run_jar(
         NodeExit::Finished { summary: None, .. } | NodeExit::Stopped => (String::new(), None),
     };
     let gt = truth.lock().unwrap_or_else(|p| p.into_inner()).clone().unwrap_or_default();
-    let (stops, last_failure, chart_reason) = safety_stops.lock().unwrap_or_else(|p| p.into_inner()).clone();
-    let reason = chart_reason.filter(|r| !r.is_empty()).or(last_failure);
+    let Failures { safety_stops, last_skill_failure, chart_reason } =
+        failures.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let reason = chart_reason.filter(|r| !r.is_empty()).or(last_skill_failure);
     let lid_released = gt["lid_released"].as_bool().unwrap_or(false);
     let opened = outcome.as_deref() == Some("success") && lid_released;
     let summary = JarDemoSummary {
@@ -200,7 +210,7 @@ pub async fn run_jar(
         lid_released,
         sim_s: gt["time_s"].as_f64().unwrap_or(0.0),
         wall_s: started.elapsed().as_secs_f64(),
-        safety_stops: stops,
+        safety_stops,
         reason,
     };
     Ok((summary, if opened { 0 } else { 1 }))

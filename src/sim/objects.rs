@@ -82,11 +82,13 @@ pub fn load_board_markers(path: &Path) -> Result<Vec<MarkerSpec>, SimError> {
     }
 }
 
+/// The markers of `obj`, checked, marked as `on` that part.
 fn markers_of(path: &Path, obj: &Object, on: &str) -> Result<Vec<MarkerSpec>, SimError> {
     let name = &obj.name;
-    let mut out = Vec::new();
-    {
-        for (i, m) in obj.markers.iter().enumerate() {
+    obj.markers
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
             if m.id >= 50 || m.length_m.is_nan() || m.length_m <= 0.0 {
                 return Err(SimError::invalid(
                     path,
@@ -95,15 +97,14 @@ fn markers_of(path: &Path, obj: &Object, on: &str) -> Result<Vec<MarkerSpec>, Si
                 ));
             }
             let r = m.object_from_marker.rpy_deg.map(f64::to_radians);
-            out.push(MarkerSpec {
+            Ok(MarkerSpec {
                 id: m.id,
                 size_m: m.length_m,
                 on: on.to_string(),
                 pose: PoseSpec { xyz_m: m.object_from_marker.translation_m, rpy_rad: r },
-            });
-        }
-    }
-    Ok(out)
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

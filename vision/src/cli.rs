@@ -319,45 +319,32 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 .with_context(|| format!("{}: the board {}", image.display(), board_path.display()))?;
             let t = m.world_from_camera.translation.vector;
             let rpy = crate::mounting::rpy_rad(&m.world_from_camera);
-            let summary = json!({
-                "xyz_m": [t.x, t.y, t.z],
-                "rpy_rad": rpy,
-                "marker_ids": m.marker_ids,
-                "reprojection_rms_px": m.reprojection_rms_px,
-            });
+            // The pose as the cell's files write it: the line the mounting file holds.
+            let line = format!(
+                "world_from_camera: {{xyz_m: [{:.5}, {:.5}, {:.5}], rpy_rad: [{:.6}, {:.6}, {:.6}]}}",
+                t.x, t.y, t.z, rpy[0], rpy[1], rpy[2]
+            );
+            let used =
+                format!("markers {:?}, RMS reprojection {:.3} px", m.marker_ids, m.reprojection_rms_px);
             if let Some(out) = &output {
                 let text = format!(
-                    "# The camera's mounting measured by `ambidex vision calibrate-mounting` from {} \
-                     (markers {:?}, RMS reprojection {:.3} px).\n\
+                    "# The camera's mounting measured by `ambidex vision calibrate-mounting` from {} ({used}).\n\
                      # OpenCV camera frame (x right, y down, z forward) in the world frame; fixed-axis rpy.\n\
-                     world_from_camera: {{xyz_m: [{:.5}, {:.5}, {:.5}], rpy_rad: [{:.6}, {:.6}, {:.6}]}}\n",
+                     {line}\n",
                     image.display(),
-                    m.marker_ids,
-                    m.reprojection_rms_px,
-                    t.x,
-                    t.y,
-                    t.z,
-                    rpy[0],
-                    rpy[1],
-                    rpy[2]
                 );
                 std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
             }
             if json {
+                let summary = json!({
+                    "xyz_m": [t.x, t.y, t.z],
+                    "rpy_rad": rpy,
+                    "marker_ids": m.marker_ids,
+                    "reprojection_rms_px": m.reprojection_rms_px,
+                });
                 outln!("{summary}");
             } else {
-                outln!(
-                    "world_from_camera: xyz_m [{:.4}, {:.4}, {:.4}], rpy_rad [{:.4}, {:.4}, {:.4}] from \
-                     markers {:?} (RMS {:.3} px)",
-                    t.x,
-                    t.y,
-                    t.z,
-                    rpy[0],
-                    rpy[1],
-                    rpy[2],
-                    m.marker_ids,
-                    m.reprojection_rms_px
-                );
+                outln!("{line} ({used})");
             }
             Ok(0)
         }
