@@ -4,7 +4,7 @@
 use std::marker::PhantomData;
 use std::time::{Duration, Instant};
 
-use zenoh::handlers::FifoChannelHandler;
+use tokio::sync::mpsc::{unbounded_channel, UnboundedReceiver};
 use zenoh::query::{ConsolidationMode, Reply};
 
 use super::protocol::{new_goal_id, too_large, CancelRequest, Skill, SkillError, SkillReply, SkillRequest};
@@ -48,14 +48,20 @@ pub enum RawEvent {
     Done(Vec<u8>),
 }
 
-/// Sends the goal query.
+/// The replies to a goal's query, in order; the channel closes when the query ends.
+type Replies = UnboundedReceiver<Reply>;
+
+/// Sends the goal query. Its replies go to a channel whose sender ignores a reader that has
+/// gone (a goal dropped while its server still sends feedback), where zenoh's own handler
+/// would log an error for every reply.
 async fn query(
     bus: &Bus,
     skill: &str,
     selector: String,
     payload: Vec<u8>,
     timeout: Duration,
-) -> Result<FifoChannelHandler<Reply>, SkillError> {
+) -> Result<Replies, SkillError> {
+    let (tx, rx) = unbounded_channel();
     bus.session()
         .get(selector)
         .payload(payload)
@@ -63,8 +69,12 @@ async fn query(
         // Replies travel with the query's QoS: send each at once, unbatched.
         .express(true)
         .timeout(timeout)
+        .callback(move |reply| {
+            let _ = tx.send(reply);
+        })
         .await
-        .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })
+        .map_err(|e| SkillError::Bus { skill: skill.into(), reason: e.to_string() })?;
+    Ok(rx)
 }
 
 /// A goal in flight whose messages are not decoded (tools use it with the registry).
@@ -75,7 +85,7 @@ pub struct RawGoal {
     node: Option<String>,
     /// The caller asked for whichever node serves the skill.
     any_node: bool,
-    replies: FifoChannelHandler<Reply>,
+    replies: Replies,
     /// The goal went to the skill's last server by its exact key: the request to send to every
     /// node if that query ends without a single reply, and the query's timeout.
     retry_any_node: Option<(Vec<u8>, Duration)>,
@@ -177,22 +187,20 @@ impl RawGoal {
         }
         loop {
             let reply = match self.deadline {
-                Some(deadline) => {
-                    match tokio::time::timeout_at(deadline.into(), self.replies.recv_async()).await {
-                        Ok(r) => r,
-                        Err(_) => {
-                            self.finished = true;
-                            self.send_cancel(self.node.clone().as_deref()).await;
-                            return Some(Err(SkillError::Timeout {
-                                skill: self.skill.clone(),
-                                after: self.started.elapsed(),
-                            }));
-                        }
+                Some(deadline) => match tokio::time::timeout_at(deadline.into(), self.replies.recv()).await {
+                    Ok(r) => r,
+                    Err(_) => {
+                        self.finished = true;
+                        self.send_cancel(self.node.clone().as_deref()).await;
+                        return Some(Err(SkillError::Timeout {
+                            skill: self.skill.clone(),
+                            after: self.started.elapsed(),
+                        }));
                     }
-                }
-                None => self.replies.recv_async().await,
+                },
+                None => self.replies.recv().await,
             };
-            let Ok(reply) = reply else {
+            let Some(reply) = reply else {
                 // The stream ended without a result.
                 if !self.replied {
                     if let Some((payload, timeout)) = self.retry_any_node.take() {
@@ -318,6 +326,8 @@ impl RawGoal {
             .payload(codec::encode(&request))
             .consolidation(ConsolidationMode::None)
             .timeout(Duration::from_secs(2))
+            // The acknowledgement is not awaited: the goal's own replies say how it ended.
+            .callback(|_| {})
             .await;
         if let Err(e) = sent {
             tracing::warn!(skill = %self.skill, error = %e, "could not send cancel");
