@@ -31,7 +31,8 @@ async fn nodes_and_clients_share_one_session() {
     }
     appeared.sort();
     assert_eq!(appeared, vec!["diag/a", "diag/b"]);
-    let listed = list_nodes(&bus, Duration::from_millis(300)).await.unwrap();
+    // A query window long enough for a loaded machine; both nodes are known to be up.
+    let listed = list_nodes(&bus, Duration::from_secs(2)).await.unwrap();
     assert_eq!(listed.len(), 2);
     let client = SkillClient::new(&bus, "test");
     assert_eq!(client.call::<Echo>(&EchoGoal { seq: 7 }, CallOptions::default()).await.unwrap().seq, 7);

@@ -45,35 +45,53 @@ async fn several_goals_run_at_once() {
     let bus = bus("t2", port).await;
     wait_skill(&bus, "bus.count").await;
     let client = SkillClient::new(&bus, "test");
-    let t0 = Instant::now();
-    let calls = (1..=4).map(|k| {
-        let client = client.clone();
-        async move {
-            client
-                .call::<Count>(
-                    &CountGoal { to: 5 * k, period_ms: 40 },
-                    CallOptions::timeout(Duration::from_secs(20)),
-                )
-                .await
-        }
-    });
-    let results = futures_join(calls.collect()).await;
-    for (k, r) in results.into_iter().enumerate() {
-        assert_eq!(r.unwrap().counted, 5 * (k as u32 + 1));
+    // Four goals at once; each reports its events in the order they arrive. Run one after the
+    // other, the first to run would finish before the others sent a feedback; run together,
+    // every goal has sent one before any finishes (an order of events, not a time).
+    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<(u32, bool)>();
+    let mut goals = Vec::new();
+    for k in 1..=4u32 {
+        let g = client
+            .start::<Count>(
+                &CountGoal { to: 5 * k, period_ms: 40 },
+                CallOptions::timeout(Duration::from_secs(60)),
+            )
+            .await
+            .unwrap();
+        goals.push((k, g));
     }
-    // Run one after the other they would take (5+10+15+20) * 40 ms = 2 s; together, 0.8 s.
-    assert!(t0.elapsed() < Duration::from_millis(1800), "goals did not run concurrently: {:?}", t0.elapsed());
-}
-
-async fn futures_join<T: Send + 'static>(
-    futs: Vec<impl std::future::Future<Output = T> + Send + 'static>,
-) -> Vec<T> {
-    let handles: Vec<_> = futs.into_iter().map(tokio::spawn).collect();
-    let mut out = Vec::new();
-    for h in handles {
-        out.push(h.await.unwrap());
+    let handles: Vec<_> = goals
+        .into_iter()
+        .map(|(k, mut g)| {
+            let tx = tx.clone();
+            tokio::spawn(async move {
+                loop {
+                    match g.next().await.expect("an end").unwrap() {
+                        GoalEvent::Feedback(_) => tx.send((k, false)).unwrap(),
+                        GoalEvent::Done(r) => {
+                            tx.send((k, true)).unwrap();
+                            return r.counted;
+                        }
+                    }
+                }
+            })
+        })
+        .collect();
+    drop(tx);
+    for (k, h) in handles.into_iter().enumerate() {
+        assert_eq!(h.await.unwrap(), 5 * (k as u32 + 1));
     }
-    out
+    let mut events = Vec::new();
+    while let Some(e) = rx.recv().await {
+        events.push(e);
+    }
+    let first_done = events.iter().position(|(_, done)| *done).expect("a goal finished");
+    for k in 1..=4u32 {
+        assert!(
+            events[..first_done].iter().any(|(g, done)| *g == k && !done),
+            "goal {k} sent no feedback before the first goal finished: the goals did not run at once ({events:?})"
+        );
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -102,8 +120,10 @@ async fn cancel_reaches_the_running_skill() {
         }
     };
     assert!(end.is_cancelled(), "{end}");
-    assert!(t0.elapsed() < Duration::from_millis(400), "cancel took {:?}", t0.elapsed());
+    // The server's own clock: at most two more counts (20 ms apart) ran after the cancel. The
+    // wall-clock bound only tells a cancel from the goal running out (20 s).
     assert!(after_cancel <= 2, "{after_cancel} feedbacks after cancel");
+    assert!(t0.elapsed() < Duration::from_secs(5), "cancel took {:?}", t0.elapsed());
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -122,7 +142,8 @@ async fn timeout_fails_and_cancels() {
         .await
         .unwrap_err();
     assert!(matches!(err, SkillError::Timeout { .. }), "{err}");
-    assert!(t0.elapsed() < Duration::from_millis(700), "{:?}", t0.elapsed());
+    // The call ends at its timeout, not when the goal would have (10 s).
+    assert!(t0.elapsed() < Duration::from_secs(5), "{:?}", t0.elapsed());
     // The server is still healthy and the timed-out goal is gone.
     let r = client
         .call::<Count>(&CountGoal { to: 2, period_ms: 1 }, CallOptions::timeout(Duration::from_secs(5)))
@@ -141,7 +162,8 @@ async fn unknown_skill_fails_fast() {
     let goal = client.start_raw("arm.fly", vec![1, 2, 3], CallOptions::default()).await.unwrap();
     let err = goal.result().await.unwrap_err();
     assert_eq!(err, SkillError::NoServer { cell: "t5".into(), skill: "arm.fly".into() });
-    assert!(t0.elapsed() < Duration::from_millis(500), "took {:?}", t0.elapsed());
+    // Failed, not left waiting (the call has no timeout).
+    assert!(t0.elapsed() < Duration::from_secs(5), "took {:?}", t0.elapsed());
     assert_eq!(err.to_string(), "no node of cell `t5` serves the skill `arm.fly`");
 }
 

@@ -8,6 +8,12 @@ use ambidex::kinematics::{
 };
 use nalgebra::{Isometry3, Unit, Vector3};
 
+/// An IK budget counted in restarts, not in wall time: a debug build on a loaded machine gets
+/// the same attempts as a release build alone (speed is the benchmarks' business).
+pub(crate) fn counted(max_restarts: usize) -> IkConfig {
+    IkConfig { timeout: Duration::from_secs(600), max_restarts, ..IkConfig::default() }
+}
+
 fn pa10() -> SerialChain {
     let m = load_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/config/robots/pa10.urdf")).unwrap();
     SerialChain::new(&m, "base_link", "flange").unwrap()
@@ -78,8 +84,8 @@ fn chain_errors_name_the_problem() {
 
 #[test]
 fn trac_ik_protocol_small_sample_succeeds() {
-    // Debug builds are ~20x slower than release: give time, test success (speed: the bench).
-    let cfg = IkConfig { timeout: Duration::from_millis(100), ..IkConfig::default() };
+    // Success within counted restarts (speed: the bench).
+    let cfg = counted(200);
     let mut s = IkSolver::new(pa10(), cfg);
     let r = trac_ik_protocol::run(&mut s, 300, 11);
     assert!(r.success_rate >= 0.99, "{r:?}");
@@ -89,8 +95,7 @@ fn trac_ik_protocol_small_sample_succeeds() {
 fn position_only_and_free_axis_targets() {
     let c = pa10();
     let mid = c.mid_configuration();
-    let mut s =
-        IkSolver::new(c.clone(), IkConfig { timeout: Duration::from_millis(500), ..IkConfig::default() });
+    let mut s = IkSolver::new(c.clone(), counted(200));
     let p = Vector3::new(0.4, -0.3, 0.5);
     let r = s.solve(&IkTarget::Position(p), &mid).unwrap();
     assert_eq!(r.status, IkStatus::Converged);
@@ -150,16 +155,14 @@ fn null_space_rest_posture_pulls_towards_rest_without_moving_the_tip() {
     let rest = vec![0.0, 0.5, 0.0, 1.2, 0.0, 0.6, 0.0];
     let target = IkTarget::Pose(c.fk(&[0.9, 0.4, 1.3, 1.0, -0.8, 0.7, 0.2]));
     let dist = |q: &[f64]| q.iter().zip(&rest).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-    let slow = Duration::from_millis(500);
-    let mut plain = IkSolver::new(c.clone(), IkConfig { timeout: slow, ..IkConfig::default() });
+    let mut plain = IkSolver::new(c.clone(), counted(200));
     let a = plain.solve(&target, &mid).unwrap();
     let mut with_rest = IkSolver::new(
         c.clone(),
         IkConfig {
             null_space: vec![NullSpaceObjective::RestPosture { q_rest: rest.clone(), gain: 0.5 }],
             max_iterations: 200,
-            timeout: slow,
-            ..IkConfig::default()
+            ..counted(200)
         },
     );
     let b = with_rest.solve(&target, &mid).unwrap();
@@ -175,15 +178,13 @@ fn null_space_elbow_objective_moves_the_elbow_towards_its_target() {
     let q_goal = [0.4, 0.6, 0.3, 1.2, -0.4, 0.7, 0.1];
     let target = IkTarget::Pose(c.fk(&q_goal));
     let elbow_goal = Vector3::new(0.3, 0.3, 0.4);
-    let slow = Duration::from_millis(500);
     let elbow_dist = |q: &[f64]| (c.joint_frame(q, 3).pos - elbow_goal).norm();
-    let mut plain = IkSolver::new(c.clone(), IkConfig { timeout: slow, ..IkConfig::default() });
+    let mut plain = IkSolver::new(c.clone(), counted(200));
     let a = plain.solve(&target, &mid).unwrap();
     let cfg = IkConfig {
-        timeout: slow,
         max_iterations: 300,
         null_space: vec![NullSpaceObjective::JointPosition { var: 3, base_point_m: elbow_goal, gain: 2.0 }],
-        ..IkConfig::default()
+        ..counted(200)
     };
     let mut with_elbow = IkSolver::new(c.clone(), cfg);
     let b = with_elbow.solve(&target, &mid).unwrap();

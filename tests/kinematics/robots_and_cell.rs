@@ -3,11 +3,12 @@
 use std::path::Path;
 use std::time::Duration;
 
+use crate::chain_and_ik::counted;
 use crate::tempdir;
 use ambidex::kinematics::cell::{Cell, Infeasible, Side};
 use ambidex::kinematics::reach_map::{self, ReachMapConfig};
 use ambidex::kinematics::symmetry::Strategy;
-use ambidex::kinematics::{load_urdf_file, IkConfig, IkSolver, IkStatus, IkTarget, JointKind, SerialChain};
+use ambidex::kinematics::{load_urdf_file, IkSolver, IkStatus, IkTarget, JointKind, SerialChain};
 use tempdir::TempDir;
 
 fn root() -> &'static Path {
@@ -50,7 +51,7 @@ fn other_arms_solve_the_trac_ik_protocol() {
         let m = load_urdf_file(root().join("config/robots").join(file)).unwrap();
         let c = SerialChain::new(&m, "base_link", "flange").unwrap();
         assert_eq!(c.dof(), 7);
-        let cfg = IkConfig { timeout: Duration::from_millis(200), ..IkConfig::default() };
+        let cfg = counted(200);
         let mut s = IkSolver::new(c, cfg);
         let r = ambidex::kinematics::trac_ik_protocol::run(&mut s, 40, 3);
         assert!(r.success_rate >= 0.95, "{file}: {r:?}");
@@ -67,7 +68,7 @@ fn vendor_urdfs_load_and_solve_the_trac_ik_protocol() {
         let m = load_urdf_file(root().join("config/robots").join(file)).unwrap();
         let c = SerialChain::new(&m, base, tip).unwrap();
         assert_eq!(c.dof(), 7, "{file}");
-        let cfg = IkConfig { timeout: Duration::from_millis(200), ..IkConfig::default() };
+        let cfg = counted(200);
         let mut s = IkSolver::new(c, cfg);
         let r = ambidex::kinematics::trac_ik_protocol::run(&mut s, 40, 5);
         assert!(r.success_rate >= 0.95, "{file}: {r:?}");
@@ -97,10 +98,7 @@ fn cell_feasibility_sees_the_box_the_table_and_the_rest_posture() {
     assert_eq!(across.dof(), 2 * 7 + 4);
     // IK into a pose in front of the robot.
     let target = right.chain.fk(&right.rest_q);
-    let mut s = IkSolver::new(
-        right.chain.clone(),
-        IkConfig { timeout: Duration::from_millis(500), ..IkConfig::default() },
-    );
+    let mut s = IkSolver::new(right.chain.clone(), counted(200));
     let r = s.solve(&IkTarget::Pose(target), &right.chain.mid_configuration()).unwrap();
     assert_eq!(r.status, IkStatus::Converged);
 }

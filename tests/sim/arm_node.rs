@@ -413,7 +413,9 @@ async fn a_killed_commander_stops_the_arm_short_of_its_goal() {
     let deadline = Instant::now() + Duration::from_secs(30);
     let samples = loop {
         let after: Vec<_> = seen.lock().unwrap().iter().filter(|(t, _)| *t >= killed).cloned().collect();
-        if after.len() > 10 && after.last().unwrap().0.duration_since(settled_at(&after)) > Duration::from_millis(500) {
+        if after.len() > 10
+            && after.last().unwrap().0.duration_since(settled_at(&after)) > Duration::from_millis(500)
+        {
             break after;
         }
         assert!(Instant::now() < deadline, "the arm did not come to rest within 30 s of the kill");
