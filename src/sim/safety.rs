@@ -5,7 +5,10 @@
 //! It uses the kinematics' [`Cell`] check (the security box lives there, where the arm server
 //! uses it too) (the one the reach map uses: the
 //! arm's and hand's capsules inside the box and half of `clearance_m` clear of the environment,
-//! of the other arm and of the arm's own shoulder: plans keep all of it). Two guards:
+//! of the other arm and of the arm's own shoulder: plans keep all of it), with both hands'
+//! fingers where they are (a plan is checked with the hands as seen; a guard that took them
+//! for open would stop an arm beside a closed hand whose fingers it thought stretched out).
+//! Two guards:
 //! - a commanded target that fails the check is refused with the reason (the arm keeps its
 //!   previous target);
 //! - before every physics step, the next set-point of a moving arm is checked; if it fails
@@ -13,7 +16,8 @@
 //!   the arm stops where it is (its target becomes its set-point) and the stop is reported.
 
 use super::error::SimError;
-use crate::kinematics::cell::{Cell, Infeasible, Side};
+use crate::kinematics::cell::{Cell, Infeasible, SceneState, Side};
+use crate::kinematics::shadow_hand::{joint_index, N_JOINTS};
 
 /// The guard over both arms of the cell.
 pub struct SafetyGuard {
@@ -31,9 +35,30 @@ impl SafetyGuard {
         SafetyGuard { cell }
     }
 
-    /// Checks arm `side` at `q_rad` with the other arm at `other_q_rad` (URDF order).
-    pub fn check(&self, side: Side, q_rad: &[f64], other_q_rad: &[f64]) -> Result<(), Infeasible> {
-        self.cell.check(side, q_rad, other_q_rad)
+    /// Checks arm `side` at `q_rad` with the other arm at `other_q_rad` (URDF order), the hands
+    /// at `hands` (each in the cell's hand-joint order, [`SafetyGuard::hand_posture`]; empty:
+    /// open).
+    pub fn check(
+        &self,
+        side: Side,
+        q_rad: &[f64],
+        other_q_rad: &[f64],
+        hands: &[Vec<f64>; 2],
+    ) -> Result<(), Infeasible> {
+        let scene = SceneState { hand_q: hands.clone(), ..SceneState::default() };
+        self.cell.check_in(&scene, side, q_rad, other_q_rad).map(|_| ())
+    }
+
+    /// The posture of the hand of `side` in the cell's hand-joint order, from its joints'
+    /// names and positions (rad); joints the hand does not name are 0.
+    pub fn hand_posture(&self, side: Side, names: &[String], position_rad: &[f64]) -> Vec<f64> {
+        let mut canonical = [0.0; N_JOINTS];
+        for (n, v) in names.iter().zip(position_rad) {
+            if let (Some(i), true) = (joint_index(n), v.is_finite()) {
+                canonical[i] = *v;
+            }
+        }
+        self.cell.hand_q(side, &canonical)
     }
 
     /// [`SafetyGuard::check`] as a command error naming the group.
@@ -43,8 +68,9 @@ impl SafetyGuard {
         side: Side,
         q_rad: &[f64],
         other_q_rad: &[f64],
+        hands: &[Vec<f64>; 2],
     ) -> Result<(), SimError> {
-        self.check(side, q_rad, other_q_rad)
+        self.check(side, q_rad, other_q_rad, hands)
             .map_err(|e| SimError::Command(format!("group `{group}`: target {q_rad:.3?} refused: {e}")))
     }
 }

@@ -147,7 +147,7 @@ impl World {
                 |side: Side| groups.iter().find(|g| g.name() == side.arm_group()).map(|g| g.art().targets());
             for side in Side::BOTH {
                 if let (Some(me), Some(other)) = (q(side), q(side.other())) {
-                    guard.check(side, &me, &other).map_err(|e| {
+                    guard.check(side, &me, &other, &Default::default()).map_err(|e| {
                         SimError::invalid(
                             &cell.geometry_path,
                             "robot.arm_start_q_rad",
@@ -263,6 +263,7 @@ impl World {
         let next: Vec<Vec<f64>> =
             [r, l].iter().map(|&i| self.groups[i].art().next_setpoints(self.dt_s)).collect();
         let now: Vec<Vec<f64>> = [r, l].iter().map(|&i| self.groups[i].art().setpoints()).collect();
+        let hands = self.hand_postures(guard);
         let mut stop = Vec::new();
         // Check where the set-point will be a stopping time ahead at its present speed, not
         // only the next step: the joints lag and overshoot their set-points a little.
@@ -273,7 +274,7 @@ impl World {
             if next[k] == now[k] {
                 continue;
             }
-            if let Err(e) = guard.check(side, &ahead[k], &next[1 - k]) {
+            if let Err(e) = guard.check(side, &ahead[k], &next[1 - k], &hands) {
                 stop.push((idx, e.to_string()));
             }
         }
@@ -432,9 +433,24 @@ impl World {
     fn guard_target(&self, group: &str, q_rad: &[f64]) -> Result<(), SimError> {
         if let (Some(guard), Some(side)) = (&self.safety, Side::of_arm_group(group)) {
             let other_q = self.group(side.other().arm_group())?.art().targets();
-            guard.check_command(group, side, q_rad, &other_q)?;
+            guard.check_command(group, side, q_rad, &other_q, &self.hand_postures(guard))?;
         }
         Ok(())
+    }
+
+    /// Both hands' measured postures (right, left) for the safety controller; a cell without
+    /// a hand has it open.
+    fn hand_postures(&self, guard: &SafetyGuard) -> [Vec<f64>; 2] {
+        Side::BOTH.map(|side| {
+            self.groups
+                .iter()
+                .find(|g| g.name() == side.hand_group())
+                .map(|g| {
+                    let st = g.state();
+                    guard.hand_posture(side, &st.names, &st.position_rad)
+                })
+                .unwrap_or_default()
+        })
     }
 
     fn group(&self, group: &str) -> Result<&JointGroup, SimError> {

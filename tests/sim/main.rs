@@ -19,4 +19,5 @@ mod jar_thread;
 mod node;
 mod person;
 mod rig;
+mod safety_hands;
 mod scenarios;
