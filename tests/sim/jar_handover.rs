@@ -40,7 +40,11 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
         log.push(format!("after let-go: person {} jar tilt {:.1} deg", t.person_holding, t.jar_tilt_deg()));
         let jar_before = r.truth().world_from_jar.translation.vector;
         let holder_before = r.arm_q[0].clone();
-        match r.handover(Side::Right, "wrap", [0.0, 0.0, 0.03]) {
+        // `RIG_RECEIVER` (a prototype) and `RIG_RECEIVER_Z` (its grasp point on the jar's axis,
+        // m) try another grasp for the left hand; the chart's is `wrap` at 0.03 m.
+        let recv = std::env::var("RIG_RECEIVER").unwrap_or_else(|_| "wrap".into());
+        let z: f64 = std::env::var("RIG_RECEIVER_Z").ok().and_then(|v| v.parse().ok()).unwrap_or(0.03);
+        match r.handover(Side::Right, &recv, [0.0, 0.0, z]) {
             Ok(p) => log.push(format!(
                 "hand-over from {:.3?} at {:.3?}, turn {:.2}, tried {}, holder travel {:.2} rad",
                 jar_before.as_slice(),
@@ -61,10 +65,17 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
             t.jar_tilt_deg(),
             r.forces_n(Side::Right)
         ));
-        let g = r.grasp(Side::Left, "wrap");
-        log.push(format!("wrap grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason));
+        // The body's centre and axis in the left palm's frame, before and after its grasp.
+        let in_palm = |r: &Rig| {
+            let (c, ax) = r.in_palm(Side::Left, &r.truth().world_from_jar, [0.0, 0.0, 0.045]);
+            format!("centre {:.3?} m, axis {:.2?}", c.as_slice(), ax.as_slice())
+        };
+        log.push(format!("the jar in the left palm before its grasp: {}", in_palm(r)));
+        let g = r.grasp(Side::Left, &recv);
+        log.push(format!("the jar in the left palm after its grasp: {}", in_palm(r)));
+        log.push(format!("{recv} grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason));
         if !g.success {
-            failed = Some(format!("wrap grasp: {:?}", g.reason));
+            failed = Some(format!("{recv} grasp: {:?}", g.reason));
             break 'run;
         }
         let jar_at_grasp = r.in_hand_m(Side::Left, &r.truth().world_from_jar);

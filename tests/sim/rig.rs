@@ -137,7 +137,9 @@ impl Rig {
         w.run_until(0.2);
         let cell = Arc::new(Cell::load(root()).unwrap());
         let planner = Planner::new(cell.clone(), 2.0);
-        let grasps = GraspSet::load(&root().join("skills/grasps.yaml")).unwrap();
+        // `RIG_GRASPS`: another grasps file (relative to the repository), to try prototypes.
+        let grasps_file = std::env::var("RIG_GRASPS").unwrap_or_else(|_| "skills/grasps.yaml".into());
+        let grasps = GraspSet::load(&root().join(grasps_file)).unwrap();
         let model = HandModel::load(root().join("config/robots/shadow_hand_right.urdf")).unwrap();
         let cfg = RoutineConfig::new(model.max_speed_rad_s);
         let arm_q = [cell.arm(Side::Right).rest_q.clone(), cell.arm(Side::Left).rest_q.clone()];
@@ -206,6 +208,13 @@ impl Rig {
                     Ok(()) => self.arm_q[side.index()] = q,
                     // The world's own check refused it (a protective stop): the arm holds.
                     Err(e) => {
+                        if self.trace {
+                            let other = self.arm_q[side.other().index()].clone();
+                            let stale = self.planner.check(side, &q, &other);
+                            self.see();
+                            let fresh = self.planner.check(side, &q, &other);
+                            eprintln!("REFUSED {e}\n  planner at plan time: {stale:?}\n  planner now: {fresh:?}");
+                        }
                         self.refused.get_or_insert(e.to_string());
                         self.motions[side.index()] = None;
                     }
@@ -406,6 +415,19 @@ impl Rig {
             }
         }
         Err(format!("the {receiver} arm has no way to its grasp on the jar: {}", why.unwrap()))
+    }
+
+    /// The point `point` of the object (in its frame, m) and the object's z axis, in the palm
+    /// frame of `side`'s hand.
+    pub fn in_palm(
+        &self,
+        side: Side,
+        world_from_object: &Isometry3<f64>,
+        point: [f64; 3],
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let palm = self.tool(side) * self.cell.palm_from_grasp(side).inverse();
+        let o = palm.inverse() * world_from_object;
+        ((o * nalgebra::Point3::from(Vector3::from(point))).coords, o.rotation * Vector3::z())
     }
 
     /// The palm of `side`'s hand from the object `world_from_object` (m): where it sits in it.
