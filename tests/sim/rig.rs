@@ -213,7 +213,9 @@ impl Rig {
                             let stale = self.planner.check(side, &q, &other);
                             self.see();
                             let fresh = self.planner.check(side, &q, &other);
-                            eprintln!("REFUSED {e}\n  planner at plan time: {stale:?}\n  planner now: {fresh:?}");
+                            eprintln!(
+                                "REFUSED {e}\n  planner at plan time: {stale:?}\n  planner now: {fresh:?}"
+                            );
                         }
                         self.refused.get_or_insert(e.to_string());
                         self.motions[side.index()] = None;
