@@ -144,3 +144,16 @@ prototypes:
     min_touching_fingers: 3
     squeeze_deg: 5
     object: {cylinder: {radius_m: 0.032, half_length_m: 0.045}}
+  release_thumb:
+    description: >-
+      not a grasp: the precision pre-shape with the thumb laid flat (THJ4, THJ2, THJ1 at 0), the
+      posture the holding hand opens to
+    fingers: [thumb, index, middle]
+    pre_shape_deg: {FFJ4: -2.3, FFJ3: 23.6, FFJ2: 23.7, FFJ1: 23.7, MFJ4: 5.6, MFJ3: 20.9, MFJ2: 29.7,
+                    MFJ1: 29.7, THJ5: -8.8}
+    target_deg: {FFJ4: 7.9, FFJ3: 18.6, FFJ2: 47.5, FFJ1: 47.5, MFJ4: -4.8, MFJ3: 19.6, MFJ2: 50.4,
+                 MFJ1: 50.4, THJ5: 25.2, THJ4: 55.1, THJ3: -0.1, THJ2: 9.1, THJ1: 43.4}
+    palm_from_object: {xyz_m: [0.021, -0.061, 0.119], rpy_rad: [-1.5707963, 0.0, 0.0]}
+    force_threshold_n: 1.0
+    min_touching_fingers: 3
+    object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}

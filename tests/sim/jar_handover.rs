@@ -79,7 +79,10 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
             break 'run;
         }
         let jar_at_grasp = r.in_hand_m(Side::Left, &r.truth().world_from_jar);
-        r.open(Side::Right, "precision");
+        // `RIG_OPEN`: the prototype whose pre-shape the right hand opens to (the chart's is
+        // `precision`).
+        let open_to = std::env::var("RIG_OPEN").unwrap_or_else(|_| "precision".into());
+        r.open(Side::Right, &open_to);
         let t = r.truth();
         log.push(format!(
             "right open: jar tilt {:.1} deg, moved {:.1} mm in the left hand; left forces {:.1?}",
