@@ -20,7 +20,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::kinematics::cell::{Cell, Obstacle, ObstacleShape, SceneState, Side};
 use crate::kinematics::collision::Capsule;
-use crate::kinematics::shadow_hand::{joint_index, N_JOINTS};
+use crate::kinematics::shadow_hand::{canonical_from_named, N_JOINTS};
 
 /// Height of the lid frame above the jar frame when screwed on (`config/objects.yaml`).
 pub const LID_ON_JAR_M: f64 = 0.09;
@@ -99,12 +99,7 @@ impl SceneInputs {
     /// A hand server's joint state (names with or without a side prefix, radians; joints it
     /// does not name are 0).
     pub fn hand_seen(&mut self, side: Side, names: &[String], position_rad: &[f64]) {
-        let mut q = [0.0; N_JOINTS];
-        for (n, v) in names.iter().zip(position_rad) {
-            if let (Some(i), true) = (joint_index(n), v.is_finite()) {
-                q[i] = *v;
-            }
-        }
+        let q = canonical_from_named(names, position_rad);
         if self.hands[side.index()] != Some(q) {
             self.hands[side.index()] = Some(q);
             self.revision += 1;

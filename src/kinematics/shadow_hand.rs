@@ -24,6 +24,18 @@ pub fn joint_index(name: &str) -> Option<usize> {
     JOINT_NAMES.iter().position(|n| *n == name || name.strip_suffix(n).is_some_and(|p| p.ends_with('_')))
 }
 
+/// A canonical 24-vector from named joint positions (names with or without a side prefix, rad):
+/// joints not named, or not finite, are 0; names that are no Shadow hand joint are ignored.
+pub fn canonical_from_named(names: &[String], position_rad: &[f64]) -> [f64; N_JOINTS] {
+    let mut q = [0.0; N_JOINTS];
+    for (n, v) in names.iter().zip(position_rad) {
+        if let (Some(i), true) = (joint_index(n), v.is_finite()) {
+            q[i] = *v;
+        }
+    }
+    q
+}
+
 /// Applies the J1 <= J2 coupling to a canonical 24-vector, in place.
 pub fn couple(q_rad: &mut [f64]) {
     for (j2, j1) in COUPLED {

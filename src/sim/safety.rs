@@ -17,7 +17,7 @@
 
 use super::error::SimError;
 use crate::kinematics::cell::{Cell, Infeasible, SceneState, Side};
-use crate::kinematics::shadow_hand::{joint_index, N_JOINTS};
+use crate::kinematics::shadow_hand::canonical_from_named;
 
 /// The guard over both arms of the cell.
 pub struct SafetyGuard {
@@ -52,13 +52,7 @@ impl SafetyGuard {
     /// The posture of the hand of `side` in the cell's hand-joint order, from its joints'
     /// names and positions (rad); joints the hand does not name are 0.
     pub fn hand_posture(&self, side: Side, names: &[String], position_rad: &[f64]) -> Vec<f64> {
-        let mut canonical = [0.0; N_JOINTS];
-        for (n, v) in names.iter().zip(position_rad) {
-            if let (Some(i), true) = (joint_index(n), v.is_finite()) {
-                canonical[i] = *v;
-            }
-        }
-        self.cell.hand_q(side, &canonical)
+        self.cell.hand_q(side, &canonical_from_named(names, position_rad))
     }
 
     /// [`SafetyGuard::check`] as a command error naming the group.
