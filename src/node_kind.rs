@@ -28,7 +28,7 @@ pub trait NodeKind: 'static {
     /// The `settings:` of a node entry in the cell file. Every field has a default.
     type Settings: DeserializeOwned + Default + Clone + Debug + Send + Sync + 'static;
     /// The flags of `ambidex node KIND`; those given override the cell file's settings.
-    type Args: clap::Args + Debug + Send + 'static;
+    type Args: clap::Args + Clone + Debug + Send + 'static;
     /// What [`NodeKind::load`] read, ready to start.
     type Loaded: Send + 'static;
 

@@ -46,7 +46,7 @@ impl Default for VisionSettings {
 }
 
 /// `ambidex node vision` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct VisionArgs {
     /// Where frames come from: `bus` (the simulated camera), a video file, an image folder,
     /// `v4l2:N` or `/dev/videoN` (default: bus).

@@ -90,7 +90,7 @@ impl Default for AdaptiveSettings {
 }
 
 /// `ambidex node adaptive` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct AdaptiveArgs {
     /// The hand (`config/adaptive/HAND.yaml`), e.g. t42_pp (default t42_pp).
     #[arg(long)]

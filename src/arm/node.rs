@@ -110,7 +110,7 @@ impl Default for ArmSettings {
 }
 
 /// `ambidex node arm` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct ArmArgs {
     /// Drive the arms of `ambidex node sim` (same cell) instead of the kinematic arms.
     #[arg(long)]

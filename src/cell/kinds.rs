@@ -17,7 +17,7 @@ macro_rules! node_kinds {
         }
 
         /// `ambidex node KIND`: one subcommand per kind, with that kind's flags.
-        #[derive(clap::Subcommand, Debug)]
+        #[derive(clap::Subcommand, Debug, Clone)]
         pub enum NodeCommand {
             $( $(#[cfg($c)])? #[command(about = <$ty as NodeKind>::ABOUT)] $variant(<$ty as NodeKind>::Args), )*
         }

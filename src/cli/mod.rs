@@ -314,7 +314,21 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Node(args) => {
             let cell = global.cell_config()?;
             let kind = args.kind.kind();
-            let base = cell.node_of_kind(kind, args.name.as_deref());
+            // Without --name: the entry of that kind whose name is the one its settings give with
+            // the flags applied (`node hand --side left` runs the cell's `hand/left`, not its
+            // first hand as a second `hand/right`); else the first entry of that kind.
+            let base = match args.name.as_deref() {
+                Some(name) => cell.node_of_kind(kind, Some(name)),
+                None => cell
+                    .nodes
+                    .iter()
+                    .filter(|n| n.kind() == kind)
+                    .find(|n| {
+                        n.name.as_deref()
+                            == Some(args.kind.clone().apply(Some(n.settings.clone())).default_name().as_str())
+                    })
+                    .or_else(|| cell.node_of_kind(kind, None)),
+            };
             let settings = args.kind.apply(base.map(|b| b.settings.clone()));
             let name = args
                 .name

@@ -25,7 +25,7 @@ pub struct DiagNode;
 pub struct DiagSettings {}
 
 /// `ambidex node diag` has no flags of its own.
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct DiagArgs {}
 
 impl NodeKind for DiagNode {

@@ -73,7 +73,7 @@ impl Default for HandSettings {
 }
 
 /// `ambidex node hand` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct HandArgs {
     /// Which Shadow hand, `right` or `left` (the node is `hand/<side>`; default right).
     #[arg(long)]

@@ -59,7 +59,7 @@ impl Default for HsmSettings {
 }
 
 /// `ambidex node hsm` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct HsmArgs {
     /// The statechart to run (YAML or SCXML).
     #[arg(long)]

@@ -51,7 +51,7 @@ impl Default for SimSettings {
 }
 
 /// `ambidex node sim` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct SimArgs {
     /// The scenario to simulate (default: config/scenarios/handover.yaml).
     #[arg(long)]

@@ -265,7 +265,7 @@ pub async fn serve(node: &Node, config: SpeechConfig) -> Result<(), BusError> {
 pub struct SpeechNode;
 
 /// `ambidex node speech` flags (override the cell file's settings).
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct SpeechArgs {
     /// Where utterances go: auto (the sound card when there is one, else WAV files), device, wav.
     #[arg(long, value_enum)]

@@ -240,3 +240,24 @@ fn a_chart_that_grasps_fails_when_the_grasp_does_not_hold() {
     assert_eq!(code, 0, "{out}\n{err}");
     assert!(out.contains("\"final\":\"done\"") && out.contains("\"outcome\":\"success\""), "{out}");
 }
+
+/// `ambidex node hand --side left` in a cell with both hands runs the cell's `hand/left` entry
+/// (before, the first hand entry was taken and the node ran as a second `hand/right`).
+#[test]
+fn the_side_flag_picks_that_sides_entry_of_the_cell_file() {
+    let dir = common::tempdir::TempDir::new("two-hands");
+    let file = dir.path().join("two_hands.yaml");
+    std::fs::write(
+        &file,
+        "cell: hside\nnodes:\n  - kind: hand\n    name: hand/right\n    settings: {side: right}\n  - kind: hand\n    name: hand/left\n    settings: {side: left}\n",
+    )
+    .unwrap();
+    let cell_file = file.to_str().unwrap();
+    for (flags, want) in [(&["--side", "left"][..], "node hand/left up"), (&[][..], "node hand/right up")] {
+        let mut args = vec!["--cell-config", cell_file, "node", "hand"];
+        args.extend_from_slice(flags);
+        let p = spawn("hside", port(), &args);
+        let up = p.wait_for("up in cell", Duration::from_secs(30));
+        assert!(up.as_deref().is_some_and(|l| l.contains(want)), "{flags:?}: {up:?}");
+    }
+}
