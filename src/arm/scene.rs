@@ -99,7 +99,7 @@ impl SceneInputs {
     /// A hand server's joint state (names with or without a side prefix, radians; joints it
     /// does not name are 0).
     pub fn hand_seen(&mut self, side: Side, names: &[String], position_rad: &[f64]) {
-        let q = canonical_from_named(names, position_rad);
+        let q = canonical_from_named(names.iter().map(String::as_str).zip(position_rad.iter().copied()));
         if self.hands[side.index()] != Some(q) {
             self.hands[side.index()] = Some(q);
             self.revision += 1;

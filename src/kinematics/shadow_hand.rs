@@ -26,11 +26,11 @@ pub fn joint_index(name: &str) -> Option<usize> {
 
 /// A canonical 24-vector from named joint positions (names with or without a side prefix, rad):
 /// joints not named, or not finite, are 0; names that are no Shadow hand joint are ignored.
-pub fn canonical_from_named(names: &[String], position_rad: &[f64]) -> [f64; N_JOINTS] {
+pub fn canonical_from_named<'a>(joints: impl IntoIterator<Item = (&'a str, f64)>) -> [f64; N_JOINTS] {
     let mut q = [0.0; N_JOINTS];
-    for (n, v) in names.iter().zip(position_rad) {
+    for (n, v) in joints {
         if let (Some(i), true) = (joint_index(n), v.is_finite()) {
-            q[i] = *v;
+            q[i] = v;
         }
     }
     q

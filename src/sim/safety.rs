@@ -51,8 +51,8 @@ impl SafetyGuard {
 
     /// The posture of the hand of `side` in the cell's hand-joint order, from its joints'
     /// names and positions (rad); joints the hand does not name are 0.
-    pub fn hand_posture(&self, side: Side, names: &[String], position_rad: &[f64]) -> Vec<f64> {
-        self.cell.hand_q(side, &canonical_from_named(names, position_rad))
+    pub fn hand_posture<'a>(&self, side: Side, joints: impl IntoIterator<Item = (&'a str, f64)>) -> Vec<f64> {
+        self.cell.hand_q(side, &canonical_from_named(joints))
     }
 
     /// [`SafetyGuard::check`] as a command error naming the group.

@@ -446,8 +446,7 @@ impl World {
                 .iter()
                 .find(|g| g.name() == side.hand_group())
                 .map(|g| {
-                    let st = g.state();
-                    guard.hand_posture(side, &st.names, &st.position_rad)
+                    guard.hand_posture(side, g.art().joints.iter().map(|j| (j.name.as_str(), j.position_rad)))
                 })
                 .unwrap_or_default()
         })
