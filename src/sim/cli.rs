@@ -36,6 +36,10 @@ pub enum Command {
         frames: Option<PathBuf>,
         #[arg(long, default_value_t = 0.5)]
         frame_every_s: f64,
+        /// Write the world at the script's end as PNG: the jar and what holds it from four
+        /// sides, every collider coloured by what it belongs to (not the camera's view).
+        #[arg(long)]
+        snapshot: Option<PathBuf>,
     },
     /// Render one camera frame of a scenario (after --at-s of physics) as PGM.
     #[command(long_about = "Render one camera frame of a scenario as a binary PGM.\n\n\
@@ -82,7 +86,7 @@ fn write_pgm(path: &Path, img: &GrayImage) -> anyhow::Result<()> {
 pub fn run(cmd: Command) -> anyhow::Result<i32> {
     let root = repo_root();
     match cmd {
-        Command::Run { scenario, script, json, seed, frames, frame_every_s } => {
+        Command::Run { scenario, script, json, seed, frames, frame_every_s, snapshot } => {
             let mut s = Scenario::load(&scenario)?;
             if let Some(seed) = seed {
                 s.seed = seed;
@@ -103,6 +107,12 @@ pub fn run(cmd: Command) -> anyhow::Result<i32> {
                 })?;
             if let Some(e) = frame_err {
                 return Err(e);
+            }
+            if let Some(path) = &snapshot {
+                world
+                    .snapshot_of_jar()
+                    .save_png(path)
+                    .map_err(|e| anyhow::anyhow!("cannot write the snapshot {e}"))?;
             }
             if json {
                 println!("{}", serde_json::to_string_pretty(&report)?);

@@ -14,7 +14,8 @@
 //!   cell's world frame (origin on the table top, x towards the person, z up), the frame the
 //!   kinematics and the reach map use.
 //! - [`safety`]: the arms' safety controller (security box, table, frame, other arm).
-//! - [`camera`], [`render`]: OpenCV camera model and the marker renderer.
+//! - [`camera`], [`render`]: OpenCV camera model and the marker renderer; [`snapshot`]: views
+//!   of every collider for a person to look at.
 //! - [`aruco`]: the `DICT_4X4_50` marker codes.
 //! - [`script`], [`cli`]: scripted runs and the `ambidex sim` commands; [`node`]: the bus-free
 //!   core of `ambidex node sim` over a [`node::SimBus`] trait.
@@ -37,6 +38,7 @@ pub mod robot;
 pub mod safety;
 pub mod scenario;
 pub mod script;
+pub mod snapshot;
 pub mod thread;
 pub mod touch;
 pub mod world;

@@ -73,7 +73,7 @@ pub struct World {
     person: Person,
     probes: Vec<Probe>,
     /// Joint groups (arms, hands) in the order they were built.
-    groups: Vec<JointGroup>,
+    pub(crate) groups: Vec<JointGroup>,
     /// (name, colliders) of every fingertip (hand fingertips and probes).
     tips: Vec<(String, Vec<ColliderHandle>)>,
     forces: Vec<FingertipForce>,

@@ -189,3 +189,38 @@ fn same_seed_same_pixels_and_blackout_fault() {
     c.step();
     assert!(c.render_camera().data.iter().all(|&p| p == 0));
 }
+
+/// The debugging snapshot sees the jar the person holds where it is: from the person's side,
+/// 0.3 m from the body's axis (40 deg wide, 400 px: 549 px per metre at 1 m), the 8 cm wide,
+/// 9 cm tall body, its front 3.2 cm nearer, spans about 150 x 165-184 px; the lid is seen
+/// above it and nothing green below; the views beside it are the same world from other sides.
+#[test]
+fn the_snapshot_shows_the_jar_and_its_lid_where_they_are() {
+    use ambidex::sim::snapshot::View;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut w = World::from_scenario_file(&root.join("config/scenarios/handover.yaml"), root).unwrap();
+    w.run_until(0.1);
+    let jar = w.ground_truth().world_from_jar;
+    let centre = jar * na::Point3::new(0.0, 0.0, 0.045); // the body's centre (the frame is at its base)
+    let img = w.snapshot(&View::looking_at(centre, jar.rotation * na::Vector3::x(), 0.3));
+    let count = |c: [u8; 3], rows: std::ops::Range<u32>| {
+        rows.flat_map(|v| (0..img.width).map(move |u| (u, v)))
+            .filter(|&(u, v)| {
+                let p = img.data[(v * img.width + u) as usize];
+                // Same hue: each channel within 10 % of the colour's, scaled by the shading.
+                let s = p.iter().map(|&x| x as f64).sum::<f64>() / c.iter().map(|&x| x as f64).sum::<f64>();
+                (0..3).all(|k| (p[k] as f64 - s * c[k] as f64).abs() < 0.1 * 255.0 * s)
+            })
+            .count()
+    };
+    let body = count([60, 110, 220], 0..img.height);
+    let lid_above = count([40, 180, 70], 0..img.height / 2);
+    let lid_below = count([40, 180, 70], img.height / 2..img.height);
+    assert!((20_000..=32_000).contains(&body), "jar body pixels {body}");
+    assert!(
+        lid_above > 1_000 && lid_below == 0,
+        "lid pixels {lid_above} above the centre, {lid_below} below"
+    );
+    let all = w.snapshot_of_jar();
+    assert_eq!((all.width, all.height), (1600, 300));
+}

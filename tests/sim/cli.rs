@@ -19,11 +19,14 @@ fn run_handover(script: PathBuf) -> anyhow::Result<i32> {
         seed: None,
         frames: None,
         frame_every_s: 0.5,
+        snapshot: None,
     })
 }
 
 #[test]
 fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
+    let dir = TempDir::new("sim-cli");
+    let snap = dir.join("end.png");
     let code = run(Command::Run {
         scenario: root().join("config/scenarios/small_lid_stuck.yaml"),
         script: root().join("config/scenarios/scripts/close_right_hand.yaml"),
@@ -31,10 +34,15 @@ fn run_with_a_script_exits_zero_and_bad_script_is_an_error() {
         seed: Some(4),
         frames: None,
         frame_every_s: 0.5,
+        snapshot: Some(snap.clone()),
     })
     .unwrap();
     assert_eq!(code, 0);
-    let dir = TempDir::new("sim-cli");
+    // `--snapshot`: a PNG of four 400 x 300 views side by side (its IHDR chunk).
+    let png = std::fs::read(&snap).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let be = |i: usize| u32::from_be_bytes(png[i..i + 4].try_into().unwrap());
+    assert_eq!((be(16), be(20)), (1600, 300));
     let bad = dir.join("bad_script.yaml");
     std::fs::write(&bad, "duration_s: 1\ncommands:\n  - {at_s: 0, group: right_hand, q_rad: [0.1]}\n")
         .unwrap();

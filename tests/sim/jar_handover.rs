@@ -71,7 +71,9 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
             format!("centre {:.3?} m, axis {:.2?}", c.as_slice(), ax.as_slice())
         };
         log.push(format!("the jar in the left palm before its grasp: {}", in_palm(r)));
+        r.snap("1_before_left_grasp");
         let g = r.grasp(Side::Left, &recv);
+        r.snap("2_after_left_grasp");
         log.push(format!("the jar in the left palm after its grasp: {}", in_palm(r)));
         log.push(format!("{recv} grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason));
         if !g.success {
@@ -83,6 +85,7 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
         // `precision`).
         let open_to = std::env::var("RIG_OPEN").unwrap_or_else(|_| "precision".into());
         r.open(Side::Right, &open_to);
+        r.snap("3_right_open");
         let t = r.truth();
         log.push(format!(
             "right open: jar tilt {:.1} deg, moved {:.1} mm in the left hand; left forces {:.1?}",
@@ -113,7 +116,12 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
 #[test]
 fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
     let mut kept = Vec::new();
-    for seed in 1..=10 {
+    // `RIG_SEEDS`: the seeds to run (comma-separated), to trace one.
+    let seeds: Vec<u64> = match std::env::var("RIG_SEEDS") {
+        Ok(v) => v.split(',').map(|s| s.trim().parse().expect("RIG_SEEDS: seeds, comma-separated")).collect(),
+        Err(_) => (1..=10).collect(),
+    };
+    for seed in seeds {
         let p = pass_jar(seed);
         println!("seed {seed}:");
         for l in &p.log {

@@ -125,9 +125,11 @@ impl HandBackend for RigHand<'_> {
 }
 
 impl Rig {
-    /// The hand-over scenario at `seed`, a fifth of a second in.
+    /// The hand-over scenario at `seed`, a fifth of a second in (`RIG_SCENARIO`: another
+    /// scenario file, relative to the repository, to try its physics or jar).
     pub fn at_handover_scenario(seed: u64) -> Rig {
-        let mut s = Scenario::load(&root().join("config/scenarios/handover.yaml")).unwrap();
+        let file = std::env::var("RIG_SCENARIO").unwrap_or_else(|_| "config/scenarios/handover.yaml".into());
+        let mut s = Scenario::load(&root().join(file)).unwrap();
         s.seed = seed;
         Rig::new(&s)
     }
@@ -227,10 +229,12 @@ impl Rig {
         self.w.run_until(until);
         if self.trace && (self.w.time_s() * 10.0).fract() < dt_s * 10.0 {
             let t = self.w.ground_truth();
+            let (in_left, _) = self.in_palm(Side::Left, &t.world_from_jar, [0.0, 0.0, 0.045]);
             eprintln!(
-                "TRACE {:.2} jar {:.3?} tilt {:.1} R {:.1?} L {:.1?}",
+                "TRACE {:.2} jar {:.3?} in left palm {:.3?} tilt {:.1} R {:.1?} L {:.1?}",
                 t.time_s,
                 t.world_from_jar.translation.vector.as_slice(),
+                in_left.as_slice(),
                 t.jar_tilt_deg(),
                 self.forces_n(Side::Right),
                 self.forces_n(Side::Left)
@@ -402,7 +406,16 @@ impl Rig {
         self.see();
         self.inputs.set_grasped(receiver, Some("jar"));
         self.planner.scene = self.inputs.scene(&self.cell);
-        let at = self.inputs.world_pose("jar").unwrap();
+        let mut at = self.inputs.world_pose("jar").unwrap();
+        // `RIG_LEVEL`: the receiver's grasp as for the jar upright (its axis turned vertical
+        // about the point `point`), for grasps designed relative to the world's vertical.
+        if std::env::var_os("RIG_LEVEL").is_some() {
+            let c = at * nalgebra::Point3::from(Vector3::from(point));
+            let x = at.rotation * Vector3::x();
+            let yaw = x.y.atan2(x.x);
+            let rot = nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+            at = Isometry3::from_parts((c - rot * Vector3::from(point)).into(), rot);
+        }
         let (me, other) = (self.arm_q[receiver.index()].clone(), self.arm_q[holder.index()].clone());
         let mut why = None;
         for target in req.receiver_targets(at, plan.solved.receiver_turn_rad, Some(&plan.solved.receiver_q)) {
@@ -417,6 +430,16 @@ impl Rig {
             }
         }
         Err(format!("the {receiver} arm has no way to its grasp on the jar: {}", why.unwrap()))
+    }
+
+    /// `RIG_SNAP=DIR`: the world around the jar from the person's side, from the robot's
+    /// left and from above, written to `DIR/s<seed>_<label>.png`.
+    pub fn snap(&self, label: &str) {
+        let Some(dir) = std::env::var_os("RIG_SNAP") else { return };
+        let dir = std::path::PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let img = self.w.snapshot_of_jar();
+        img.save_png(&dir.join(format!("s{}_{label}.png", self.w.scenario().seed))).unwrap();
     }
 
     /// The point `point` of the object (in its frame, m) and the object's z axis, in the palm
