@@ -30,3 +30,9 @@ tracker:
   filter_time_constant_s: 0.05
   filter_reset_m: 0.01
   max_reprojection_px: 3.0
+  # The lid's turn about the jar's axis and its rise along it: `vision.lid.turned` events, for
+  # the chart to see the lid come free (2 degrees or half a millimetre between reports).
+  turn_gauges:
+    - { object: lid, relative_to: jar }
+  turn_report_deg: 2.0
+  turn_report_m: 0.0005

@@ -2,10 +2,12 @@
 //!
 //! Frames come from the simulated camera on the bus (`--source bus`, `GrayFrame` on
 //! `ambidex/<cell>/sim/camera`), a video file, an image folder or a V4L2 webcam. Tracking
-//! events go out as statechart events `vision.OBJECT.visible|lost|moved` (a `BusEvent` from
-//! source `vision`), filtered poses as `ObjectPoseMsg` on `ambidex/<cell>/vision/objects/OBJECT`.
-//! The chart tells the node when the robot reaches for an object with
-//! `send: { event: reaching, target: vision, data: { object: jar, reaching: true } }`.
+//! events go out as statechart events `vision.OBJECT.visible|lost|moved|turned` (a `BusEvent`
+//! from source `vision`), filtered poses as `ObjectPoseMsg` on
+//! `ambidex/<cell>/vision/objects/OBJECT`. The chart tells the node when the robot reaches for
+//! an object with `send: { event: reaching, target: vision, data: { object: jar, reaching: true } }`,
+//! and starts a turn gauge afresh (`tracker.turn_gauges`: a lid's turn and rise on its jar) with
+//! `send: { event: reset_gauge, target: vision, data: { object: lid } }`.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -124,7 +126,7 @@ pub struct PreparedVision {
     pose_pubs: std::collections::HashMap<String, crate::bus::pubsub::Publisher<ObjectPose>>,
     from_bus: Option<ChannelSource>,
     frame_sub: Option<tokio::task::JoinHandle<()>>,
-    reach_rx: std::sync::mpsc::Receiver<(String, bool)>,
+    reach_rx: std::sync::mpsc::Receiver<Told>,
 }
 
 /// Declares the node's pose topics and its subscriptions (camera frames, its inbox).
@@ -166,22 +168,37 @@ pub async fn prepare(node: &Arc<Node>, loaded: LoadedVision) -> anyhow::Result<P
     } else {
         None
     };
-    // The chart says when the robot reaches for an object.
-    let (reach_tx, reach_rx) = std::sync::mpsc::channel::<(String, bool)>();
+    // The chart says when the robot reaches for an object, and when a turn gauge starts afresh.
+    let (reach_tx, reach_rx) = std::sync::mpsc::channel::<Told>();
     let inbox = node.subscribe(&topics::inbox(node.name())).await?;
     tokio::spawn(async move {
         while let Some(r) = inbox.recv().await {
-            if r.msg.name != "reaching" {
-                continue;
-            }
             let data: serde_json::Value = serde_json::from_str(&r.msg.data_json).unwrap_or_default();
-            if let Some(object) = data["object"].as_str() {
-                let _ = reach_tx.send((object.to_string(), data["reaching"].as_bool().unwrap_or(true)));
-            }
+            let Some(object) = data["object"].as_str().map(str::to_string) else {
+                tracing::warn!(event = %r.msg.name, "a message to vision without `object`");
+                continue;
+            };
+            let told = match r.msg.name.as_str() {
+                "reaching" => Told::Reaching(object, data["reaching"].as_bool().unwrap_or(true)),
+                "reset_gauge" => Told::ResetGauge(object),
+                other => {
+                    tracing::warn!(event = %other, "vision takes `reaching` and `reset_gauge`");
+                    continue;
+                }
+            };
+            let _ = reach_tx.send(told);
         }
     });
 
     Ok(PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, reach_rx })
+}
+
+/// What a chart tells the vision node: the robot reaches for an object (or no longer does);
+/// an object's turn gauge starts afresh.
+#[derive(Debug)]
+pub enum Told {
+    Reaching(String, bool),
+    ResetGauge(String),
 }
 
 impl PreparedVision {
@@ -216,9 +233,13 @@ impl PreparedVision {
             };
             eprintln!("vision: tracking {shown} from {}", src.describe());
             let result = loop {
-                while let Ok((object, reaching)) = reach_rx.try_recv() {
-                    if let Err(e) = tracker.set_reaching(&object, reaching) {
-                        tracing::warn!(error = %e, "reaching: unknown object");
+                while let Ok(told) = reach_rx.try_recv() {
+                    let done = match &told {
+                        Told::Reaching(object, reaching) => tracker.set_reaching(object, *reaching),
+                        Told::ResetGauge(object) => tracker.reset_gauge(object),
+                    };
+                    if let Err(e) = done {
+                        tracing::warn!(error = %e, ?told, "not done");
                     }
                 }
                 let frame = match src.next_frame() {

@@ -34,6 +34,21 @@ pub struct TrackerConfig {
     pub filter_reset_m: f64,
     /// Object poses with a larger RMS reprojection error are discarded, pixels.
     pub max_reprojection_px: f64,
+    /// Parts screwed on a base (a lid on its jar) whose turn and rise relative to it are
+    /// reported as `vision.PART.turned`.
+    pub turn_gauges: Vec<TurnGaugeSpec>,
+    /// A gauge reports again once its turn changed by this much, degrees,
+    pub turn_report_deg: f64,
+    /// or its rise by this much, metres.
+    pub turn_report_m: f64,
+}
+
+/// A part tracked relative to the base it is screwed on (both objects of the tracker).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurnGaugeSpec {
+    pub object: String,
+    pub relative_to: String,
 }
 
 impl Default for TrackerConfig {
@@ -46,6 +61,9 @@ impl Default for TrackerConfig {
             filter_time_constant_s: 0.05,
             filter_reset_m: 0.01,
             max_reprojection_px: 3.0,
+            turn_gauges: Vec::new(),
+            turn_report_deg: 2.0,
+            turn_report_m: 0.0005,
         }
     }
 }
@@ -54,9 +72,31 @@ impl Default for TrackerConfig {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum TrackEvent {
-    Visible { object: String, t_s: f64 },
-    Lost { object: String, t_s: f64, last_seen_s: f64 },
-    Moved { object: String, t_s: f64, distance_m: f64, angle_deg: f64 },
+    Visible {
+        object: String,
+        t_s: f64,
+    },
+    Lost {
+        object: String,
+        t_s: f64,
+        last_seen_s: f64,
+    },
+    Moved {
+        object: String,
+        t_s: f64,
+        distance_m: f64,
+        angle_deg: f64,
+    },
+    /// How far `object` turned about `relative_to`'s z axis (rad, unwrapped across turns,
+    /// positive counter-clockwise seen from its top: unscrewing a right-hand thread) and rose
+    /// along it (m), since the gauge was last reset.
+    Turned {
+        object: String,
+        relative_to: String,
+        t_s: f64,
+        turn_rad: f64,
+        rise_m: f64,
+    },
 }
 
 impl TrackEvent {
@@ -64,16 +104,18 @@ impl TrackEvent {
         match self {
             TrackEvent::Visible { object, .. }
             | TrackEvent::Lost { object, .. }
-            | TrackEvent::Moved { object, .. } => object,
+            | TrackEvent::Moved { object, .. }
+            | TrackEvent::Turned { object, .. } => object,
         }
     }
 
-    /// Event name for the state machine: `vision.OBJECT.visible|lost|moved`.
+    /// Event name for the state machine: `vision.OBJECT.visible|lost|moved|turned`.
     pub fn name(&self) -> String {
         let kind = match self {
             TrackEvent::Visible { .. } => "visible",
             TrackEvent::Lost { .. } => "lost",
             TrackEvent::Moved { .. } => "moved",
+            TrackEvent::Turned { .. } => "turned",
         };
         format!("vision.{}.{kind}", self.object())
     }
@@ -99,6 +141,7 @@ pub struct ObjectTrack {
 pub struct ObjectTracker {
     config: TrackerConfig,
     tracks: Vec<ObjectTrack>,
+    gauges: Vec<TurnGauge>,
 }
 
 impl ObjectTracker {
@@ -117,7 +160,19 @@ impl ObjectTracker {
                 beyond_count: 0,
             })
             .collect();
-        ObjectTracker { config, tracks }
+        let gauges = config.turn_gauges.iter().map(|g| TurnGauge::new(&g.object, &g.relative_to)).collect();
+        ObjectTracker { config, tracks, gauges }
+    }
+
+    /// Starts `object`'s turn gauge afresh: its next turn and rise count from where it is.
+    pub fn reset_gauge(&mut self, object: &str) -> Result<(), VisionError> {
+        let have: Vec<String> = self.gauges.iter().map(|g| g.object.clone()).collect();
+        let g = self.gauges.iter_mut().find(|g| g.object == object).ok_or_else(|| VisionError::Source {
+            source_name: "tracker".into(),
+            why: format!("no turn gauge for `{object}` (have: {})", have.join(", ")),
+        })?;
+        g.reset();
+        Ok(())
     }
 
     pub fn tracks(&self) -> &[ObjectTrack] {
@@ -216,7 +271,93 @@ impl ObjectTracker {
                 }
             }
         }
+        let (step_rad, step_m) = (cfg.turn_report_deg.to_radians(), cfg.turn_report_m);
+        for g in &mut self.gauges {
+            let seen = |name: &str| {
+                self.tracks.iter().find(|t| t.name == name && t.visible && t.last_seen_s == Some(t_s))
+            };
+            let (Some(part), Some(base)) = (seen(&g.object), seen(&g.relative_to)) else { continue };
+            let (Some(cam_from_part), Some(cam_from_base)) =
+                (part.camera_from_object, base.camera_from_object)
+            else {
+                continue;
+            };
+            if let Some((turn_rad, rise_m)) =
+                g.observe(&(cam_from_base.inverse() * cam_from_part), step_rad, step_m)
+            {
+                events.push(TrackEvent::Turned {
+                    object: g.object.clone(),
+                    relative_to: g.relative_to.clone(),
+                    t_s,
+                    turn_rad,
+                    rise_m,
+                });
+            }
+        }
         events
+    }
+}
+
+/// A part's turn about its base's z axis, unwrapped across turns, and its rise along it,
+/// from where it was at the first sighting after a reset (pure: poses in, figures out).
+#[derive(Debug, Clone)]
+pub struct TurnGauge {
+    pub object: String,
+    pub relative_to: String,
+    /// (angle about z, height along z) at the reference; the last angle; the unwrapped turn.
+    reference: Option<(f64, f64)>,
+    last_angle_rad: f64,
+    turn_rad: f64,
+    reported: Option<(f64, f64)>,
+}
+
+impl TurnGauge {
+    pub fn new(object: &str, relative_to: &str) -> Self {
+        TurnGauge {
+            object: object.into(),
+            relative_to: relative_to.into(),
+            reference: None,
+            last_angle_rad: 0.0,
+            turn_rad: 0.0,
+            reported: None,
+        }
+    }
+
+    pub fn reset(&mut self) {
+        self.reference = None;
+        self.reported = None;
+    }
+
+    /// The part seen at `base_from_part`: its (turn, rise) since the reference when they
+    /// changed by `step_rad` or `step_m` since last reported (and at the first sighting).
+    /// A step of more than half a turn between two sightings is taken the short way round.
+    pub fn observe(
+        &mut self,
+        base_from_part: &Isometry3<f64>,
+        step_rad: f64,
+        step_m: f64,
+    ) -> Option<(f64, f64)> {
+        let x = base_from_part.rotation * nalgebra::Vector3::x();
+        let angle = x.y.atan2(x.x);
+        let height = base_from_part.translation.vector.z;
+        let Some((_, h0)) = self.reference else {
+            self.reference = Some((angle, height));
+            self.last_angle_rad = angle;
+            self.turn_rad = 0.0;
+            self.reported = Some((0.0, 0.0));
+            return Some((0.0, 0.0));
+        };
+        let mut d = angle - self.last_angle_rad;
+        d -= std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
+        self.turn_rad += d;
+        self.last_angle_rad = angle;
+        let now = (self.turn_rad, height - h0);
+        let (t0, r0) = self.reported.unwrap_or((f64::NAN, f64::NAN));
+        if !((now.0 - t0).abs() < step_rad && (now.1 - r0).abs() < step_m) {
+            self.reported = Some(now);
+            return Some(now);
+        }
+        None
     }
 }
 
@@ -246,6 +387,16 @@ impl Tracker {
             });
         }
         let names: Vec<String> = objects.objects.iter().map(|o| o.name.clone()).collect();
+        for (i, g) in config.turn_gauges.iter().enumerate() {
+            for n in [&g.object, &g.relative_to] {
+                if !names.contains(n) {
+                    return Err(VisionError::Source {
+                        source_name: "tracker".into(),
+                        why: format!("turn_gauges[{i}]: unknown object `{n}` (known: {})", names.join(", ")),
+                    });
+                }
+            }
+        }
         Ok(Tracker {
             detector: Detector::new(detector)?,
             estimator: PoseEstimator::new(camera)?,
@@ -279,6 +430,10 @@ impl Tracker {
 
     pub fn set_reaching(&mut self, object: &str, reaching: bool) -> Result<(), VisionError> {
         self.core.set_reaching(object, reaching)
+    }
+
+    pub fn reset_gauge(&mut self, object: &str) -> Result<(), VisionError> {
+        self.core.reset_gauge(object)
     }
 
     /// Filtered state of every object.
@@ -319,6 +474,73 @@ mod tests {
 
     fn names(events: &[TrackEvent]) -> Vec<String> {
         events.iter().map(|e| e.name()).collect()
+    }
+
+    /// The jar tilted and turned in the camera; its lid `turn_deg` about the jar's axis and
+    /// `rise_m` up it.
+    fn jar_and_lid(turn_deg: f64, rise_m: f64) -> [ObjectPose; 2] {
+        let jar = Isometry3::from_parts(
+            Translation3::new(0.05, -0.02, 0.6),
+            UnitQuaternion::from_euler_angles(0.4, -0.2, 1.0),
+        );
+        let lid = jar
+            * Isometry3::from_parts(
+                Translation3::new(0.0, 0.0, 0.1 + rise_m),
+                UnitQuaternion::from_euler_angles(0.0, 0.0, turn_deg.to_radians()),
+            );
+        let p = |name: &str, at| ObjectPose {
+            name: name.into(),
+            camera_from_object: at,
+            marker_ids: vec![0],
+            reprojection_rms_px: 0.2,
+        };
+        [p("jar", jar), p("lid", lid)]
+    }
+
+    #[test]
+    fn the_turn_gauge_unwraps_the_lid_turn_on_its_jar_and_reports_each_step() {
+        let cfg = TrackerConfig {
+            filter_time_constant_s: 0.0,
+            turn_gauges: vec![TurnGaugeSpec { object: "lid".into(), relative_to: "jar".into() }],
+            ..TrackerConfig::default()
+        };
+        let mut t = ObjectTracker::new(cfg, &["jar".into(), "lid".into()]);
+        let turned = |e: &[TrackEvent]| {
+            e.iter()
+                .filter_map(|e| match e {
+                    TrackEvent::Turned { turn_rad, rise_m, .. } => Some((*turn_rad, *rise_m)),
+                    _ => None,
+                })
+                .collect::<Vec<_>>()
+        };
+        // From 170 degrees: the first sighting is the reference (0, 0).
+        let e = t.observe(&jar_and_lid(170.0, 0.0), 0.0);
+        assert_eq!(turned(&e), [(0.0, 0.0)]);
+        assert!(names(&e).contains(&"vision.lid.turned".to_string()));
+        // A degree is less than a report's step: nothing.
+        assert!(turned(&t.observe(&jar_and_lid(171.0, 0.0), 0.1)).is_empty());
+        // One and a half turns in 10 degree steps, rising 3 mm a turn: unwrapped across +-180.
+        let mut last = (0.0, 0.0);
+        for k in 1..=54 {
+            let deg = 170.0 + 10.0 * k as f64;
+            let e = t.observe(&jar_and_lid(deg, 0.003 * (deg - 170.0) / 360.0), 0.1 + 0.1 * k as f64);
+            let r = turned(&e);
+            assert_eq!(r.len(), 1, "step {k}: {e:?}");
+            last = r[0];
+        }
+        assert!((last.0 - 3.0 * std::f64::consts::PI).abs() < 1e-9, "{last:?}");
+        assert!((last.1 - 0.0045).abs() < 1e-9, "{last:?}");
+        // Turning back (screwing on) is negative; a reset starts from where the lid is.
+        let e = t.observe(&jar_and_lid(170.0 + 540.0 - 90.0, 0.0045), 6.0);
+        assert!((turned(&e)[0].0 - 2.5 * std::f64::consts::PI).abs() < 1e-9);
+        t.reset_gauge("lid").unwrap();
+        assert_eq!(turned(&t.observe(&jar_and_lid(20.0, 0.002), 6.1)), [(0.0, 0.0)]);
+        let e = t.observe(&jar_and_lid(50.0, 0.002), 6.2);
+        assert!((turned(&e)[0].0 - 30f64.to_radians()).abs() < 1e-9);
+        // Unseen jar: no reading. An unknown gauge: an error that names the ones there are.
+        assert!(turned(&t.observe(&jar_and_lid(90.0, 0.0)[1..], 6.3)).is_empty());
+        let e = t.reset_gauge("cap").unwrap_err().to_string();
+        assert!(e.contains("`cap`") && e.contains("lid"), "{e}");
     }
 
     #[test]
