@@ -78,3 +78,28 @@ prototypes:
     min_touching_fingers: 3
     squeeze_deg: 5
     object: {cylinder: {radius_m: 0.032, half_length_m: 0.045}}
+  cup:
+    description: >-
+      the hand-over grasp of a jar body held by its lid from above: the hand under it, palm
+      up, the jar standing on the palm, the palm pitched 25 degrees towards the fingertips so
+      that the jar's weight seats it against the four fingers curled up round its side
+    fingers: [index, middle, ring, little]
+    pre_shape_deg: {THJ4: 10}
+    target_deg: {FFJ3: 80, FFJ2: 45, FFJ1: 45, MFJ3: 80, MFJ2: 45, MFJ1: 45,
+                 RFJ3: 80, RFJ2: 45, RFJ1: 45, LFJ3: 80, LFJ2: 45, LFJ1: 45}
+    # The object frame is the jar's at the body's centre (4.5 cm above its base): its axis out
+    # of the palm's face (-y), pitched 25 degrees towards the wrist, so that the fingertips
+    # (+z) are downhill; the centre 5.7 cm along the fingers (the base's downhill edge 1 cm
+    # short of the knuckles) and 7.7 cm in front of the palm (the base on the palm's face).
+    palm_from_object: {xyz_m: [0.0, -0.0773, 0.057], rpy_rad: [3.1415927, -1.134464, -1.5707963]}
+    # The jar rests on the palm: the fingers only have to stop it sliding, and a gentle touch
+    # does not push it off the palm before the other hand lets go.
+    force_threshold_n: 0.3
+    min_touching_fingers: 2
+    squeeze_deg: 0
+    # Aimed at the jar as if it stood upright, whatever its tilt hanging from the other hand.
+    upright: true
+    # As the other hand lets go, the jar settles onto the palm (13-15 mm, tilting by the
+    # palm's pitch) and the fingertips may lift off it for most of a second.
+    lost_after_s: 1.5
+    object: {cylinder: {radius_m: 0.032, half_length_m: 0.045}}

@@ -91,6 +91,10 @@ struct PrototypeSpec {
     squeeze_deg: f64,
     #[serde(default)]
     object: Option<ObjectSpec>,
+    #[serde(default)]
+    upright: bool,
+    #[serde(default)]
+    lost_after_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -120,6 +124,14 @@ pub struct GraspPrototype {
     pub squeeze_rad: f64,
     /// The object the prototype is made for, if the file names one (for tests and demos).
     pub object: Option<ContactShape>,
+    /// Made for the object standing upright (its weight resting on the hand): a hand taking
+    /// the object over aims its grasp as if the object's axis were vertical, turned about the
+    /// grasp point, and the object settles into it as the other hand lets go.
+    pub upright: bool,
+    /// How long a kept grip may have too few fingers pressing before it counts as lost (s;
+    /// default [`GRIP_LOST_AFTER_S`]): longer for an object that rests on the palm, whose
+    /// fingertips may lift off it as it settles.
+    pub lost_after_s: f64,
 }
 
 /// The prototypes of a grasp file.
@@ -202,6 +214,12 @@ impl GraspSet {
             if t.xyz_m.iter().chain(&t.rpy_rad).any(|v| !v.is_finite()) {
                 return Err(bad("palm_from_object must be finite".into()));
             }
+            let lost_after_s = s.lost_after_s.unwrap_or(GRIP_LOST_AFTER_S);
+            if !(lost_after_s > 0.0 && lost_after_s.is_finite()) {
+                return Err(bad(format!(
+                    "lost_after_s must be a positive number of seconds, got {lost_after_s}"
+                )));
+            }
             let object = match &s.object {
                 None => None,
                 Some(ObjectSpec { sphere: Some(sp), cylinder: None }) if sp.radius_m > 0.0 => {
@@ -230,6 +248,8 @@ impl GraspSet {
                 min_touching_fingers: s.min_touching_fingers,
                 squeeze_rad: s.squeeze_deg.to_radians(),
                 object,
+                upright: s.upright,
+                lost_after_s,
             });
         }
         Ok(Self { prototypes })
@@ -312,8 +332,10 @@ pub struct GripHold {
     pub prototype: String,
     threshold_n: f64,
     min_touching: usize,
-    /// How long fewer than `min_touching` fingers have pressed the threshold (s).
+    /// How long fewer than `min_touching` fingers have pressed the threshold (s), and how
+    /// long they may before the grip is lost.
     lost_s: f64,
+    lost_after_s: f64,
 }
 
 /// How long a kept grip may have too few fingers on the object before it counts as lost (s):
@@ -348,13 +370,14 @@ impl GripHold {
             threshold_n: proto.force_threshold_n,
             min_touching: proto.min_touching_fingers,
             lost_s: 0.0,
+            lost_after_s: proto.lost_after_s,
         }
     }
 
     /// The object is gone from the grip: fewer than the prototype's `min_touching_fingers`
-    /// have pressed its threshold for [`GRIP_LOST_AFTER_S`].
+    /// have pressed its threshold for its `lost_after_s` ([`GRIP_LOST_AFTER_S`] by default).
     pub fn lost(&self) -> bool {
-        self.lost_s >= GRIP_LOST_AFTER_S
+        self.lost_s >= self.lost_after_s
     }
 
     /// One control period of `dt_s`: reads the fingertip forces, commands the adjusted posture

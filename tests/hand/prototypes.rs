@@ -104,7 +104,7 @@ fn grasp_on_nothing_fails_with_a_reason() {
 
 #[test]
 fn every_shipped_prototype_holds_its_object_and_cancel_stops() {
-    for name in ["power", "pinch", "precision", "wrap"] {
+    for name in ["power", "pinch", "precision", "wrap", "cup"] {
         let (mut hand, proto) = hand_with(name, true);
         let cfg = RoutineConfig::new(hand.model().max_speed_rad_s);
         let o = grasp(&mut hand, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
@@ -114,7 +114,11 @@ fn every_shipped_prototype_holds_its_object_and_cancel_stops() {
     let cfg = RoutineConfig::new(hand.model().max_speed_rad_s);
     let e = grasp(&mut hand, &proto, &cfg, &AtomicBool::new(true), &mut |_| {}).unwrap_err();
     assert!(matches!(e, HandError::Cancelled { .. }), "{e}");
-    assert!(grasps().get("hook").unwrap_err().to_string().contains("have: pinch, power, precision, wrap"));
+    assert!(grasps()
+        .get("hook")
+        .unwrap_err()
+        .to_string()
+        .contains("have: cup, pinch, power, precision, wrap"));
 }
 
 #[test]
@@ -185,6 +189,22 @@ fn grasps_yaml_errors_are_located() {
         located(&GOOD.replace("force_threshold_n: 1.0", "force_threshold_n: 1.0\n    squeeze_deg: 90"));
     assert_eq!(line, 2);
     assert!(reason.contains("squeeze_deg") && reason.contains("90"), "{reason}");
+
+    // A kept grip counted lost after no time at all.
+    let (_, _, reason) =
+        located(&GOOD.replace("force_threshold_n: 1.0", "force_threshold_n: 1.0\n    lost_after_s: 0"));
+    assert!(reason.contains("lost_after_s") && reason.contains("positive"), "{reason}");
+    let set = GraspSet::parse(
+        &GOOD.replace(
+            "force_threshold_n: 1.0",
+            "force_threshold_n: 1.0\n    lost_after_s: 1.5\n    upright: true",
+        ),
+        Path::new("g.yaml"),
+    )
+    .unwrap();
+    let p = set.get("power").unwrap();
+    assert!(p.upright && p.lost_after_s == 1.5);
+    assert_eq!(grasps().get("pinch").unwrap().lost_after_s, ambidex::hand::grasp::GRIP_LOST_AFTER_S);
 
     let e = GraspSet::load(Path::new("/nonexistent/grasps.yaml")).unwrap_err().to_string();
     assert!(e.contains("/nonexistent/grasps.yaml"), "{e}");
