@@ -1,7 +1,8 @@
 //! The robot server on the bus: `ambidex node arm`, both arms of the cell in one node (it owns
 //! the scene model of both).
 //!
-//! Skills: `arm.move_joints`, `arm.move_pose`, `arm.retract`, `arm.stop` ([`crate::wire::arm`]).
+//! Skills: `arm.move_joints`, `arm.move_pose`, `arm.reach_grasp`, `arm.handover`,
+//! `arm.upright`, `arm.retract`, `arm.stop`, `arm.recover` ([`crate::wire::arm`]).
 //! A goal is planned and its whole path checked before anything moves ([`super::planner`]);
 //! a control loop then streams set-points at `control_hz` to the backend, checking
 //! `horizon_s` ahead against the other arm ([`super::controller`]). Backends: `kinematic`
@@ -208,7 +209,7 @@ pub struct LoadedArms {
 
 impl NodeKind for ArmNode {
     const KIND: &'static str = "arm";
-    const ABOUT: &'static str = "The robot server for both arms: arm.move_joints, arm.move_pose, arm.reach_grasp, arm.handover, arm.retract, arm.stop, arm.recover (checked paths, security box, deadman; --sim-world or kinematic).";
+    const ABOUT: &'static str = "The robot server for both arms: arm.move_joints, arm.move_pose, arm.reach_grasp, arm.handover, arm.upright, arm.retract, arm.stop, arm.recover (checked paths, security box, deadman; --sim-world or kinematic).";
     type Settings = ArmSettings;
     type Args = ArmArgs;
     type Loaded = LoadedArms;
@@ -545,7 +546,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             s.lock().inputs.set_carried(side, None);
             let done = run_motion(s.clone(), &ctx, side, move |p, start, other| {
                 let rest = p.cell().arm(side).rest_q.clone();
-                p.plan_joints_routed(side, start, &rest, other, speed)
+                p.plan_retract(side, start, &rest, other, speed)
             })
             .await;
             // Back at rest, the hand is done with what it reached for.
@@ -553,6 +554,31 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
                 s.lock().inputs.set_grasped(side, None);
             }
             done
+        }
+    })
+    .await?;
+    let s = server.clone();
+    node.serve::<wire::Upright, _, _>(move |goal: wire::UprightGoal, ctx| {
+        let s = s.clone();
+        async move {
+            let side = side_of(goal.side);
+            let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
+            let point = grasp_point(goal.point_m, [0.0, 0.0, 0.045])?;
+            // Where the object stands now, as vision sees it once settled in the hand.
+            let at = match fresh_sighting(&s, &goal.object).await {
+                Some(at) => at,
+                None => s.lock().inputs.world_pose(&goal.object).ok_or_else(|| {
+                    SkillFailure::rejected(format!(
+                        "unreachable: `{}` has not been seen on vision/objects/{}: what is in the {side} hand?",
+                        goal.object, goal.object
+                    ))
+                })?,
+            };
+            s.lock().inputs.set_carried(side, Some(&goal.object));
+            run_motion(s.clone(), &ctx, side, move |p, start, other| {
+                p.plan_upright(side, start, other, &at, point.into(), speed)
+            })
+            .await
         }
     })
     .await?;
@@ -699,7 +725,10 @@ async fn handover(
         st.inputs.move_assembly(&goal.object, at);
         st.inputs.set_grasped(receiver, Some(&goal.object));
     }
-    let targets = request.receiver_targets(at, solved.receiver_turn_rad, Some(&solved.receiver_q));
+    // A grasp made for the object upright aims at it upright about the grasp point: it
+    // settles into the hand as the holder lets go.
+    let aim = if prototype.upright { super::handover::upright_about(&at, point.into()) } else { at };
+    let targets = request.receiver_targets(aim, solved.receiver_turn_rad, Some(&solved.receiver_q));
     let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
         let mut first = None;
         for target in &targets {

@@ -130,6 +130,9 @@ pub const IK_RESTARTS: usize = 40;
 /// How far above the pre-grasp a grasp's path may pass on its way there (m).
 pub const VIA_RISE_M: f64 = 0.15;
 
+/// How far a retract first backs the hand straight away from what it let go of (m).
+pub const DEPART_M: f64 = 0.06;
+
 /// A tool pose raised `VIA_RISE_M` along world z.
 fn raised(t: &Isometry3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::from(t.translation.vector + Vector3::z() * VIA_RISE_M), t.rotation)
@@ -263,6 +266,67 @@ impl Planner {
             }
         }
         direct
+    }
+
+    /// A checked trajectory of arm `side` from `start` to `goal` (its rest) that first backs
+    /// the hand [`DEPART_M`] straight away from what it let go of, back along its palm's
+    /// normal, so that the opened fingers do not drag it along; then on by whatever route
+    /// [`Self::plan_joints_routed`] finds. Without that line (no continuous joint path, or not
+    /// clear), the routed trajectory from `start`.
+    pub fn plan_retract(
+        &mut self,
+        side: Side,
+        start: &[f64],
+        goal: &[f64],
+        other_q: &[f64],
+        speed_scale: f64,
+    ) -> Result<Trajectory, PlanError> {
+        let i = side.index();
+        let tool = self.cell.arm(side).chain.fk(start);
+        let normal = self.cell.palm_from_grasp(side).inverse_transform_vector(&-Vector3::y());
+        let away = -(tool.rotation * normal);
+        let n = (DEPART_M / 0.01).ceil() as usize;
+        let mut line = vec![start.to_vec()];
+        for j in 1..=n {
+            let pose = Isometry3::from_parts(
+                Translation3::from(tool.translation.vector + away * (DEPART_M * j as f64 / n as f64)),
+                tool.rotation,
+            );
+            let prev = line.last().expect("a posture").clone();
+            match solve_local(&mut self.solvers[i], &IkTarget::Pose(pose), &prev) {
+                Some(q) if jump(&q, &prev) <= 0.25 => line.push(q),
+                _ => break,
+            }
+        }
+        if line.len() == n + 1 {
+            let back = line.last().expect("a posture").clone();
+            if let Ok(on) = self.plan_joints_routed(side, &back, goal, other_q, speed_scale) {
+                line.extend(on.waypoints().iter().skip(1).cloned());
+                if let Ok(t) = self.plan_waypoints(side, line, other_q, speed_scale) {
+                    return Ok(t);
+                }
+            }
+        }
+        self.plan_joints_routed(side, start, goal, other_q, speed_scale)
+    }
+
+    /// A checked trajectory of arm `side` that stands what its hand holds upright: seen at
+    /// `world_from_object`, it turns by the least rotation that makes its z axis vertical,
+    /// about its point `pivot_m` (object frame, m), and the hand with it.
+    pub fn plan_upright(
+        &mut self,
+        side: Side,
+        start: &[f64],
+        other_q: &[f64],
+        world_from_object: &Isometry3<f64>,
+        pivot_m: Point3<f64>,
+        speed_scale: f64,
+    ) -> Result<Trajectory, PlanError> {
+        let tool = self.cell.arm(side).chain.fk(start);
+        let upright = super::handover::upright_about(world_from_object, pivot_m);
+        let goal_tool = upright * world_from_object.inverse() * tool;
+        let q = self.solve_pose(side, &goal_tool, PoseTarget::Full, Strategy::Classic, start, other_q)?;
+        self.plan_joints(side, start, &q, other_q, speed_scale)
     }
 
     /// Joint waypoints from `start` to `goal` round whatever is in the way (RRT-Connect over

@@ -95,7 +95,7 @@ pub enum ArmCommand {
         #[arg(long, value_parser = serde_arg::<wire::HandoverKind>, default_value = "fixed")]
         mode: wire::HandoverKind,
         /// The receiving hand's prototype of skills/grasps.yaml.
-        #[arg(long, default_value = "wrap")]
+        #[arg(long, default_value = "cup")]
         grasp: String,
         /// Where on the object (its frame, m) the prototype's object frame goes.
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]

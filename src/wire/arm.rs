@@ -76,8 +76,8 @@ fn right() -> ArmSide {
 fn jar() -> String {
     "jar".into()
 }
-fn wrap() -> String {
-    "wrap".into()
+fn cup() -> String {
+    "cup".into()
 }
 
 crate::wire_messages! { family "arm";
@@ -107,6 +107,19 @@ crate::wire_messages! { family "arm";
         #[serde(default)]
         pub strategy: IkStrategy,
         /// Fraction of the velocity limits, in (0, 1]; default: the server's.
+        #[serde(default)]
+        pub speed_scale: Option<f64>,
+    }
+
+    /// `arm.upright` goal: the arm stands the object its hand holds upright (as vision sees
+    /// it), turning it about its point `point_m` (default the jar body's centre, [0, 0, 0.045]).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct UprightGoal {
+        pub side: ArmSide,
+        #[serde(default = "jar")]
+        pub object: String,
+        #[serde(default)]
+        pub point_m: Option<[f64; 3]>,
         #[serde(default)]
         pub speed_scale: Option<f64>,
     }
@@ -164,8 +177,8 @@ crate::wire_messages! { family "arm";
         pub object: String,
         #[serde(default)]
         pub mode: HandoverKind,
-        /// The receiving hand's prototype of `skills/grasps.yaml` (default `wrap`) ...
-        #[serde(default = "wrap")]
+        /// The receiving hand's prototype of `skills/grasps.yaml` (default `cup`) ...
+        #[serde(default = "cup")]
         pub grasp: String,
         /// ... its object frame at this point of the object's (default the jar body's centre,
         /// [0, 0, 0.045]).
@@ -266,6 +279,10 @@ crate::wire_skill!(
     Retract = "arm.retract", RetractGoal, MotionFeedback, MotionResult
 );
 crate::wire_skill!(
+    /// `arm.upright`: the held object stood upright, turned with the hand about a point of it.
+    Upright = "arm.upright", UprightGoal, MotionFeedback, MotionResult
+);
+crate::wire_skill!(
     /// `arm.stop`: decelerate an arm (or both) to a hold; their motions fail `cancelled`.
     Stop = "arm.stop", StopGoal, StopFeedback, StopResult
 );
@@ -282,6 +299,7 @@ pub(super) fn register(r: &mut Registry) {
         .add_skill::<ReachGrasp>(r#"{"side": "right", "object": "lid", "grasp": "precision"}"#)
         .add_skill::<Handover>(r#"{"holder": "right", "object": "jar", "mode": "flexible"}"#)
         .add_skill::<Retract>(r#"{"side": "right"}"#)
+        .add_skill::<Upright>(r#"{"side": "left", "object": "jar"}"#)
         .add_skill::<Stop>(r#"{"side": "right"}"#)
         .add_skill::<Recover>(r#"{"side": "right"}"#);
 }
