@@ -10,7 +10,24 @@ data:
   tries: 0
   max_tries: 2
   cycles: 0
-  max_cycles: 8
+  max_cycles: 30
+  # The lid's turn (rad) and rise (m) on the jar, as vision measures them.
+  lid_turn_rad: 0.0
+  lid_rise_m: 0.0
+  turn_before_rad: 0.0
+  unscrewing: false
+  # Less turn than this over a cycle is no progress (rad: 6 degrees).
+  min_turn_rad: 0.1
+  # The lid's rise at which it is free of the thread (m: the seed's jar, 1.5 turns of a 3 mm
+  # pitch, rises 4.5 mm), and once lifted off (m).
+  free_rise_m: 0.004
+  lifted_rise_m: 0.02
+  stalled: 0
+  max_stalled: 2
+  stall_regrasps: 0
+  max_stall_regrasps: 1
+  lid_grasps: 0
+  max_lid_grasps: 3
   grasps: 0
   max_grasps: 3
   reason: "''"
@@ -93,7 +110,7 @@ states:
       handover:
         invoke:
           skill: arm.handover
-          with: { holder: right, object: jar, mode: flexible, grasp: wrap, grasp_point_m: [0.0, 0.0, 0.03] }
+          with: { holder: right, object: jar, mode: flexible, grasp: cup, grasp_point_m: [0.0, 0.0, 0.045] }
           timeout: 90s
         on_done: grasp_body
         on_error: { target: failed_handover, actions: [ { assign: { reason: "event.data.error" } } ] }
@@ -101,22 +118,27 @@ states:
         invoke:
           skill: hand.grasp
           node: hand/left
-          with: { prototype: wrap }
+          with: { prototype: cup }
           timeout: 20s
         on_done: left_holds_jar
         on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
 
   # 5.-6. The left hand holds the jar from here on (`hand.left.grip.lost` if it slips out).
+  #    Vision measures the lid's turn on the jar and its rise (`vision.lid.turned`, since the
+  #    gauge's last reset): the end of unscrewing is seen, not counted.
   left_holds_jar:
     initial: release_lid
     on:
       hand.left.grip.lost: { target: failed_dropped, actions: [ { assign: { reason: "'the jar slipped out of the left hand'" } } ] }
+      vision.lid.turned: { actions: [ { assign: { lid_turn_rad: "event.data.turn_rad", lid_rise_m: "event.data.rise_m" } } ] }
     states:
+      # The flat hand: the precision pre-shape leaves the thumb on the lid, and the retracting
+      # arm would lift the jar out of the left hand with it.
       release_lid:
         invoke:
           skill: hand.open
           node: hand/right
-          with: { prototype: precision }
+          with: {}
           timeout: 20s
         on_done: retract_right
         on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
@@ -125,6 +147,15 @@ states:
           skill: arm.retract
           with: { side: right }
           timeout: 60s
+        on_done: stand_jar
+        on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # The jar settled into the cup tilted by the palm's pitch: the left arm stands it upright
+      # where vision sees it, so that the lid's axis is vertical for the turning hand.
+      stand_jar:
+        invoke:
+          skill: arm.upright
+          with: { side: left, object: jar }
+          timeout: 30s
         on_done: relocalise
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
 
@@ -140,33 +171,89 @@ states:
         on_done: close_on_lid
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
       close_on_lid:
+        entry: [ { assign: { lid_grasps: "lid_grasps + 1" } } ]
         invoke:
           skill: hand.grasp
           node: hand/right
           with: { prototype: precision }
           timeout: 20s
-        on_done: unscrew
+        on_done:
+          - { guard: "unscrewing", target: unscrew }
+          - { target: start_unscrew }
+        on_error:
+          - { guard: "lid_grasps < max_lid_grasps", target: reopen_on_lid, actions: [ { log: { label: regrasp, expr: "event.data.error" } } ] }
+          - { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      reopen_on_lid:
+        invoke:
+          skill: hand.open
+          node: hand/right
+          with: { prototype: precision }
+          timeout: 20s
+        on_done: close_on_lid
         on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
 
-      # 6. Unscrew by cycling the manifold, then lift the lid off.
+      # 6. Unscrew by cycling the manifold, each cycle judged by what vision saw the lid do.
+      start_unscrew:
+        entry:
+          - { send: { event: reset_gauge, target: vision, data: { object: "'lid'" } } }
+          - { assign: { unscrewing: true, lid_turn_rad: 0.0, lid_rise_m: 0.0 } }
+        always: unscrew
       unscrew:
-        entry: [ { assign: { cycles: "cycles + 1" } } ]
+        entry: [ { assign: { cycles: "cycles + 1", turn_before_rad: "lid_turn_rad" } } ]
         invoke:
           skill: hand.ukr_cycle
           node: hand/right
-          with: { radius_m: 0.034, speed: 0.2, cycles: 1 }
+          with: { radius_m: 0.03, speed: 0.2, cycles: 1 }
           timeout: 30s
-        on_done:
-          - { guard: "cycles < max_cycles", target: unscrew }
-          - { target: lift }
+        on_done: settle
         on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # The last frames of the cycle reach the chart; the cycle's turn (its "gear ratio":
+      # lid turns per manifold cycle) goes to the log.
+      settle:
+        after:
+          500ms: judge
+        exit: [ { log: { label: lid_turns_per_cycle, expr: "(lid_turn_rad - turn_before_rad) / 6.2831853" } } ]
+      judge:
+        always:
+          - { guard: "lid_rise_m >= free_rise_m", target: lift }
+          - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad && cycles < max_cycles", target: unscrew, actions: [ { assign: { stalled: 0 } } ] }
+          - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad", target: failed_unscrew, actions: [ { assign: { reason: "'the lid turned but did not come free'" } } ] }
+          - { guard: "stalled + 1 < max_stalled && cycles < max_cycles", target: unscrew, actions: [ { assign: { stalled: "stalled + 1" } } ] }
+          - { guard: "stall_regrasps < max_stall_regrasps && cycles < max_cycles", target: regrasp_stalled, actions: [ { assign: { stalled: 0, stall_regrasps: "stall_regrasps + 1" } } ] }
+          - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid does not turn'" } } ] }
+      # No progress over `max_stalled` cycles: the fingers may have slipped on the lid: open,
+      # reach the lid where vision sees it now, grasp it again, go on.
+      regrasp_stalled:
+        entry: [ { say: "The lid is stuck. Let me take it again." } ]
+        invoke:
+          skill: hand.open
+          node: hand/right
+          with: {}
+          timeout: 20s
+        on_done: back_off_lid
+        on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # The hand's fingers are within the planner's clearance of the jar where they turned the
+      # lid: the arm backs off (straight up from the lid first) before it reaches again.
+      back_off_lid:
+        invoke:
+          skill: arm.retract
+          with: { side: right }
+          timeout: 60s
+        on_done: relocalise
+        on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # The lid is free: lift it off with the hand, and see it above the jar.
       lift:
         invoke:
           skill: arm.retract
           with: { side: right }
           timeout: 60s
-        on_done: opened
+        on_done: check_lifted
         on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+      check_lifted:
+        after:
+          1s:
+            - { guard: "lid_rise_m >= lifted_rise_m", target: opened }
+            - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid stayed on the jar'" } } ] }
 
   opened:
     entry: [ { say: "The jar is open." } ]

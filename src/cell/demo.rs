@@ -168,6 +168,16 @@ pub async fn run_jar(
                         println!("[{t:7.2} s]   reason: {why}");
                         stops.lock().unwrap_or_else(|p| p.into_inner()).chart_reason = Some(why);
                     }
+                    // What else the chart logs (the lid's turn per unscrewing cycle, re-grasps).
+                    Some("log") => println!(
+                        "[{t:7.2} s]   {}: {}",
+                        a["label"].as_str().unwrap_or("log"),
+                        match &a["value"] {
+                            serde_json::Value::Number(n) => format!("{:.4}", n.as_f64().unwrap_or(f64::NAN)),
+                            serde_json::Value::String(s) => s.clone(),
+                            v => v.to_string(),
+                        }
+                    ),
                     Some("start_skill") => {
                         let id = a["invoke_id"].as_str().unwrap_or("").to_string();
                         let skill = a["skill"].as_str().unwrap_or("").to_string();

@@ -13,6 +13,8 @@ struct Passed {
     /// How far the jar moved in the left hand from its grasp until 1 s after the right arm
     /// retracted (m).
     moved_in_left_m: f64,
+    /// How far it moved in the left hand over that last second (m): still once settled.
+    drift_m: f64,
     tilt_deg: f64,
 }
 
@@ -24,6 +26,7 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
     let mut log = Vec::new();
     let mut failed = None;
     let mut moved_in_left_m = f64::NAN;
+    let mut drift_m = f64::NAN;
     'run: {
         if let Err(e) = r.reach_grasp(Side::Right, "lid", "precision", [0.0, 0.0, 0.01], true) {
             failed = Some(format!("reach lid: {e}"));
@@ -42,8 +45,8 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
         let holder_before = r.arm_q[0].clone();
         // `RIG_RECEIVER` (a prototype) and `RIG_RECEIVER_Z` (its grasp point on the jar's axis,
         // m) try another grasp for the left hand; the chart's is `wrap` at 0.03 m.
-        let recv = std::env::var("RIG_RECEIVER").unwrap_or_else(|_| "wrap".into());
-        let z: f64 = std::env::var("RIG_RECEIVER_Z").ok().and_then(|v| v.parse().ok()).unwrap_or(0.03);
+        let recv = std::env::var("RIG_RECEIVER").unwrap_or_else(|_| "cup".into());
+        let z: f64 = std::env::var("RIG_RECEIVER_Z").ok().and_then(|v| v.parse().ok()).unwrap_or(0.045);
         match r.handover(Side::Right, &recv, [0.0, 0.0, z]) {
             Ok(p) => log.push(format!(
                 "hand-over from {:.3?} at {:.3?}, turn {:.2}, tried {}, holder travel {:.2} rad",
@@ -81,9 +84,9 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
             break 'run;
         }
         let jar_at_grasp = r.in_hand_m(Side::Left, &r.truth().world_from_jar);
-        // `RIG_OPEN`: the prototype whose pre-shape the right hand opens to (the chart's is
-        // `precision`).
-        let open_to = std::env::var("RIG_OPEN").unwrap_or_else(|_| "precision".into());
+        // `RIG_OPEN`: the prototype whose pre-shape the right hand opens to (the chart's is the
+        // flat hand, `flat`: the precision pre-shape leaves the thumb on the lid).
+        let open_to = std::env::var("RIG_OPEN").unwrap_or_else(|_| "flat".into());
         r.open(Side::Right, &open_to);
         r.snap("3_right_open");
         let t = r.truth();
@@ -97,43 +100,50 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
             failed = Some(format!("retract: {e}"));
             break 'run;
         }
+        r.wait(0.5);
+        let settled = r.in_hand_m(Side::Left, &r.truth().world_from_jar);
         r.wait(1.0);
-        moved_in_left_m = (r.in_hand_m(Side::Left, &r.truth().world_from_jar) - jar_at_grasp).norm();
+        r.snap("4_retracted");
+        let now = r.in_hand_m(Side::Left, &r.truth().world_from_jar);
+        moved_in_left_m = (now - jar_at_grasp).norm();
+        drift_m = (now - settled).norm();
         log.push(format!("retracted: left forces {:.1?}", r.forces_n(Side::Left)));
     }
     if let Some(e) = r.refused.take() {
         failed.get_or_insert(format!("the world refused a set-point: {e}"));
     }
-    Passed { log, failed, moved_in_left_m, tilt_deg: r.truth().jar_tilt_deg() }
+    Passed { log, failed, moved_in_left_m, drift_m, tilt_deg: r.truth().jar_tilt_deg() }
 }
 
-/// Over seeds 1-10 on 2026-12-24 the left hand had the jar, 1 s after the right arm was back
-/// at rest, at seeds 1, 3 and 9 (it moved 7.3-9.2 mm in the hand). Elsewhere: the jar slipped
-/// from the fingertips on the lid as the holder carried it to a hand-over pose 0.24-0.26 rad
-/// of joint travel away (2, 6), or from the left hand as the right let go or retracted (4, 8),
-/// or the left arm found no way to its grasp (5, 7, 10). `RIG_TRACE=1` prints the jar and the
-/// fingertip forces every 0.1 s of simulated time.
+/// The left hand takes the jar with the chart's `cup` grasp (under it, palm up), the right
+/// hand opens flat and retracts. Over seeds 1-10 on 2026-12-25 the left hand had the jar, 1.5 s
+/// after the right arm was back at rest, at seeds 1, 5 and 9: it had settled 14-16 mm onto the
+/// palm, tilted 26-32 deg by the palm's pitch, and moved 1.5-2.5 mm in the last second.
+/// Elsewhere: the jar slipped from the fingertips on the lid as the holder carried it to the
+/// hand-over pose (2, 6, 7, 10, each tipping out of the three-finger lid grip as the holder
+/// moved, with 0.07-0.1 rad of joint travel), the cup's fingers met no jar (3, 8: the jar 1 cm
+/// off along the fingers), or it fell as the right arm retracted (4). (With `wrap` on
+/// 2026-12-24: 1, 3 and 9.) `RIG_TRACE=1` prints the jar and the fingertip forces every 0.1 s
+/// of simulated time; with `RIG_SNAP=DIR` too, snapshots every 0.1 s while an arm moves.
 #[test]
 fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
     let mut kept = Vec::new();
-    // `RIG_SEEDS`: the seeds to run (comma-separated), to trace one.
-    let seeds: Vec<u64> = match std::env::var("RIG_SEEDS") {
-        Ok(v) => v.split(',').map(|s| s.trim().parse().expect("RIG_SEEDS: seeds, comma-separated")).collect(),
-        Err(_) => (1..=10).collect(),
-    };
-    for seed in seeds {
+    for seed in seeds((1..=10).collect()) {
         let p = pass_jar(seed);
         println!("seed {seed}:");
         for l in &p.log {
             println!("  {l}");
         }
         println!(
-            "  -> {}; moved {:.1} mm in the left hand, tilt {:.1} deg",
+            "  -> {}; moved {:.1} mm in the left hand ({:.1} mm in its last second), tilt {:.1} deg",
             p.failed.as_deref().unwrap_or("through"),
             p.moved_in_left_m * 1e3,
+            p.drift_m * 1e3,
             p.tilt_deg
         );
-        if p.failed.is_none() && p.moved_in_left_m < 0.01 && p.tilt_deg < 45.0 {
+        // The jar settles onto the cup's palm as the right hand lets go (13-15 mm, tilting by
+        // the palm's pitch); kept means still in the hand, and still there.
+        if p.failed.is_none() && p.moved_in_left_m < 0.03 && p.drift_m < 0.003 && p.tilt_deg < 45.0 {
             kept.push(seed);
         }
     }
@@ -141,26 +151,46 @@ fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
     assert!(kept.len() >= 3, "the left hand kept the jar at seeds {kept:?} only");
 }
 
-/// After the hand-over, the right arm brings its hand to the lid where it now is (the
-/// precision prototype at the lid's mid-height: the manifold's lid circle on its rim, the turn
-/// about the lid searched from Eq. 1's) and the hand cycles the manifold six times: the lid
-/// turns while the left hand holds the jar. On 2026-12-24, of the seeds through the
-/// hand-over, seed 3 turned it 0.06-0.07 turns in each of the first three cycles, 0.21 in all,
-/// with the jar in the left hand; then the jar fell out of it. At seed 1 the first cycle pushed
-/// the jar out of the left hand; at seed 9 the right arm found no clear way to the lid (its
-/// thumb by the left little finger).
+/// After the hand-over, as the chart goes on: the left arm stands the jar upright in the cup
+/// (`arm.upright`), the right arm brings its hand to the lid where it now is (the precision
+/// prototype at the lid's mid-height, the turn about the lid searched from Eq. 1's), the hand
+/// grasps it and cycles the manifold six times: the lid turns while the left hand holds the
+/// jar. On 2026-12-25, at the seeds the cup keeps (1, 5, 9), the upright turn took the jar from
+/// 26-32 deg of tilt to 4-11; at seed 5 the lid then turned 0.19, 0.05, 0.06 turns in the first
+/// three cycles with the jar in the left hand (0.30 in all), then the jar fell out of it; at 1
+/// and 9 the lid grasp closed with the thumb alone (the others met nothing) and the cycles did
+/// not turn it.
 #[test]
 fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
     let mut turned = Vec::new();
-    for seed in [1, 3, 9] {
+    for seed in seeds(vec![1, 5, 9]) {
         let mut r = Rig::at_handover_scenario(seed);
         let p = pass_jar_in(&mut r);
         assert!(p.failed.is_none(), "seed {seed}: {:?}", p.failed);
+        // As the chart: the left arm stands the jar upright in the cup.
+        let tilt = r.truth().jar_tilt_deg();
+        if let Err(e) = r.upright(Side::Left, [0.0, 0.0, 0.045]) {
+            println!("seed {seed}: not upright: {e}");
+            continue;
+        }
+        r.wait(0.5);
+        r.snap("4b_upright");
+        println!("seed {seed}: stood upright: tilt {tilt:.1} -> {:.1} deg", r.truth().jar_tilt_deg());
         let before = r.truth();
         if let Err(e) = r.reach_grasp(Side::Right, "lid", "precision", [0.0, 0.0, 0.01], true) {
             println!("seed {seed}: no reach: {e}");
             continue;
         }
+        // As the chart: the precision grasp on the lid, then the cycles.
+        let g = r.grasp(Side::Right, "precision");
+        println!("seed {seed}: the lid grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason);
+        r.snap("5_on_lid");
+        let t = r.truth();
+        println!(
+            "seed {seed}: on the lid, the jar moved {:.1} mm, tilt {:.1} deg",
+            (t.world_from_jar.translation.vector - before.world_from_jar.translation.vector).norm() * 1e3,
+            t.jar_tilt_deg()
+        );
         let radius = r.w.scenario().jar.lid_radius_m;
         let cycles = r.ukr_cycle(Side::Right, &CycleParams::new(radius, 0.2, 6)).unwrap();
         // After each cycle: the lid's turns, and whether the jar is still in the left hand
@@ -182,4 +212,12 @@ fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
     }
     println!("the lid turned in the left hand's jar at seeds {turned:?}");
     assert!(!turned.is_empty(), "the lid turned at no seed");
+}
+
+/// `RIG_SEEDS` (comma-separated), else `default`: the seeds a test runs, to trace one.
+fn seeds(default: Vec<u64>) -> Vec<u64> {
+    match std::env::var("RIG_SEEDS") {
+        Ok(v) => v.split(',').map(|s| s.trim().parse().expect("RIG_SEEDS: seeds, comma-separated")).collect(),
+        Err(_) => default,
+    }
 }

@@ -239,6 +239,10 @@ impl Rig {
                 self.forces_n(Side::Right),
                 self.forces_n(Side::Left)
             );
+            // With `RIG_SNAP` too, a snapshot every 0.1 s while an arm moves.
+            if self.motions.iter().any(Option::is_some) {
+                self.snap(&format!("t{:05.2}", t.time_s));
+            }
         }
     }
 
@@ -345,12 +349,14 @@ impl Rig {
         Ok(turns)
     }
 
-    /// `hand.open` to the prototype's pre-shape.
+    /// `hand.open` to the prototype's pre-shape (`flat`: to the flat hand, as `hand.open`
+    /// without a prototype).
     pub fn open(&mut self, side: Side, proto: &str) {
-        let p = self.proto(proto);
+        let posture =
+            if proto == "flat" { ambidex::hand::HandPosture::ZERO } else { self.proto(proto).pre_shape };
         self.holds[side.index()] = None;
         let cfg = self.cfg.clone();
-        open(&mut RigHand { rig: self, side }, &p.pre_shape, &cfg, &AtomicBool::new(false)).unwrap();
+        open(&mut RigHand { rig: self, side }, &posture, &cfg, &AtomicBool::new(false)).unwrap();
     }
 
     /// `arm.retract`: arm `side` back to rest, carrying nothing.
@@ -362,10 +368,26 @@ impl Rig {
         let (me, other) = (self.arm_q[side.index()].clone(), self.arm_q[side.other().index()].clone());
         let t = self
             .planner
-            .plan_joints_routed(side, &me, &rest, &other, self.speed_scale)
+            .plan_retract(side, &me, &rest, &other, self.speed_scale)
             .map_err(|e| e.to_string())?;
         self.follow(side, t, 1.0);
         self.inputs.set_grasped(side, None);
+        Ok(())
+    }
+
+    /// `arm.upright`: arm `side` stands the jar its hand holds upright, as vision sees it,
+    /// about its point `point` (m).
+    pub fn upright(&mut self, side: Side, point: [f64; 3]) -> Result<(), String> {
+        self.see();
+        self.inputs.set_carried(side, Some("jar"));
+        self.planner.scene = self.inputs.scene(&self.cell);
+        let at = self.inputs.world_pose("jar").unwrap();
+        let (me, other) = (self.arm_q[side.index()].clone(), self.arm_q[side.other().index()].clone());
+        let t = self
+            .planner
+            .plan_upright(side, &me, &other, &at, point.into(), self.speed_scale)
+            .map_err(|e| e.to_string())?;
+        self.follow(side, t, 1.0);
         Ok(())
     }
 
@@ -406,16 +428,13 @@ impl Rig {
         self.see();
         self.inputs.set_grasped(receiver, Some("jar"));
         self.planner.scene = self.inputs.scene(&self.cell);
-        let mut at = self.inputs.world_pose("jar").unwrap();
-        // `RIG_LEVEL`: the receiver's grasp as for the jar upright (its axis turned vertical
-        // about the point `point`), for grasps designed relative to the world's vertical.
-        if std::env::var_os("RIG_LEVEL").is_some() {
-            let c = at * nalgebra::Point3::from(Vector3::from(point));
-            let x = at.rotation * Vector3::x();
-            let yaw = x.y.atan2(x.x);
-            let rot = nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
-            at = Isometry3::from_parts((c - rot * Vector3::from(point)).into(), rot);
-        }
+        let at = self.inputs.world_pose("jar").unwrap();
+        // As the robot server aims: a grasp made for the jar upright, at it upright.
+        let at = if self.proto(proto).upright {
+            ambidex::arm::handover::upright_about(&at, point.into())
+        } else {
+            at
+        };
         let (me, other) = (self.arm_q[receiver.index()].clone(), self.arm_q[holder.index()].clone());
         let mut why = None;
         for target in req.receiver_targets(at, plan.solved.receiver_turn_rad, Some(&plan.solved.receiver_q)) {
