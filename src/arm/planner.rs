@@ -138,6 +138,22 @@ fn raised(t: &Isometry3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::from(t.translation.vector + Vector3::z() * VIA_RISE_M), t.rotation)
 }
 
+/// Joints along tool poses `poses` from the posture `from`, each solved seeded at the one
+/// before and none more than 0.25 rad from it (a continuous path, not a jump to another
+/// branch of the IK): `from` and then one posture per pose; else the index of the pose where
+/// the path breaks.
+fn continuous_line(solver: &mut IkSolver, from: Vec<f64>, poses: &[Isometry3<f64>]) -> Result<Vec<Vec<f64>>, usize> {
+    let mut qs = vec![from];
+    for (k, pose) in poses.iter().enumerate() {
+        let prev = qs.last().expect("a posture");
+        match solve_local(solver, &IkTarget::Pose(*pose), prev) {
+            Some(q) if jump(&q, prev) <= 0.25 => qs.push(q),
+            _ => return Err(k),
+        }
+    }
+    Ok(qs)
+}
+
 /// The largest joint difference (rad).
 fn jump(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
@@ -286,19 +302,13 @@ impl Planner {
         let normal = self.cell.palm_from_grasp(side).inverse_transform_vector(&-Vector3::y());
         let away = -(tool.rotation * normal);
         let n = (DEPART_M / 0.01).ceil() as usize;
-        let mut line = vec![start.to_vec()];
-        for j in 1..=n {
-            let pose = Isometry3::from_parts(
-                Translation3::from(tool.translation.vector + away * (DEPART_M * j as f64 / n as f64)),
-                tool.rotation,
-            );
-            let prev = line.last().expect("a posture").clone();
-            match solve_local(&mut self.solvers[i], &IkTarget::Pose(pose), &prev) {
-                Some(q) if jump(&q, &prev) <= 0.25 => line.push(q),
-                _ => break,
-            }
-        }
-        if line.len() == n + 1 {
+        let poses: Vec<Isometry3<f64>> = (1..=n)
+            .map(|j| {
+                let t = tool.translation.vector + away * (DEPART_M * j as f64 / n as f64);
+                Isometry3::from_parts(Translation3::from(t), tool.rotation)
+            })
+            .collect();
+        if let Ok(mut line) = continuous_line(&mut self.solvers[i], start.to_vec(), &poses) {
             let back = line.last().expect("a posture").clone();
             if let Ok(on) = self.plan_joints_routed(side, &back, goal, other_q, speed_scale) {
                 line.extend(on.waypoints().iter().skip(1).cloned());
@@ -509,25 +519,17 @@ impl Planner {
                 last = PlanError::Goal(why);
                 continue;
             }
-            let mut qs = vec![goal.clone()];
-            let mut broken = None;
-            for pose in line.iter().rev().skip(1) {
-                let prev = qs.last().expect("a posture").clone();
-                match solve_local(&mut self.solvers[i], &IkTarget::Pose(*pose), &prev) {
-                    Some(q) if jump(&q, &prev) <= 0.25 => qs.push(q),
-                    _ => {
-                        broken = Some(PlanError::Ik(format!(
-                            "the straight approach to the grasp has no continuous joint path ({:.0} mm before it)",
-                            (pose.translation.vector - world_from_tool.translation.vector).norm() * 1e3
-                        )));
-                        break;
-                    }
+            let back: Vec<Isometry3<f64>> = line.iter().rev().skip(1).copied().collect();
+            let mut qs = match continuous_line(&mut self.solvers[i], goal.clone(), &back) {
+                Ok(qs) => qs,
+                Err(k) => {
+                    last = PlanError::Ik(format!(
+                        "the straight approach to the grasp has no continuous joint path ({:.0} mm before it)",
+                        (back[k].translation.vector - world_from_tool.translation.vector).norm() * 1e3
+                    ));
+                    continue;
                 }
-            }
-            if let Some(e) = broken {
-                last = e;
-                continue;
-            }
+            };
             qs.reverse();
             let pre_grasp = qs[0].clone();
             // Straight to the pre-grasp in joint space; else by way of the pre-grasp raised

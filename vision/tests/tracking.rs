@@ -76,7 +76,8 @@ fn run_events(source: &mut dyn FrameSource, tracker: &mut Tracker) -> Vec<(Strin
             let t = match &e {
                 TrackEvent::Visible { t_s, .. }
                 | TrackEvent::Lost { t_s, .. }
-                | TrackEvent::Moved { t_s, .. } => *t_s,
+                | TrackEvent::Moved { t_s, .. }
+                | TrackEvent::Turned { t_s, .. } => *t_s,
             };
             events.push((e.name(), t));
         }
