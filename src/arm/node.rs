@@ -727,7 +727,8 @@ async fn handover(
     }
     // A grasp made for the object upright aims at it upright about the grasp point: it
     // settles into the hand as the holder lets go.
-    let aim = if prototype.upright { super::handover::upright_about(&at, point.into()) } else { at };
+    let aim =
+        if prototype.upright { crate::kinematics::symmetry::upright_about(&at, point.into()) } else { at };
     let targets = request.receiver_targets(aim, solved.receiver_turn_rad, Some(&solved.receiver_q));
     let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
         let mut first = None;

@@ -142,7 +142,11 @@ fn raised(t: &Isometry3<f64>) -> Isometry3<f64> {
 /// before and none more than 0.25 rad from it (a continuous path, not a jump to another
 /// branch of the IK): `from` and then one posture per pose; else the index of the pose where
 /// the path breaks.
-fn continuous_line(solver: &mut IkSolver, from: Vec<f64>, poses: &[Isometry3<f64>]) -> Result<Vec<Vec<f64>>, usize> {
+fn continuous_line(
+    solver: &mut IkSolver,
+    from: Vec<f64>,
+    poses: &[Isometry3<f64>],
+) -> Result<Vec<Vec<f64>>, usize> {
     let mut qs = vec![from];
     for (k, pose) in poses.iter().enumerate() {
         let prev = qs.last().expect("a posture");
@@ -333,7 +337,7 @@ impl Planner {
         speed_scale: f64,
     ) -> Result<Trajectory, PlanError> {
         let tool = self.cell.arm(side).chain.fk(start);
-        let upright = super::handover::upright_about(world_from_object, pivot_m);
+        let upright = crate::kinematics::symmetry::upright_about(world_from_object, pivot_m);
         let goal_tool = upright * world_from_object.inverse() * tool;
         let q = self.solve_pose(side, &goal_tool, PoseTarget::Full, Strategy::Classic, start, other_q)?;
         self.plan_joints(side, start, &q, other_q, speed_scale)

@@ -40,9 +40,41 @@ pub fn rotate_about_object_z(world_from_object: &Isometry3<f64>, angle_rad: f64)
     world_from_object * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle_rad)
 }
 
+/// The object at `world_from_object` turned upright (its z axis vertical, by the least
+/// rotation) about its point `pivot_m` (object frame, m), which stays where it is.
+pub fn upright_about(world_from_object: &Isometry3<f64>, pivot_m: Point3<f64>) -> Isometry3<f64> {
+    let o = world_from_object;
+    let turn = UnitQuaternion::rotation_between(&(o.rotation * Vector3::z()), &Vector3::z())
+        .unwrap_or_else(UnitQuaternion::identity);
+    let rotation = turn * o.rotation;
+    let pivot_world = o * pivot_m;
+    Isometry3::from_parts((pivot_world.coords - rotation * pivot_m.coords).into(), rotation)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn upright_about_keeps_the_pivot_where_it_is_and_turns_the_axis_vertical() {
+        let tilted = Isometry3::from_parts(
+            nalgebra::Translation3::new(0.45, -0.02, 0.2),
+            UnitQuaternion::from_euler_angles(0.3, -0.2, 1.2),
+        );
+        let pivot = Point3::new(0.0, 0.0, 0.045);
+        let up = upright_about(&tilted, pivot);
+        assert!(((up * pivot) - (tilted * pivot)).norm() < 1e-12);
+        assert!((up.rotation * Vector3::z() - Vector3::z()).norm() < 1e-12);
+        // The least rotation: about a horizontal axis, by the tilt.
+        let turn = up.rotation * tilted.rotation.inverse();
+        let tilt = (tilted.rotation * Vector3::z()).angle(&Vector3::z());
+        assert!((turn.angle() - tilt).abs() < 1e-12);
+        assert!(turn.axis().map_or(true, |a| a.z.abs() < 1e-12));
+        // Upright already: unchanged.
+        let again = upright_about(&up, pivot);
+        assert!((again.translation.vector - up.translation.vector).norm() < 1e-12);
+        assert!(again.rotation.angle_to(&up.rotation) < 1e-12);
+    }
 
     #[test]
     fn eq1_aligns_x_with_the_elbow_to_object_direction_and_keeps_z() {

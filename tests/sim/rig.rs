@@ -431,7 +431,7 @@ impl Rig {
         let at = self.inputs.world_pose("jar").unwrap();
         // As the robot server aims: a grasp made for the jar upright, at it upright.
         let at = if self.proto(proto).upright {
-            ambidex::arm::handover::upright_about(&at, point.into())
+            ambidex::kinematics::symmetry::upright_about(&at, point.into())
         } else {
             at
         };
