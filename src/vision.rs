@@ -126,7 +126,7 @@ pub struct PreparedVision {
     pose_pubs: std::collections::HashMap<String, crate::bus::pubsub::Publisher<ObjectPose>>,
     from_bus: Option<ChannelSource>,
     frame_sub: Option<tokio::task::JoinHandle<()>>,
-    reach_rx: std::sync::mpsc::Receiver<Told>,
+    told_rx: std::sync::mpsc::Receiver<Told>,
 }
 
 /// Declares the node's pose topics and its subscriptions (camera frames, its inbox).
@@ -169,7 +169,7 @@ pub async fn prepare(node: &Arc<Node>, loaded: LoadedVision) -> anyhow::Result<P
         None
     };
     // The chart says when the robot reaches for an object, and when a turn gauge starts afresh.
-    let (reach_tx, reach_rx) = std::sync::mpsc::channel::<Told>();
+    let (told_tx, told_rx) = std::sync::mpsc::channel::<Told>();
     let inbox = node.subscribe(&topics::inbox(node.name())).await?;
     tokio::spawn(async move {
         while let Some(r) = inbox.recv().await {
@@ -186,11 +186,11 @@ pub async fn prepare(node: &Arc<Node>, loaded: LoadedVision) -> anyhow::Result<P
                     continue;
                 }
             };
-            let _ = reach_tx.send(told);
+            let _ = told_tx.send(told);
         }
     });
 
-    Ok(PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, reach_rx })
+    Ok(PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, told_rx })
 }
 
 /// What a chart tells the vision node: the robot reaches for an object (or no longer does);
@@ -209,7 +209,7 @@ impl PreparedVision {
         node: Arc<Node>,
         shutdown: impl std::future::Future<Output = ()>,
     ) -> anyhow::Result<u64> {
-        let PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, reach_rx } = self;
+        let PreparedVision { loaded, names, pose_pubs, from_bus, frame_sub, told_rx } = self;
         let LoadedVision { source: spec, fps, cfg, camera, objects } = loaded;
         node.bus().settle(std::time::Duration::from_secs(1)).await;
         let (out_tx, mut out_rx) = mpsc::unbounded_channel::<Out>();
@@ -233,7 +233,7 @@ impl PreparedVision {
             };
             eprintln!("vision: tracking {shown} from {}", src.describe());
             let result = loop {
-                while let Ok(told) = reach_rx.try_recv() {
+                while let Ok(told) = told_rx.try_recv() {
                     let done = match &told {
                         Told::Reaching(object, reaching) => tracker.set_reaching(object, *reaching),
                         Told::ResetGauge(object) => tracker.reset_gauge(object),

@@ -567,12 +567,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             // Where the object stands now, as vision sees it once settled in the hand.
             let at = match fresh_sighting(&s, &goal.object).await {
                 Some(at) => at,
-                None => s.lock().inputs.world_pose(&goal.object).ok_or_else(|| {
-                    SkillFailure::rejected(format!(
-                        "unreachable: `{}` has not been seen on vision/objects/{}: what is in the {side} hand?",
-                        goal.object, goal.object
-                    ))
-                })?,
+                None => seen_in(&s.lock().inputs, &goal.object, &format!(": what is in the {side} hand?"))?,
             };
             s.lock().inputs.set_carried(side, Some(&goal.object));
             run_motion(s.clone(), &ctx, side, move |p, start, other| {
@@ -657,13 +652,8 @@ async fn handover(
     await_sighting(&s, &goal.object).await;
     let (world_from_object, holder_q, receiver_q) = {
         let st = s.lock();
-        let seen = st.inputs.world_pose(&goal.object).ok_or_else(|| {
-            SkillFailure::rejected(format!(
-                "unreachable: `{}` has not been seen on vision/objects/{}: where is it in the {holder} hand?",
-                goal.object, goal.object
-            ))
-        })?;
-        (seen, st.arms[holder.index()].commanded.clone(), st.arms[receiver.index()].commanded.clone())
+        let at = seen_in(&st.inputs, &goal.object, &format!(": where is it in the {holder} hand?"))?;
+        (at, st.arms[holder.index()].commanded.clone(), st.arms[receiver.index()].commanded.clone())
     };
     let request = HandoverRequest {
         holder,
@@ -806,18 +796,26 @@ async fn await_sighting(s: &Server, object: &str) {
     }
 }
 
+/// Where vision last saw `object` (world), else the refusal: it has not been seen, and `why`.
+fn seen_in(inputs: &SceneInputs, object: &str, why: &str) -> Result<Isometry3<f64>, SkillFailure> {
+    inputs.world_pose(object).ok_or_else(|| {
+        SkillFailure::rejected(format!(
+            "unreachable: `{object}` has not been seen on vision/objects/{object}{why}"
+        ))
+    })
+}
+
 /// What `arm.reach_grasp` reaches: the object where the goal puts it or vision last saw it, the
 /// prototype's hand-object transform, the approach.
 fn grasp_target(s: &Server, goal: &wire::ReachGraspGoal) -> Result<GraspTarget, SkillFailure> {
     let prototype = prototype(s, &goal.grasp)?;
     let world_from_object = match &goal.pose {
         Some(p) => world_pose(p)?,
-        None => s.lock().inputs.world_pose(&goal.object).ok_or_else(|| {
-            SkillFailure::rejected(format!(
-                "unreachable: `{}` has not been seen on vision/objects/{} (waited {:?}) and the goal gives no pose",
-                goal.object, goal.object, FIRST_SIGHTING_WAIT
-            ))
-        })?,
+        None => seen_in(
+            &s.lock().inputs,
+            &goal.object,
+            &format!(" (waited {FIRST_SIGHTING_WAIT:?}) and the goal gives no pose"),
+        )?,
     };
     let approach_m = goal.approach_m.unwrap_or(s.settings.approach_m);
     if !(0.0..=0.3).contains(&approach_m) {

@@ -97,7 +97,12 @@ pub fn prototype_grasp(
 ) -> (Isometry3<f64>, Unit<Vector3<f64>>) {
     let [x, y, z] = grasp_point_m;
     let object_from_tool = Translation3::new(x, y, z) * palm_from_object.inverse() * palm_from_grasp;
-    (object_from_tool, Unit::new_normalize(palm_from_grasp.inverse_transform_vector(&-Vector3::y())))
+    (object_from_tool, palm_normal_in_grasp(palm_from_grasp))
+}
+
+/// The palm's normal (the way its face looks, its -y) in the hand's grasp frame.
+pub fn palm_normal_in_grasp(palm_from_grasp: &Isometry3<f64>) -> Unit<Vector3<f64>> {
+    Unit::new_normalize(palm_from_grasp.inverse_transform_vector(&-Vector3::y()))
 }
 
 /// A planned grasp.
@@ -303,8 +308,7 @@ impl Planner {
     ) -> Result<Trajectory, PlanError> {
         let i = side.index();
         let tool = self.cell.arm(side).chain.fk(start);
-        let normal = self.cell.palm_from_grasp(side).inverse_transform_vector(&-Vector3::y());
-        let away = -(tool.rotation * normal);
+        let away = -(tool.rotation * palm_normal_in_grasp(&self.cell.palm_from_grasp(side)).into_inner());
         let n = (DEPART_M / 0.01).ceil() as usize;
         let poses: Vec<Isometry3<f64>> = (1..=n)
             .map(|j| {

@@ -161,23 +161,18 @@ pub async fn run_jar(
                     Some("say") => println!("[{t:7.2} s]   says: {}", a["text"].as_str().unwrap_or("")),
                     // A failure state logs why (`log: {label: reason}`): the summary's reason.
                     Some("log") if a["label"].as_str() == Some("reason") => {
-                        let why = match &a["value"] {
-                            serde_json::Value::String(s) => s.clone(),
-                            v => v.to_string(),
-                        };
+                        let why = log_value(&a["value"]);
                         println!("[{t:7.2} s]   reason: {why}");
                         stops.lock().unwrap_or_else(|p| p.into_inner()).chart_reason = Some(why);
                     }
                     // What else the chart logs (the lid's turn per unscrewing cycle, re-grasps).
-                    Some("log") => println!(
-                        "[{t:7.2} s]   {}: {}",
-                        a["label"].as_str().unwrap_or("log"),
-                        match &a["value"] {
-                            serde_json::Value::Number(n) => format!("{:.4}", n.as_f64().unwrap_or(f64::NAN)),
-                            serde_json::Value::String(s) => s.clone(),
-                            v => v.to_string(),
-                        }
-                    ),
+                    Some("log") => {
+                        println!(
+                            "[{t:7.2} s]   {}: {}",
+                            a["label"].as_str().unwrap_or("log"),
+                            log_value(&a["value"])
+                        )
+                    }
                     Some("start_skill") => {
                         let id = a["invoke_id"].as_str().unwrap_or("").to_string();
                         let skill = a["skill"].as_str().unwrap_or("").to_string();
@@ -243,4 +238,13 @@ fn truth_line(g: &serde_json::Value) -> String {
         g.lid_turns,
         g.person_holding
     )
+}
+
+/// A value the chart logged, as the demo prints it: text as it is, numbers to 4 decimals.
+fn log_value(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) => format!("{:.4}", n.as_f64().unwrap_or(f64::NAN)),
+        serde_json::Value::String(s) => s.clone(),
+        v => v.to_string(),
+    }
 }
