@@ -304,8 +304,8 @@ impl ObjectTracker {
 pub struct TurnGauge {
     pub object: String,
     pub relative_to: String,
-    /// (angle about z, height along z) at the reference; the last angle; the unwrapped turn.
-    reference: Option<(f64, f64)>,
+    /// The height along z at the reference; the last angle; the unwrapped turn since it.
+    reference_height_m: Option<f64>,
     last_angle_rad: f64,
     turn_rad: f64,
     reported: Option<(f64, f64)>,
@@ -316,7 +316,7 @@ impl TurnGauge {
         TurnGauge {
             object: object.into(),
             relative_to: relative_to.into(),
-            reference: None,
+            reference_height_m: None,
             last_angle_rad: 0.0,
             turn_rad: 0.0,
             reported: None,
@@ -324,7 +324,7 @@ impl TurnGauge {
     }
 
     pub fn reset(&mut self) {
-        self.reference = None;
+        self.reference_height_m = None;
         self.reported = None;
     }
 
@@ -340,8 +340,8 @@ impl TurnGauge {
         let x = base_from_part.rotation * nalgebra::Vector3::x();
         let angle = x.y.atan2(x.x);
         let height = base_from_part.translation.vector.z;
-        let Some((_, h0)) = self.reference else {
-            self.reference = Some((angle, height));
+        let Some(h0) = self.reference_height_m else {
+            self.reference_height_m = Some(height);
             self.last_angle_rad = angle;
             self.turn_rad = 0.0;
             self.reported = Some((0.0, 0.0));
