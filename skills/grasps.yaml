@@ -58,6 +58,27 @@ prototypes:
     # (tests/hand/sim.rs, tests/sim/arm_lid_grasp.rs).
     squeeze_deg: 15
     object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}
+  lid:
+    description: >-
+      the grasp that carries a jar by its lid: the precision grasp's thumb, index and middle
+      fingertips on the rim, and the ring finger beside the middle one
+    fingers: [thumb, index, middle, ring]
+    pre_shape_deg: {FFJ4: -2.3, FFJ3: 23.6, FFJ2: 23.7, FFJ1: 23.7, MFJ4: 5.6, MFJ3: 20.9, MFJ2: 29.7,
+                    MFJ1: 29.7, RFJ3: 20.9, RFJ2: 29.7, RFJ1: 29.7,
+                    THJ5: -8.8, THJ4: 48.5, THJ3: -1.4, THJ2: 18.0, THJ1: 81.5}
+    # The ring finger closes as the middle one, turned 15 degrees towards it (RFJ4): its
+    # fingertip meets the rim beside the middle's. The thumb against two fingertips side by
+    # side is nearly a pinch, about whose line the hanging jar turns: the grip holds 0.09 N m
+    # about it, the jar's weight 0.2 N m x sin(tilt), and a hand-over's start swung the jar
+    # out of it at 4 of 10 seeds. With the ring finger none fell.
+    target_deg: {FFJ4: 7.9, FFJ3: 18.6, FFJ2: 47.5, FFJ1: 47.5, MFJ4: -4.8, MFJ3: 19.6, MFJ2: 50.4,
+                 MFJ1: 50.4, RFJ4: 15, RFJ3: 19.6, RFJ2: 50.4, RFJ1: 50.4,
+                 THJ5: 25.2, THJ4: 55.1, THJ3: -0.1, THJ2: 9.1, THJ1: 43.4}
+    palm_from_object: {xyz_m: [0.021, -0.061, 0.119], rpy_rad: [-1.5707963, 0.0, 0.0]}
+    force_threshold_n: 1.0
+    min_touching_fingers: 3
+    squeeze_deg: 15
+    object: {cylinder: {radius_m: 0.025, half_length_m: 0.01}}
   wrap:
     description: >-
       the hand-over grasp of a jar body held by its lid: the palm against the body's back, the
@@ -82,11 +103,18 @@ prototypes:
     description: >-
       the hand-over grasp of a jar body held by its lid from above: the hand under it, palm
       up, the jar standing on the palm, the palm pitched 25 degrees towards the fingertips so
-      that the jar's weight seats it against the four fingers curled up round its side
+      that the jar's weight seats it against the four fingers curled up round its side; the
+      thumb raised and the little finger's side cupped, the walls either side of it
     fingers: [index, middle, ring, little]
     pre_shape_deg: {THJ4: 10}
+    # Beside the four fingers, which close until they touch: the thumb goes up out of the
+    # palm (THJ4 70) to stand by the jar's side at the wrist's end, the palm cups on the little
+    # finger's side (LFJ5 40), and the outer fingers turn in (FFJ4, LFJ4): without these walls
+    # the jar crept sideways off the palm once it stood alone on it (2 of 10 seeds turned the
+    # lid with it held; with them 3 to 4).
     target_deg: {FFJ3: 80, FFJ2: 45, FFJ1: 45, MFJ3: 80, MFJ2: 45, MFJ1: 45,
-                 RFJ3: 80, RFJ2: 45, RFJ1: 45, LFJ3: 80, LFJ2: 45, LFJ1: 45}
+                 RFJ3: 80, RFJ2: 45, RFJ1: 45, LFJ3: 80, LFJ2: 45, LFJ1: 45,
+                 THJ4: 70, LFJ5: 40, FFJ4: 8, LFJ4: 10}
     # The object frame is the jar's at the body's centre (4.5 cm above its base): its axis out
     # of the palm's face (-y), pitched 25 degrees towards the wrist, so that the fingertips
     # (+z) are downhill; the centre 5.7 cm along the fingers (the base's downhill edge 1 cm
@@ -97,7 +125,8 @@ prototypes:
     force_threshold_n: 0.3
     min_touching_fingers: 2
     squeeze_deg: 0
-    # Aimed at the jar as if it stood upright, whatever its tilt hanging from the other hand.
+    # Aimed at the jar as if it stood upright on its base, whatever its tilt hanging from the
+    # other hand.
     upright: true
     # As the other hand lets go, the jar settles onto the palm (13-15 mm, tilting by the
     # palm's pitch) and the fingertips may lift off it for most of a second.

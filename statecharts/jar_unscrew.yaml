@@ -43,8 +43,9 @@ states:
     after:
       10s: { target: wait_for_jar, actions: [ { say: "I cannot see the jar. Please hold it up in front of me." } ] }
 
-  # 2. The right hand takes the jar by its lid. Vision watches the jar while the arm reaches:
-  #    lost, the robot says so and waits; moved, it says so and plans the reach again.
+  # 2. The right hand takes the jar by its lid (`lid`: the precision grasp and the ring finger,
+  #    which carries the jar). Vision watches the jar while the arm reaches: lost, the robot
+  #    says so and waits; moved, it says so and plans the reach again.
   take_jar:
     initial: reach_lid
     entry:
@@ -62,7 +63,7 @@ states:
       reach_lid:
         invoke:
           skill: arm.reach_grasp
-          with: { side: right, object: lid, grasp: precision, grasp_point_m: [0.0, 0.0, 0.01], strategy: search }
+          with: { side: right, object: lid, grasp: lid, grasp_point_m: [0.0, 0.0, 0.01], strategy: search }
           timeout: 60s
         on_done: grasp_lid
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
@@ -71,7 +72,7 @@ states:
         invoke:
           skill: hand.grasp
           node: hand/right
-          with: { prototype: precision }
+          with: { prototype: lid }
           timeout: 20s
         on_done: holding_lid
         on_error:
@@ -82,7 +83,7 @@ states:
         invoke:
           skill: hand.open
           node: hand/right
-          with: { prototype: precision }
+          with: { prototype: lid }
           timeout: 20s
         on_done: grasp_lid
         on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
@@ -149,12 +150,13 @@ states:
           timeout: 60s
         on_done: stand_jar
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
-      # The jar settled into the cup tilted by the palm's pitch: the left arm stands it upright
-      # where vision sees it, so that the lid's axis is vertical for the turning hand.
+      # The jar settled into the cup tilted by the palm's pitch: the left arm stands it up where
+      # vision sees it, leaning 20 degrees into the cup's fingers (upright, it stood on a level
+      # palm with nothing holding it there and tipped back off it).
       stand_jar:
         invoke:
           skill: arm.upright
-          with: { side: left, object: jar }
+          with: { side: left, object: jar, lean_rad: 0.35 }
           timeout: 30s
         on_done: relocalise
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
@@ -183,13 +185,15 @@ states:
         on_error:
           - { guard: "lid_grasps < max_lid_grasps", target: reopen_on_lid, actions: [ { log: { label: regrasp, expr: "event.data.error" } } ] }
           - { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # The fingers missed the lid: the jar moved in the cup while the arm reached (or a finger
+      # pushed it). Open, back off and reach the lid where vision sees it now.
       reopen_on_lid:
         invoke:
           skill: hand.open
           node: hand/right
-          with: { prototype: precision }
+          with: {}
           timeout: 20s
-        on_done: close_on_lid
+        on_done: back_off_lid
         on_error: { target: failed_grasp, actions: [ { assign: { reason: "event.data.error" } } ] }
 
       # 6. Unscrew by cycling the manifold, each cycle judged by what vision saw the lid do.

@@ -24,7 +24,9 @@ use serde::Deserialize;
 use tokio::sync::oneshot;
 
 use super::controller::{ArmController, MotionEnd, StopReason};
-use super::planner::{prototype_grasp, GraspTarget, PlanError, Planner, PoseTarget};
+use super::planner::{
+    prototype_grasp, GraspTarget, PlanError, Planner, PoseTarget, CARRY_ACCELERATION_RAD_S2,
+};
 use super::scene::{SceneInputs, SEEN_OBJECTS};
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{GoalContext, Node, Skill, SkillFailure};
@@ -59,6 +61,9 @@ pub struct ArmSettings {
     pub control_hz: f64,
     /// Acceleration limit of every joint (rad/s^2); velocities are the URDF's.
     pub acceleration_rad_s2: f64,
+    /// Acceleration limit of every joint of an arm that carries an object (rad/s^2): a jar
+    /// hanging by its lid from fingertips swings with the hand.
+    pub carry_acceleration_rad_s2: f64,
     /// Default fraction of the velocity limits.
     pub speed_scale: f64,
     /// How far ahead each set-point's posture is checked against the other arm (s).
@@ -94,6 +99,7 @@ impl Default for ArmSettings {
             backend: ArmBackendChoice::Kinematic,
             control_hz: 100.0,
             acceleration_rad_s2: 2.0,
+            carry_acceleration_rad_s2: CARRY_ACCELERATION_RAD_S2,
             speed_scale: 0.5,
             horizon_s: 0.2,
             deadman_ms: 300,
@@ -236,6 +242,10 @@ impl NodeKind for ArmNode {
             s.acceleration_rad_s2 > 0.0 && s.acceleration_rad_s2 <= 50.0,
             "acceleration_rad_s2 must be within (0, 50]",
         )?;
+        check(
+            s.carry_acceleration_rad_s2 > 0.0 && s.carry_acceleration_rad_s2 <= 50.0,
+            "carry_acceleration_rad_s2 must be within (0, 50]",
+        )?;
         check(s.speed_scale > 0.0 && s.speed_scale <= 1.0, "speed_scale must be within (0, 1]")?;
         check(s.horizon_s >= 0.0 && s.horizon_s <= 5.0, "horizon_s must be within 0..=5")?;
         check(s.deadman_ms >= 10, "deadman_ms must be at least 10")?;
@@ -248,7 +258,9 @@ impl NodeKind for ArmNode {
         if let Some(f) = &s.camera_mounting {
             settings.camera_pose = MountingFile::load(&env.resolve(f))?.world_from_camera;
         }
-        Ok(LoadedArms { planner: Planner::new(cell, s.acceleration_rad_s2), grasps, settings })
+        let mut planner = Planner::new(cell, s.acceleration_rad_s2);
+        planner.set_carry_acceleration(s.carry_acceleration_rad_s2);
+        Ok(LoadedArms { planner, grasps, settings })
     }
 
     async fn start(node: Arc<Node>, loaded: LoadedArms, stop: StopSignal) -> anyhow::Result<Running> {
@@ -564,6 +576,12 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
             let point = grasp_point(goal.point_m, [0.0, 0.0, 0.045])?;
+            let lean = goal.lean_rad.unwrap_or(0.0);
+            if !(lean.is_finite() && lean.abs() <= std::f64::consts::FRAC_PI_4) {
+                return Err(SkillFailure::bad_goal(format!(
+                    "lean_rad must be within [-pi/4, pi/4] (the object on its way over, not up), got {lean}"
+                )));
+            }
             // Where the object stands now, as vision sees it once settled in the hand.
             let at = match fresh_sighting(&s, &goal.object).await {
                 Some(at) => at,
@@ -571,7 +589,7 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             };
             s.lock().inputs.set_carried(side, Some(&goal.object));
             run_motion(s.clone(), &ctx, side, move |p, start, other| {
-                p.plan_upright(side, start, other, &at, point.into(), speed)
+                p.plan_upright(side, start, other, &at, point.into(), lean, speed)
             })
             .await
         }
@@ -715,10 +733,15 @@ async fn handover(
         st.inputs.move_assembly(&goal.object, at);
         st.inputs.set_grasped(receiver, Some(&goal.object));
     }
-    // A grasp made for the object upright aims at it upright about the grasp point: it
-    // settles into the hand as the holder lets go.
-    let aim =
-        if prototype.upright { crate::kinematics::symmetry::upright_about(&at, point.into()) } else { at };
+    // A grasp made for the object upright aims at it upright about where it stands (its
+    // frame's origin, a jar's base): it settles into the hand as the holder lets go, and its
+    // base is where the hand is to take its weight (about the grasp point, a jar hanging 20
+    // deg tipped had its base 1.5 cm off, and the cup's fingers missed it).
+    let aim = if prototype.upright {
+        crate::kinematics::symmetry::upright_about(&at, nalgebra::Point3::origin())
+    } else {
+        at
+    };
     let targets = request.receiver_targets(aim, solved.receiver_turn_rad, Some(&solved.receiver_q));
     let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
         let mut first = None;

@@ -170,10 +170,17 @@ fn jump(a: &[f64], b: &[f64]) -> f64 {
 
 use super::rrt::RrtConfig;
 
+/// The robot server's default acceleration of an arm that carries an object (rad/s^2, against
+/// 2 for the rest): a jar hanging by its lid swings with the hand's acceleration.
+pub const CARRY_ACCELERATION_RAD_S2: f64 = 0.5;
+
 /// Plans the motions of both arms of one cell.
 pub struct Planner {
     cell: std::sync::Arc<Cell>,
     limits: [JointLimitsRate; 2],
+    /// The same with [`Planner::set_carry_acceleration`]'s acceleration: an arm carrying an
+    /// object moves by these.
+    carry_limits: [JointLimitsRate; 2],
     /// Largest summed joint step between two checked samples when a link is at the clearance
     /// (rad).
     step_rad: [f64; 2],
@@ -218,7 +225,17 @@ impl Planner {
         let reach_m = [step_of(Side::Right), step_of(Side::Left)];
         let step_rad = reach_m.map(|r| cell.geometry.clearance_m.max(1e-3) / r);
         let solvers = [solver_of(Side::Right), solver_of(Side::Left)];
-        Planner { cell, limits, step_rad, reach_m, solvers, scene: SceneState::default() }
+        let carry_limits = limits.clone();
+        Planner { cell, limits, carry_limits, step_rad, reach_m, solvers, scene: SceneState::default() }
+    }
+
+    /// The acceleration of every joint of an arm that carries an object (rad/s^2; the scene's
+    /// objects `carried_by` it), as `new`'s for the rest: a jar hanging from fingertips on its
+    /// lid swings with the hand's acceleration.
+    pub fn set_carry_acceleration(&mut self, acceleration_rad_s2: f64) {
+        for l in &mut self.carry_limits {
+            l.acceleration_rad_s2.iter_mut().for_each(|a| *a = acceleration_rad_s2);
+        }
     }
 
     pub fn cell(&self) -> &Cell {
@@ -230,8 +247,14 @@ impl Planner {
         self.cell.clone()
     }
 
+    /// The limits arm `side` moves by now: the carrying ones while the scene has it carry an
+    /// object.
     pub fn limits(&self, side: Side) -> &JointLimitsRate {
-        &self.limits[side.index()]
+        if self.scene.objects.iter().any(|o| o.carried_by[side.index()]) {
+            &self.carry_limits[side.index()]
+        } else {
+            &self.limits[side.index()]
+        }
     }
 
     /// The summed joint step between two checked samples (rad).
@@ -329,8 +352,11 @@ impl Planner {
     }
 
     /// A checked trajectory of arm `side` that stands what its hand holds upright: seen at
-    /// `world_from_object`, it turns by the least rotation that makes its z axis vertical,
-    /// about its point `pivot_m` (object frame, m), and the hand with it.
+    /// `world_from_object`, it turns by the least rotation that makes its z axis vertical, or
+    /// `lean_rad` from it towards where the hand's fingers point (a jar standing on an
+    /// upturned palm leans into the fingers curled round it), about its point `pivot_m`
+    /// (object frame, m), and the hand with it.
+    #[allow(clippy::too_many_arguments)]
     pub fn plan_upright(
         &mut self,
         side: Side,
@@ -338,10 +364,19 @@ impl Planner {
         other_q: &[f64],
         world_from_object: &Isometry3<f64>,
         pivot_m: Point3<f64>,
+        lean_rad: f64,
         speed_scale: f64,
     ) -> Result<Trajectory, PlanError> {
         let tool = self.cell.arm(side).chain.fk(start);
-        let upright = crate::kinematics::symmetry::upright_about(world_from_object, pivot_m);
+        let world_from_palm = tool * self.cell.palm_from_grasp(side).inverse();
+        let fingers = world_from_palm.rotation * Vector3::z();
+        let towards = Vector3::new(fingers.x, fingers.y, 0.0);
+        let axis = if towards.norm() > 1e-6 && lean_rad != 0.0 {
+            Unit::new_normalize(Vector3::z() * lean_rad.cos() + towards.normalize() * lean_rad.sin())
+        } else {
+            Vector3::z_axis()
+        };
+        let upright = crate::kinematics::symmetry::turned_about(world_from_object, pivot_m, &axis);
         let goal_tool = upright * world_from_object.inverse() * tool;
         let q = self.solve_pose(side, &goal_tool, PoseTarget::Full, Strategy::Classic, start, other_q)?;
         self.plan_joints(side, start, &q, other_q, speed_scale)
@@ -702,6 +737,42 @@ mod tests {
     fn planner() -> Planner {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         Planner::new(std::sync::Arc::new(Cell::load(root).unwrap()), 2.0)
+    }
+
+    #[test]
+    fn an_arm_that_carries_an_object_moves_by_the_carrying_acceleration() {
+        use crate::kinematics::cell::{Obstacle, ObstacleShape};
+        use crate::kinematics::collision::Capsule;
+        let mut p = planner();
+        p.set_carry_acceleration(0.5);
+        let jar = Obstacle::new(
+            "jar",
+            ObstacleShape::Capsule(Capsule {
+                a: Point3::new(0.45, 0.0, 0.2),
+                b: Point3::new(0.45, 0.0, 0.3),
+                radius: 0.03,
+            }),
+        );
+        p.scene.objects = vec![jar];
+        let (start, goal) = (p.cell().arm(Side::Right).rest_q.clone(), {
+            let mut q = p.cell().arm(Side::Right).rest_q.clone();
+            q[0] += 0.05;
+            q
+        });
+        let free =
+            p.plan_joints(Side::Right, &start, &goal, &p.cell().arm(Side::Left).rest_q.clone(), 1.0).unwrap();
+        p.scene.objects[0].carried_by = [true, false];
+        assert_eq!(p.limits(Side::Right).acceleration_rad_s2, vec![0.5; 7]);
+        assert_eq!(p.limits(Side::Left).acceleration_rad_s2, vec![2.0; 7]);
+        let carrying =
+            p.plan_joints(Side::Right, &start, &goal, &p.cell().arm(Side::Left).rest_q.clone(), 1.0).unwrap();
+        // A short move at a quarter of the acceleration, never at full speed: twice as long.
+        assert!(
+            (carrying.duration_s() / free.duration_s() - 2.0).abs() < 1e-6,
+            "{} vs {}",
+            carrying.duration_s(),
+            free.duration_s()
+        );
     }
 
     #[test]

@@ -95,6 +95,8 @@ struct PrototypeSpec {
     upright: bool,
     #[serde(default)]
     lost_after_s: Option<f64>,
+    #[serde(default)]
+    hold_max_n: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -126,12 +128,16 @@ pub struct GraspPrototype {
     pub object: Option<ContactShape>,
     /// Made for the object standing upright (its weight resting on the hand): a hand taking
     /// the object over aims its grasp as if the object's axis were vertical, turned about the
-    /// grasp point, and the object settles into it as the other hand lets go.
+    /// object frame's origin (where a jar stands: its base), and the object settles into it as
+    /// the other hand lets go.
     pub upright: bool,
     /// How long a kept grip may have too few fingers pressing before it counts as lost (s;
     /// default [`GRIP_LOST_AFTER_S`]): longer for an object that rests on the palm, whose
     /// fingertips may lift off it as it settles.
     pub lost_after_s: f64,
+    /// A kept grip opens a finger that presses more than this (N; default
+    /// [`GRIP_HOLD_MAX_N`]).
+    pub hold_max_n: f64,
 }
 
 /// The prototypes of a grasp file.
@@ -220,6 +226,13 @@ impl GraspSet {
                     "lost_after_s must be a positive number of seconds, got {lost_after_s}"
                 )));
             }
+            let hold_max_n = s.hold_max_n.unwrap_or(GRIP_HOLD_MAX_N);
+            if !(hold_max_n > 2.0 * s.force_threshold_n && hold_max_n.is_finite()) {
+                return Err(bad(format!(
+                    "hold_max_n must be finite and above twice force_threshold_n ({} N, what a kept grip presses at least), got {hold_max_n}",
+                    2.0 * s.force_threshold_n
+                )));
+            }
             let object = match &s.object {
                 None => None,
                 Some(ObjectSpec { sphere: Some(sp), cylinder: None }) if sp.radius_m > 0.0 => {
@@ -250,6 +263,7 @@ impl GraspSet {
                 object,
                 upright: s.upright,
                 lost_after_s,
+                hold_max_n,
             });
         }
         Ok(Self { prototypes })
@@ -342,6 +356,9 @@ pub struct GripHold {
 /// longer than a finger's slip and re-press, shorter than a fall.
 pub const GRIP_LOST_AFTER_S: f64 = 0.3;
 
+/// The force above which a kept grip opens a finger (N), unless its prototype says otherwise.
+pub const GRIP_HOLD_MAX_N: f64 = 8.0;
+
 impl GripHold {
     /// Holding `proto`'s grasp from the posture the grasp commanded.
     pub fn new(proto: &GraspPrototype, commanded: HandPosture) -> Self {
@@ -363,7 +380,7 @@ impl GripHold {
             fingers,
             extra_rad: vec![0.0; n],
             min_n: 2.0 * proto.force_threshold_n,
-            max_n: 8.0,
+            max_n: proto.hold_max_n,
             rate_rad_s: 0.3,
             max_extra_rad: 15f64.to_radians(),
             prototype: proto.name.clone(),

@@ -43,8 +43,18 @@ pub fn rotate_about_object_z(world_from_object: &Isometry3<f64>, angle_rad: f64)
 /// The object at `world_from_object` turned upright (its z axis vertical, by the least
 /// rotation) about its point `pivot_m` (object frame, m), which stays where it is.
 pub fn upright_about(world_from_object: &Isometry3<f64>, pivot_m: Point3<f64>) -> Isometry3<f64> {
+    turned_about(world_from_object, pivot_m, &Vector3::z_axis())
+}
+
+/// The object at `world_from_object` turned by the least rotation that points its z axis along
+/// `axis` (world), about its point `pivot_m` (object frame, m), which stays where it is.
+pub fn turned_about(
+    world_from_object: &Isometry3<f64>,
+    pivot_m: Point3<f64>,
+    axis: &nalgebra::Unit<Vector3<f64>>,
+) -> Isometry3<f64> {
     let o = world_from_object;
-    let turn = UnitQuaternion::rotation_between(&(o.rotation * Vector3::z()), &Vector3::z())
+    let turn = UnitQuaternion::rotation_between(&(o.rotation * Vector3::z()), axis)
         .unwrap_or_else(UnitQuaternion::identity);
     let rotation = turn * o.rotation;
     let pivot_world = o * pivot_m;
@@ -74,6 +84,28 @@ mod tests {
         let again = upright_about(&up, pivot);
         assert!((again.translation.vector - up.translation.vector).norm() < 1e-12);
         assert!(again.rotation.angle_to(&up.rotation) < 1e-12);
+    }
+
+    #[test]
+    fn turned_about_points_the_axis_where_asked_by_the_least_rotation() {
+        let tilted = Isometry3::from_parts(
+            nalgebra::Translation3::new(0.45, -0.02, 0.2),
+            UnitQuaternion::from_euler_angles(0.3, -0.2, 1.2),
+        );
+        let pivot = Point3::origin();
+        // 20 deg from the vertical towards +x.
+        let lean = 20f64.to_radians();
+        let axis = nalgebra::Unit::new_normalize(Vector3::new(lean.sin(), 0.0, lean.cos()));
+        let t = turned_about(&tilted, pivot, &axis);
+        assert!(((t * pivot) - (tilted * pivot)).norm() < 1e-12);
+        let z = t.rotation * Vector3::z();
+        assert!((z - axis.into_inner()).norm() < 1e-12, "{z:?}");
+        assert!((z.angle(&Vector3::z()) - lean).abs() < 1e-12);
+        // The turn is about an axis at right angles to both the old and the new z.
+        let turn = t.rotation * tilted.rotation.inverse();
+        let old_z = tilted.rotation * Vector3::z();
+        assert!((turn.angle() - old_z.angle(&axis)).abs() < 1e-12);
+        assert!(turn.axis().map_or(true, |a| a.dot(&old_z).abs() < 1e-9 && a.dot(&axis).abs() < 1e-9));
     }
 
     #[test]

@@ -112,14 +112,18 @@ crate::wire_messages! { family "arm";
     }
 
     /// `arm.upright` goal: the arm stands the object its hand holds upright (as vision sees
-    /// it), turning it about its point `point_m` (default the jar body's centre, [0, 0, 0.045]).
+    /// it), turning it about its point `point_m` (default the jar body's centre, [0, 0, 0.045]);
+    /// `lean_rad` from the vertical towards where the hand's fingers point (default 0).
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    [schema_version = 2]
     pub struct UprightGoal {
         pub side: ArmSide,
         #[serde(default = "jar")]
         pub object: String,
         #[serde(default)]
         pub point_m: Option<[f64; 3]>,
+        #[serde(default)]
+        pub lean_rad: Option<f64>,
         #[serde(default)]
         pub speed_scale: Option<f64>,
     }

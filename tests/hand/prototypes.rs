@@ -194,16 +194,21 @@ fn grasps_yaml_errors_are_located() {
     let (_, _, reason) =
         located(&GOOD.replace("force_threshold_n: 1.0", "force_threshold_n: 1.0\n    lost_after_s: 0"));
     assert!(reason.contains("lost_after_s") && reason.contains("positive"), "{reason}");
+    // A kept grip that would open fingers pressing what it must press at least.
+    let (_, _, reason) =
+        located(&GOOD.replace("force_threshold_n: 1.0", "force_threshold_n: 1.0\n    hold_max_n: 1.5"));
+    assert!(reason.contains("hold_max_n") && reason.contains("1.5"), "{reason}");
     let set = GraspSet::parse(
         &GOOD.replace(
             "force_threshold_n: 1.0",
-            "force_threshold_n: 1.0\n    lost_after_s: 1.5\n    upright: true",
+            "force_threshold_n: 1.0\n    lost_after_s: 1.5\n    upright: true\n    hold_max_n: 3",
         ),
         Path::new("g.yaml"),
     )
     .unwrap();
     let p = set.get("power").unwrap();
-    assert!(p.upright && p.lost_after_s == 1.5);
+    assert!(p.upright && p.lost_after_s == 1.5 && p.hold_max_n == 3.0);
+    assert_eq!(grasps().get("pinch").unwrap().hold_max_n, ambidex::hand::grasp::GRIP_HOLD_MAX_N);
     assert_eq!(grasps().get("pinch").unwrap().lost_after_s, ambidex::hand::grasp::GRIP_LOST_AFTER_S);
 
     let e = GraspSet::load(Path::new("/nonexistent/grasps.yaml")).unwrap_err().to_string();

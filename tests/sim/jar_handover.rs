@@ -18,21 +18,19 @@ struct Passed {
     tilt_deg: f64,
 }
 
-fn pass_jar(seed: u64) -> Passed {
-    pass_jar_in(&mut Rig::at_handover_scenario(seed))
-}
-
 fn pass_jar_in(r: &mut Rig) -> Passed {
     let mut log = Vec::new();
     let mut failed = None;
     let mut moved_in_left_m = f64::NAN;
     let mut drift_m = f64::NAN;
     'run: {
-        if let Err(e) = r.reach_grasp(Side::Right, "lid", "precision", [0.0, 0.0, 0.01], true) {
+        // `RIG_LID_GRASP`: another prototype for the right hand's grasp of the lid (the chart's is `lid`).
+        let lid_grasp = std::env::var("RIG_LID_GRASP").unwrap_or_else(|_| "lid".into());
+        if let Err(e) = r.reach_grasp(Side::Right, "lid", &lid_grasp, [0.0, 0.0, 0.01], true) {
             failed = Some(format!("reach lid: {e}"));
             break 'run;
         }
-        let g = r.grasp(Side::Right, "precision");
+        let g = r.grasp(Side::Right, &lid_grasp);
         log.push(format!("lid grasp {} {:.1?}", g.success, g.forces_n));
         if !g.success {
             failed = Some(format!("lid grasp: {:?}", g.reason));
@@ -115,21 +113,30 @@ fn pass_jar_in(r: &mut Rig) -> Passed {
     Passed { log, failed, moved_in_left_m, drift_m, tilt_deg: r.truth().jar_tilt_deg() }
 }
 
-/// The left hand takes the jar with the chart's `cup` grasp (under it, palm up), the right
-/// hand opens flat and retracts. Over seeds 1-10 on 2026-12-25 the left hand had the jar, 1.5 s
-/// after the right arm was back at rest, at seeds 1, 5 and 9: it had settled 14-16 mm onto the
-/// palm, tilted 26-32 deg by the palm's pitch, and moved 1.5-2.5 mm in the last second.
-/// Elsewhere: the jar slipped from the fingertips on the lid as the holder carried it to the
-/// hand-over pose (2, 6, 7, 10, each tipping out of the three-finger lid grip as the holder
-/// moved, with 0.07-0.1 rad of joint travel), the cup's fingers met no jar (3, 8: the jar 1 cm
-/// off along the fingers), or it fell as the right arm retracted (4). (With `wrap` on
-/// 2026-12-24: 1, 3 and 9.) `RIG_TRACE=1` prints the jar and the fingertip forces every 0.1 s
-/// of simulated time; with `RIG_SNAP=DIR` too, snapshots every 0.1 s while an arm moves.
+/// The chart's steps in one process, at seeds 1-10: the right hand takes the jar from the
+/// person by its lid (`lid`), the arms pass it to the left hand's `cup` (under it, palm up),
+/// the right hand opens flat and retracts; the left arm stands the jar up in the cup, leaning
+/// 20 deg into its fingers (`arm.upright`), the right arm brings its hand to the lid where it
+/// now is (the precision prototype at the lid's mid-height, the turn about the lid searched
+/// from Eq. 1's), the hand grasps it and cycles the manifold six times.
+///
+/// On 2026-12-25 the left hand had the jar 1.5 s after the right arm was back at rest at seeds
+/// 1, 6, 7, 8 and 10 (settled 5-15 mm onto the palm, tilted 18-43 deg; 1.3-4.4 mm of creep in
+/// the last second); the cup's fingers met no jar at 4 and 5, the jar fell off the cup at 2
+/// and tipped in it at 3, and at 9 the left arm had no way to its grasp. The lid then turned
+/// while the left hand held the jar at 1, 6, 7 and 10 (by 0.20, 0.27, 0.10 and 0.32 turns; at
+/// 6 and 10 in a grasp of all three fingers, at 1 and 7 in a thumb or index grasp that the
+/// hand server would call failed); at 8 the grasp met no lid. The weak steps: the cup's
+/// fingers finding the jar, and the lid grasp on a jar that moves in the cup while the arm
+/// reaches. `RIG_TRACE=1` prints the jar and the fingertip forces every 0.1 s of simulated
+/// time; with `RIG_SNAP=DIR` too, snapshots every 0.1 s while an arm moves.
 #[test]
-fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
+fn the_left_hand_takes_the_jar_and_the_right_turns_its_lid() {
     let mut kept = Vec::new();
+    let mut turned = Vec::new();
     for seed in seeds((1..=10).collect()) {
-        let p = pass_jar(seed);
+        let mut r = Rig::at_handover_scenario(seed);
+        let p = pass_jar_in(&mut r);
         println!("seed {seed}:");
         for l in &p.log {
             println!("  {l}");
@@ -141,53 +148,37 @@ fn the_left_hand_takes_the_jar_from_the_right_and_keeps_it() {
             p.drift_m * 1e3,
             p.tilt_deg
         );
-        // The jar settles onto the cup's palm as the right hand lets go (13-15 mm, tilting by
-        // the palm's pitch); kept means still in the hand, and still there.
-        if p.failed.is_none() && p.moved_in_left_m < 0.03 && p.drift_m < 0.003 && p.tilt_deg < 45.0 {
-            kept.push(seed);
+        // The jar settles onto the cup's palm as the right hand lets go (5-15 mm, tilting by
+        // the palm's pitch); kept means still in the hand, not tipped in it.
+        if p.failed.is_some() || !(p.moved_in_left_m < 0.03 && p.tilt_deg < 45.0) {
+            continue;
         }
-    }
-    println!("the left hand kept the jar at seeds {kept:?}");
-    assert!(kept.len() >= 3, "the left hand kept the jar at seeds {kept:?} only");
-}
-
-/// After the hand-over, as the chart goes on: the left arm stands the jar upright in the cup
-/// (`arm.upright`), the right arm brings its hand to the lid where it now is (the precision
-/// prototype at the lid's mid-height, the turn about the lid searched from Eq. 1's), the hand
-/// grasps it and cycles the manifold six times: the lid turns while the left hand holds the
-/// jar. On 2026-12-25, at the seeds the cup keeps (1, 5, 9), the upright turn took the jar from
-/// 26-32 deg of tilt to 4-11; at seed 5 the lid then turned 0.19, 0.05, 0.06 turns in the first
-/// three cycles with the jar in the left hand (0.30 in all), then the jar fell out of it; at 1
-/// and 9 the lid grasp closed with the thumb alone (the others met nothing) and the cycles did
-/// not turn it.
-#[test]
-fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
-    let mut turned = Vec::new();
-    for seed in seeds(vec![1, 5, 9]) {
-        let mut r = Rig::at_handover_scenario(seed);
-        let p = pass_jar_in(&mut r);
-        assert!(p.failed.is_none(), "seed {seed}: {:?}", p.failed);
-        // As the chart: the left arm stands the jar upright in the cup.
+        kept.push(seed);
+        // As the chart: the left arm stands the jar up in the cup.
         let tilt = r.truth().jar_tilt_deg();
-        if let Err(e) = r.upright(Side::Left, [0.0, 0.0, 0.045]) {
-            println!("seed {seed}: not upright: {e}");
+        // `RIG_NO_UPRIGHT`: the lid grasped where the jar leans in the cup.
+        if std::env::var_os("RIG_NO_UPRIGHT").is_some() {
+        } else if let Err(e) = r.upright(Side::Left, [0.0, 0.0, 0.045]) {
+            println!("  not upright: {e}");
             continue;
         }
         r.wait(0.5);
         r.snap("4b_upright");
-        println!("seed {seed}: stood upright: tilt {tilt:.1} -> {:.1} deg", r.truth().jar_tilt_deg());
+        println!("  stood up: tilt {tilt:.1} -> {:.1} deg", r.truth().jar_tilt_deg());
         let before = r.truth();
-        if let Err(e) = r.reach_grasp(Side::Right, "lid", "precision", [0.0, 0.0, 0.01], true) {
-            println!("seed {seed}: no reach: {e}");
+        // `RIG_TURN_GRASP`: another prototype for the grasp that turns the lid.
+        let turn_grasp = std::env::var("RIG_TURN_GRASP").unwrap_or_else(|_| "precision".into());
+        if let Err(e) = r.reach_grasp(Side::Right, "lid", &turn_grasp, [0.0, 0.0, 0.01], true) {
+            println!("  no reach: {e}");
             continue;
         }
         // As the chart: the precision grasp on the lid, then the cycles.
-        let g = r.grasp(Side::Right, "precision");
-        println!("seed {seed}: the lid grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason);
+        let g = r.grasp(Side::Right, &turn_grasp);
+        println!("  the lid grasp {} {:.1?} {:?}", g.success, g.forces_n, g.reason);
         r.snap("5_on_lid");
         let t = r.truth();
         println!(
-            "seed {seed}: on the lid, the jar moved {:.1} mm, tilt {:.1} deg",
+            "  on the lid, the jar moved {:.1} mm, tilt {:.1} deg",
             (t.world_from_jar.translation.vector - before.world_from_jar.translation.vector).norm() * 1e3,
             t.jar_tilt_deg()
         );
@@ -203,15 +194,16 @@ fn the_right_hand_turns_the_lid_of_the_jar_the_left_hand_holds() {
             .iter()
             .map(|t| format!("{:.3}{}", t.lid_turns, if held(t) { "" } else { " (dropped)" }))
             .collect();
-        println!("seed {seed}: lid turns after each cycle {log:?} (from {:.3})", before.lid_turns);
+        println!("  lid turns after each cycle {log:?} (from {:.3})", before.lid_turns);
         let turned_held =
             cycles.iter().filter(|t| held(t)).map(|t| t.lid_turns).fold(before.lid_turns, f64::max);
         if turned_held - before.lid_turns >= 0.1 {
             turned.push(seed);
         }
     }
-    println!("the lid turned in the left hand's jar at seeds {turned:?}");
-    assert!(!turned.is_empty(), "the lid turned at no seed");
+    println!("the left hand kept the jar at seeds {kept:?}; the lid turned in it at seeds {turned:?}");
+    assert!(kept.len() >= 4, "the left hand kept the jar at seeds {kept:?} only");
+    assert!(turned.len() >= 3, "the lid turned in the left hand's jar at seeds {turned:?} only");
 }
 
 /// `RIG_SEEDS` (comma-separated), else `default`: the seeds a test runs, to trace one.

@@ -91,6 +91,8 @@ pub struct Rig {
     pub inputs: SceneInputs,
     pub approach_m: f64,
     pub speed_scale: f64,
+    /// `arm.upright`'s `lean_rad`: the chart's 20 deg, or `RIG_UPRIGHT_LEAN_DEG`.
+    pub upright_lean_rad: f64,
     pub trace: bool,
     /// The first arm set-point the world refused.
     pub refused: Option<String>,
@@ -138,7 +140,10 @@ impl Rig {
         let mut w = World::from_scenario(s, root()).unwrap();
         w.run_until(0.2);
         let cell = Arc::new(Cell::load(root()).unwrap());
-        let planner = Planner::new(cell.clone(), 2.0);
+        let mut planner = Planner::new(cell.clone(), 2.0);
+        // As the robot server's default; `RIG_CARRY_ACC` (rad/s^2) tries another.
+        let carry = std::env::var("RIG_CARRY_ACC").ok().and_then(|v| v.parse().ok());
+        planner.set_carry_acceleration(carry.unwrap_or(ambidex::arm::planner::CARRY_ACCELERATION_RAD_S2));
         // `RIG_GRASPS`: another grasps file (relative to the repository), to try prototypes.
         let grasps_file = std::env::var("RIG_GRASPS").unwrap_or_else(|_| "skills/grasps.yaml".into());
         let grasps = GraspSet::load(&root().join(grasps_file)).unwrap();
@@ -157,6 +162,11 @@ impl Rig {
             inputs: SceneInputs::new(Isometry3::identity()),
             approach_m: 0.06,
             speed_scale: 0.5,
+            upright_lean_rad: std::env::var("RIG_UPRIGHT_LEAN_DEG")
+                .ok()
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(20.0)
+                .to_radians(),
             trace: std::env::var_os("RIG_TRACE").is_some(),
             refused: None,
         };
@@ -230,11 +240,13 @@ impl Rig {
         if self.trace && (self.w.time_s() * 10.0).fract() < dt_s * 10.0 {
             let t = self.w.ground_truth();
             let (in_left, _) = self.in_palm(Side::Left, &t.world_from_jar, [0.0, 0.0, 0.045]);
+            let (_, axis_in_right) = self.in_palm(Side::Right, &t.world_from_jar, [0.0, 0.0, 0.045]);
             eprintln!(
-                "TRACE {:.2} jar {:.3?} in left palm {:.3?} tilt {:.1} R {:.1?} L {:.1?}",
+                "TRACE {:.2} jar {:.3?} in left palm {:.3?} axis in right palm {:.2?} tilt {:.1} R {:.1?} L {:.1?}",
                 t.time_s,
                 t.world_from_jar.translation.vector.as_slice(),
                 in_left.as_slice(),
+                axis_in_right.as_slice(),
                 t.jar_tilt_deg(),
                 self.forces_n(Side::Right),
                 self.forces_n(Side::Left)
@@ -385,7 +397,7 @@ impl Rig {
         let (me, other) = (self.arm_q[side.index()].clone(), self.arm_q[side.other().index()].clone());
         let t = self
             .planner
-            .plan_upright(side, &me, &other, &at, point.into(), self.speed_scale)
+            .plan_upright(side, &me, &other, &at, point.into(), self.upright_lean_rad, self.speed_scale)
             .map_err(|e| e.to_string())?;
         self.follow(side, t, 1.0);
         Ok(())
@@ -429,9 +441,10 @@ impl Rig {
         self.inputs.set_grasped(receiver, Some("jar"));
         self.planner.scene = self.inputs.scene(&self.cell);
         let at = self.inputs.world_pose("jar").unwrap();
-        // As the robot server aims: a grasp made for the jar upright, at it upright.
+        // As the robot server aims: a grasp made for the jar upright, at it upright about its
+        // base.
         let at = if self.proto(proto).upright {
-            ambidex::kinematics::symmetry::upright_about(&at, point.into())
+            ambidex::kinematics::symmetry::upright_about(&at, nalgebra::Point3::origin())
         } else {
             at
         };
