@@ -141,6 +141,11 @@ pub trait ArmDriver: Send {
     fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)>;
     /// Sends a set-point.
     fn command(&mut self, side: Side, q_rad: &[f64]);
+    /// Why the arm's backend last refused a set-point, if it did after `since` (the simulated
+    /// world's guard holds an arm where it is and says so).
+    fn refused_since(&self, _side: Side, _since: Instant) -> Option<String> {
+        None
+    }
 }
 
 /// Commanded = measured.
@@ -160,9 +165,13 @@ impl ArmDriver for KinematicArms {
 /// The latest joint state of each arm and when it arrived.
 type Seen = Arc<Mutex<[Option<(Vec<f64>, Instant)>; 2]>>;
 
+/// The latest refusal of each arm's set-points by the world, and when it arrived.
+type Refused = Arc<Mutex<[Option<(String, Instant)>; 2]>>;
+
 /// The simulated world's arms over the bus.
 struct SimArms {
     seen: Seen,
+    refused: Refused,
     publishers: [Arc<Publisher<JointState>>; 2],
     names: [Vec<String>; 2],
     seq: u64,
@@ -189,6 +198,10 @@ impl ArmDriver for SimArms {
                 tracing::debug!(error = %e, "set-point not published");
             }
         });
+    }
+    fn refused_since(&self, side: Side, since: Instant) -> Option<String> {
+        let refused = self.refused.lock().unwrap_or_else(|p| p.into_inner());
+        refused[side.index()].as_ref().filter(|(_, at)| *at >= since).map(|(why, _)| why.clone())
     }
 }
 
@@ -345,10 +358,34 @@ async fn connect_sim(node: &Arc<Node>, planner: &Planner, s: &ArmSettings) -> an
             }
         });
     }
+    // The world's guard names the group it held: `group `right_arm`` or `of `right_arm``.
+    let refused: Refused = Arc::new(Mutex::new([None, None]));
+    let rejections = node.subscribe(&topics::sim_rejections()).await?;
+    let sink = refused.clone();
+    tokio::spawn(async move {
+        while let Some(r) = rejections.recv().await {
+            let (why, sides) = refusal_of(&r.msg.data_json);
+            for side in sides {
+                sink.lock().unwrap_or_else(|p| p.into_inner())[side.index()] =
+                    Some((why.clone(), Instant::now()));
+            }
+        }
+    });
     let publishers: [Arc<Publisher<JointState>>; 2] =
         publishers.try_into().map_err(|_| anyhow::anyhow!("two arms"))?;
     let names: [Vec<String>; 2] = names.try_into().map_err(|_| anyhow::anyhow!("two arms"))?;
-    Ok(SimArms { seen, publishers, names, seq: 0 })
+    Ok(SimArms { seen, refused, publishers, names, seq: 0 })
+}
+
+/// The world's refusal (`command.rejected`'s data, `{"error": ...}`) and the arms it held: those
+/// whose joint group it names in backquotes.
+fn refusal_of(data_json: &str) -> (String, Vec<Side>) {
+    let why = serde_json::from_str::<serde_json::Value>(data_json)
+        .ok()
+        .and_then(|d| d["error"].as_str().map(str::to_string))
+        .unwrap_or_else(|| data_json.to_string());
+    let sides = Side::BOTH.into_iter().filter(|s| why.contains(&format!("`{}`", s.arm_group()))).collect();
+    (why, sides)
 }
 
 /// Follows the hands' joint states and the vision node's sightings into the scene inputs.
@@ -955,6 +992,7 @@ where
         e => SkillFailure::rejected(e.to_string()),
     })?;
     let goal_q = traj.end().to_vec();
+    let moved_at = Instant::now();
     let started = {
         let mut st = server.lock();
         if let Some((_, true)) = st.planning[i].take() {
@@ -1022,11 +1060,38 @@ where
             });
         }
         if Instant::now() > deadline {
+            // Held by the world's guard on the way: that is why, not the settling.
+            if let Some(why) = server.lock().driver.refused_since(side, moved_at) {
+                return Err(SkillFailure::aborted(format!(
+                    "protective_stop: the world held the {side} arm {err:.3} rad short of its goal: {why}"
+                )));
+            }
             return Err(SkillFailure::aborted(format!(
                 "the {side} arm did not settle at its goal within {:.1} s (largest joint error {err:.3} rad)",
                 server.settings.settle_s
             )));
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refusal_of_the_world_names_the_arm_it_held() {
+        let (why, sides) = refusal_of(
+            r#"{"error": "safety stop of `right_arm` at [0.2, 0.0]: link `right_link5` would come within the clearance of `table`"}"#,
+        );
+        assert!(why.starts_with("safety stop of `right_arm`"), "{why}");
+        assert_eq!(sides, vec![Side::Right]);
+        // A link of the other arm named in the reason is not that arm's group.
+        let (_, sides) = refusal_of(
+            r#"{"error": "command: group `left_arm`: target [1.6] refused: link `left_LFmiddle` would come within the clearance of `right_link4`"}"#,
+        );
+        assert_eq!(sides, vec![Side::Left]);
+        // Not JSON: the text itself, and no arm.
+        assert_eq!(refusal_of("garbled"), ("garbled".to_string(), vec![]));
     }
 }

@@ -17,6 +17,7 @@
 //! | `hsm/trace` | [`TraceRecord`] | the statechart node, every macrostep |
 //! | `<node>/inbox` | [`BusEvent`] | the statechart's `send` to a node |
 //! | `events/<source>/<name>` | [`BusEvent`] | any node's events for the statechart |
+//! | `events/sim/command.rejected` | [`BusEvent`] | the simulated world, a target its guard refused |
 //! | `<node>/stream` | [`JointState`] | the diagnostic node's `bus.stream` |
 
 use crate::bus::{BusEvent, Topic};
@@ -94,6 +95,12 @@ pub fn events_any() -> Topic<BusEvent> {
     Topic::new("events", "**")
 }
 
+/// The simulated world's refusals of joint targets (its event `command.rejected`, data
+/// `{"error": ...}`): the world's safety guard held a group where it was.
+pub fn sim_rejections() -> Topic<BusEvent> {
+    Topic::new("events", format!("{SIM_NODE}/command.rejected"))
+}
+
 /// The joint states of `bus.stream` served by `node`.
 pub fn diag_stream(node: &str) -> Topic<JointState> {
     Topic::new(node, "stream")
@@ -114,5 +121,6 @@ mod tests {
         // A node's events land under `events/**`.
         let event = keys::event("lab", "vision", "jar.lost");
         assert!(event.starts_with(events_any().key("lab").trim_end_matches("**")), "{event}");
+        assert_eq!(sim_rejections().key("lab"), keys::event("lab", SIM_NODE, "command.rejected"));
     }
 }

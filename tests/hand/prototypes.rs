@@ -104,7 +104,7 @@ fn grasp_on_nothing_fails_with_a_reason() {
 
 #[test]
 fn every_shipped_prototype_holds_its_object_and_cancel_stops() {
-    for name in ["power", "pinch", "precision", "wrap", "cup"] {
+    for name in ["power", "pinch", "precision", "lid", "wrap", "cup"] {
         let (mut hand, proto) = hand_with(name, true);
         let cfg = RoutineConfig::new(hand.model().max_speed_rad_s);
         let o = grasp(&mut hand, &proto, &cfg, &AtomicBool::new(false), &mut |_| {}).unwrap();
@@ -118,7 +118,7 @@ fn every_shipped_prototype_holds_its_object_and_cancel_stops() {
         .get("hook")
         .unwrap_err()
         .to_string()
-        .contains("have: cup, pinch, power, precision, wrap"));
+        .contains("have: cup, lid, pinch, power, precision, wrap"));
 }
 
 #[test]
