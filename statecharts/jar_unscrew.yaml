@@ -221,10 +221,10 @@ states:
         always:
           - { guard: "lid_rise_m >= free_rise_m", target: lift }
           - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad && cycles < max_cycles", target: unscrew, actions: [ { assign: { stalled: 0 } } ] }
-          - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad", target: failed_unscrew, actions: [ { assign: { reason: "'the lid turned but did not come free'" } } ] }
+          - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad", target: failed_unscrew, actions: [ { assign: { reason: "'the lid turned but did not come free'" } }, { say: "The lid turns, but it does not come free." } ] }
           - { guard: "stalled + 1 < max_stalled && cycles < max_cycles", target: unscrew, actions: [ { assign: { stalled: "stalled + 1" } } ] }
           - { guard: "stall_regrasps < max_stall_regrasps && cycles < max_cycles", target: regrasp_stalled, actions: [ { assign: { stalled: 0, stall_regrasps: "stall_regrasps + 1" } } ] }
-          - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid does not turn'" } } ] }
+          - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid does not turn'" } }, { say: "The lid does not turn." } ] }
       # No progress over `max_stalled` cycles: the fingers may have slipped on the lid: open,
       # reach the lid where vision sees it now, grasp it again, go on.
       regrasp_stalled:
@@ -257,7 +257,7 @@ states:
         after:
           1s:
             - { guard: "lid_rise_m >= lifted_rise_m", target: opened }
-            - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid stayed on the jar'" } } ] }
+            - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid stayed on the jar'" } }, { say: "The lid stayed on the jar." } ] }
 
   opened:
     entry: [ { say: "The jar is open." } ]
