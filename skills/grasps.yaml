@@ -110,8 +110,8 @@ prototypes:
     # Beside the four fingers, which close until they touch: the thumb goes up out of the
     # palm (THJ4 70) to stand by the jar's side at the wrist's end, the palm cups on the little
     # finger's side (LFJ5 40), and the outer fingers turn in (FFJ4, LFJ4): without these walls
-    # the jar crept sideways off the palm once it stood alone on it (2 of 10 seeds turned the
-    # lid with it held; with them 3 to 4).
+    # the jar crept sideways off the palm once it stood alone on it (the lid turned with it
+    # held at 1 of 10 seeds; with them at 3 to 4: docs/notes/2026-12-25-the-grip-chain.md).
     target_deg: {FFJ3: 80, FFJ2: 45, FFJ1: 45, MFJ3: 80, MFJ2: 45, MFJ1: 45,
                  RFJ3: 80, RFJ2: 45, RFJ1: 45, LFJ3: 80, LFJ2: 45, LFJ1: 45,
                  THJ4: 70, LFJ5: 40, FFJ4: 8, LFJ4: 10}
