@@ -72,6 +72,19 @@ impl HandoverRequest {
     }
 }
 
+/// Where the receiver aims its grasp at an object seen at `world_from_object`: there, or, for
+/// a grasp made for the object upright (`upright` prototypes), at it upright about where it
+/// stands (its frame's origin, a jar's base). It settles into the hand as the holder lets go,
+/// and its base is where the hand is to take its weight (about the grasp point, a jar hanging
+/// 20 deg tipped had its base 1.5 cm off, and the cup's fingers missed it).
+pub fn receiver_aim(world_from_object: &Isometry3<f64>, upright: bool) -> Isometry3<f64> {
+    if upright {
+        upright_about(world_from_object, Point3::origin())
+    } else {
+        *world_from_object
+    }
+}
+
 /// How many hand-overs a search may find whose receiver has no way to its grasp before it
 /// gives up.
 pub const MAX_REFUSED: usize = 8;

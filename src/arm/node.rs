@@ -770,15 +770,7 @@ async fn handover(
         st.inputs.move_assembly(&goal.object, at);
         st.inputs.set_grasped(receiver, Some(&goal.object));
     }
-    // A grasp made for the object upright aims at it upright about where it stands (its
-    // frame's origin, a jar's base): it settles into the hand as the holder lets go, and its
-    // base is where the hand is to take its weight (about the grasp point, a jar hanging 20
-    // deg tipped had its base 1.5 cm off, and the cup's fingers missed it).
-    let aim = if prototype.upright {
-        crate::kinematics::symmetry::upright_about(&at, nalgebra::Point3::origin())
-    } else {
-        at
-    };
+    let aim = super::handover::receiver_aim(&at, prototype.upright);
     let targets = request.receiver_targets(aim, solved.receiver_turn_rad, Some(&solved.receiver_q));
     let received = run_motion(s.clone(), ctx, receiver, move |p, start, other| {
         let mut first = None;

@@ -227,10 +227,10 @@ impl GraspSet {
                 )));
             }
             let hold_max_n = s.hold_max_n.unwrap_or(GRIP_HOLD_MAX_N);
-            if !(hold_max_n > 2.0 * s.force_threshold_n && hold_max_n.is_finite()) {
+            let min_n = hold_min_n(s.force_threshold_n);
+            if !(hold_max_n > min_n && hold_max_n.is_finite()) {
                 return Err(bad(format!(
-                    "hold_max_n must be finite and above twice force_threshold_n ({} N, what a kept grip presses at least), got {hold_max_n}",
-                    2.0 * s.force_threshold_n
+                    "hold_max_n must be finite and above twice force_threshold_n ({min_n} N, what a kept grip presses at least), got {hold_max_n}"
                 )));
             }
             let object = match &s.object {
@@ -359,6 +359,11 @@ pub const GRIP_LOST_AFTER_S: f64 = 0.3;
 /// The force above which a kept grip opens a finger (N), unless its prototype says otherwise.
 pub const GRIP_HOLD_MAX_N: f64 = 8.0;
 
+/// The force below which a kept grip closes a finger (N): twice the prototype's threshold.
+fn hold_min_n(force_threshold_n: f64) -> f64 {
+    2.0 * force_threshold_n
+}
+
 impl GripHold {
     /// Holding `proto`'s grasp from the posture the grasp commanded.
     pub fn new(proto: &GraspPrototype, commanded: HandPosture) -> Self {
@@ -379,7 +384,7 @@ impl GripHold {
             base: commanded,
             fingers,
             extra_rad: vec![0.0; n],
-            min_n: 2.0 * proto.force_threshold_n,
+            min_n: hold_min_n(proto.force_threshold_n),
             max_n: proto.hold_max_n,
             rate_rad_s: 0.3,
             max_extra_rad: 15f64.to_radians(),

@@ -4,7 +4,7 @@
 //! the planner sees is the world's ground truth (vision's part is tested on the bus); what it
 //! tests is whether the physics of each step holds.
 
-use ambidex::arm::handover::{plan_handover, HandoverPlan, HandoverRequest};
+use ambidex::arm::handover::{plan_handover, receiver_aim, HandoverPlan, HandoverRequest};
 use ambidex::arm::planner::{prototype_grasp, GraspPlan, GraspTarget, Planner};
 use ambidex::arm::scene::SceneInputs;
 use ambidex::arm::trajectory::Trajectory;
@@ -441,13 +441,8 @@ impl Rig {
         self.inputs.set_grasped(receiver, Some("jar"));
         self.planner.scene = self.inputs.scene(&self.cell);
         let at = self.inputs.world_pose("jar").unwrap();
-        // As the robot server aims: a grasp made for the jar upright, at it upright about its
-        // base.
-        let at = if self.proto(proto).upright {
-            ambidex::kinematics::symmetry::upright_about(&at, nalgebra::Point3::origin())
-        } else {
-            at
-        };
+        // As the robot server aims.
+        let at = receiver_aim(&at, self.proto(proto).upright);
         let (me, other) = (self.arm_q[receiver.index()].clone(), self.arm_q[holder.index()].clone());
         let mut why = None;
         for target in req.receiver_targets(at, plan.solved.receiver_turn_rad, Some(&plan.solved.receiver_q)) {
