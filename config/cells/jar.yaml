@@ -8,7 +8,11 @@ nodes:
   - kind: sim
     settings:
       scenario: config/scenarios/handover.yaml
-      lockstep: false
+      # The world steps only as far as the robot and hand servers let it: each waits for the
+      # world's next control period after it has sent its set-points (`ambidex demo jar
+      # --realtime`: at wall-clock pace instead).
+      lockstep: true
+      followers: [arm, hand/right, hand/left]
       camera_hz: 10
   - kind: vision
     settings:

@@ -28,6 +28,7 @@ use super::planner::{
     prototype_grasp, GraspTarget, PlanError, Planner, PoseTarget, CARRY_ACCELERATION_RAD_S2,
 };
 use super::scene::{SceneInputs, SEEN_OBJECTS};
+use crate::bus::clock::ClockFollower;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{GoalContext, Node, Skill, SkillFailure};
 use crate::hand::grasp::GraspSet;
@@ -141,10 +142,34 @@ pub trait ArmDriver: Send {
     fn measured(&self, side: Side) -> Option<(Vec<f64>, Duration)>;
     /// Sends a set-point.
     fn command(&mut self, side: Side, q_rad: &[f64]);
-    /// Why the arm's backend last refused a set-point, if it did after `since` (the simulated
-    /// world's guard holds an arm where it is and says so).
-    fn refused_since(&self, _side: Side, _since: Instant) -> Option<String> {
+    /// Why the arm's backend last refused a set-point, if it did after `since_s` (the server's
+    /// clock; the simulated world's guard holds an arm where it is and says so).
+    fn refused_since(&self, _side: Side, _since_s: f64) -> Option<String> {
         None
+    }
+    /// The clock the backend keeps, if not the wall's.
+    fn clock(&self) -> Option<Clock> {
+        None
+    }
+}
+
+/// The server's time: the simulated world's (the world leads, the server follows: see
+/// `crate::bus::clock`), or the wall clock's for the kinematic arms.
+#[derive(Clone)]
+pub enum Clock {
+    Wall(Instant),
+    /// The world's clock, and how long it may stand still before the server takes the world
+    /// for stopped (the deadman's time): the time then runs on at wall pace, so that the
+    /// deadman's stop decelerates the arm to its hold.
+    World(Arc<ClockFollower>, Duration),
+}
+
+impl Clock {
+    fn now_s(&self) -> f64 {
+        match self {
+            Clock::Wall(start) => start.elapsed().as_secs_f64(),
+            Clock::World(c, silent) => c.now_or_wall_after(*silent),
+        }
     }
 }
 
@@ -162,14 +187,16 @@ impl ArmDriver for KinematicArms {
     }
 }
 
-/// The latest joint state of each arm and when it arrived.
+/// The latest joint state of each arm and when it arrived (wall: the deadman's measure).
 type Seen = Arc<Mutex<[Option<(Vec<f64>, Instant)>; 2]>>;
 
-/// The latest refusal of each arm's set-points by the world, and when it arrived.
-type Refused = Arc<Mutex<[Option<(String, Instant)>; 2]>>;
+/// The latest refusal of each arm's set-points by the world, and when it arrived (the world's
+/// time, s).
+type Refused = Arc<Mutex<[Option<(String, f64)>; 2]>>;
 
 /// The simulated world's arms over the bus.
 struct SimArms {
+    clock: Clock,
     seen: Seen,
     refused: Refused,
     publishers: [Arc<Publisher<JointState>>; 2],
@@ -199,7 +226,10 @@ impl ArmDriver for SimArms {
             }
         });
     }
-    fn refused_since(&self, side: Side, since: Instant) -> Option<String> {
+    fn clock(&self) -> Option<Clock> {
+        Some(self.clock.clone())
+    }
+    fn refused_since(&self, side: Side, since: f64) -> Option<String> {
         let refused = self.refused.lock().unwrap_or_else(|p| p.into_inner());
         refused[side.index()].as_ref().filter(|(_, at)| *at >= since).map(|(why, _)| why.clone())
     }
@@ -287,6 +317,7 @@ impl NodeKind for ArmNode {
             }),
             ArmBackendChoice::SimWorld => Box::new(connect_sim(&node, &planner, &settings).await?),
         };
+        let clock = driver.clock().unwrap_or_else(|| Clock::Wall(Instant::now()));
         let arms = {
             let start_q = |side| driver.measured(side).map(|(q, _)| q).unwrap_or_default();
             [
@@ -306,7 +337,7 @@ impl NodeKind for ArmNode {
                 inputs: SceneInputs::new(settings.camera_pose.isometry()),
                 scene: SceneState::default(),
             }),
-            clock: Instant::now(),
+            clock,
             grasps,
             settings,
         });
@@ -323,6 +354,8 @@ impl NodeKind for ArmNode {
 }
 
 async fn connect_sim(node: &Arc<Node>, planner: &Planner, s: &ArmSettings) -> anyhow::Result<SimArms> {
+    let clock =
+        Clock::World(ClockFollower::join(node, node.name()).await?, Duration::from_millis(s.deadman_ms));
     let seen: Seen = Arc::new(Mutex::new([None, None]));
     let mut publishers = Vec::new();
     let mut names = Vec::new();
@@ -362,19 +395,19 @@ async fn connect_sim(node: &Arc<Node>, planner: &Planner, s: &ArmSettings) -> an
     let refused: Refused = Arc::new(Mutex::new([None, None]));
     let rejections = node.subscribe(&topics::sim_rejections()).await?;
     let sink = refused.clone();
+    let c = clock.clone();
     tokio::spawn(async move {
         while let Some(r) = rejections.recv().await {
             let (why, sides) = refusal_of(&r.msg.data_json);
             for side in sides {
-                sink.lock().unwrap_or_else(|p| p.into_inner())[side.index()] =
-                    Some((why.clone(), Instant::now()));
+                sink.lock().unwrap_or_else(|p| p.into_inner())[side.index()] = Some((why.clone(), c.now_s()));
             }
         }
     });
     let publishers: [Arc<Publisher<JointState>>; 2] =
         publishers.try_into().map_err(|_| anyhow::anyhow!("two arms"))?;
     let names: [Vec<String>; 2] = names.try_into().map_err(|_| anyhow::anyhow!("two arms"))?;
-    Ok(SimArms { seen, refused, publishers, names, seq: 0 })
+    Ok(SimArms { clock, seen, refused, publishers, names, seq: 0 })
 }
 
 /// The world's refusal (`command.rejected`'s data, `{"error": ...}`) and the arms it held: those
@@ -453,14 +486,14 @@ struct Server {
     check_step_rad: [f64; 2],
     planner: Mutex<Planner>,
     state: Mutex<State>,
-    clock: Instant,
+    clock: Clock,
     grasps: GraspSet,
     settings: ArmSettings,
 }
 
 impl Server {
     fn now_s(&self) -> f64 {
-        self.clock.elapsed().as_secs_f64()
+        self.clock.now_s()
     }
     fn lock(&self) -> std::sync::MutexGuard<'_, State> {
         self.state.lock().unwrap_or_else(|p| p.into_inner())
@@ -472,8 +505,27 @@ async fn control_loop(server: Arc<Server>) {
     let mut tick = tokio::time::interval(period);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let deadman = Duration::from_millis(server.settings.deadman_ms);
+    let mut next_s = server.now_s();
+    let mut moving_since: [Option<(u64, Instant)>; 2] = [None, None];
     loop {
-        tick.tick().await;
+        match &server.clock {
+            Clock::Wall(_) => {
+                tick.tick().await;
+            }
+            Clock::World(c, _) => {
+                // A period of the world's time; after a gap (the world paused), from now on. A
+                // world that stops stops its clock: the loop then ticks at the deadman's wall
+                // period, which stops the arm.
+                next_s = (next_s + period.as_secs_f64()).max(server.now_s());
+                match tokio::time::timeout(deadman, c.sleep_until(next_s)).await {
+                    Ok(Ok(())) | Err(_) => {}
+                    Ok(Err(e)) => {
+                        tracing::error!("the control loop lost the world's clock: {e}");
+                        return;
+                    }
+                }
+            }
+        }
         let now = server.now_s();
         let mut st = server.lock();
         let st = &mut *st;
@@ -483,7 +535,12 @@ async fn control_loop(server: Arc<Server>) {
             if !st.arms[i].is_moving() {
                 continue;
             }
-            let since_start = Duration::from_secs_f64((now - st.arms[i].started_s().unwrap_or(now)).max(0.0));
+            // Wall time since this motion's first tick: a stopped world stops its clock too.
+            let goal = st.arms[i].motion().map(|m| m.goal_id);
+            if moving_since[i].as_ref().map(|(g, _)| *g) != goal {
+                moving_since[i] = goal.map(|g| (g, Instant::now()));
+            }
+            let since_start = moving_since[i].as_ref().map_or(Duration::ZERO, |(_, t)| t.elapsed());
             if let Some((_, age)) = st.driver.measured(side) {
                 if age > deadman && since_start > deadman {
                     let why = format!("no joint state of the {side} arm for {} ms", age.as_millis());
@@ -984,7 +1041,7 @@ where
         e => SkillFailure::rejected(e.to_string()),
     })?;
     let goal_q = traj.end().to_vec();
-    let moved_at = Instant::now();
+    let moved_at = server.now_s();
     let started = {
         let mut st = server.lock();
         if let Some((_, true)) = st.planning[i].take() {
@@ -1034,7 +1091,7 @@ where
         MotionEnd::Reached => {}
     }
     // The last set-point is out: wait for the measured joints to settle at the goal.
-    let deadline = Instant::now() + Duration::from_secs_f64(server.settings.settle_s);
+    let deadline = server.now_s() + server.settings.settle_s;
     loop {
         let measured = server.lock().driver.measured(side).map(|(q, _)| q).unwrap_or_default();
         let err = measured.iter().zip(&goal_q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -1051,7 +1108,7 @@ where
                 duration_s: server.now_s() - started,
             });
         }
-        if Instant::now() > deadline {
+        if server.now_s() > deadline {
             // Held by the world's guard on the way: that is why, not the settling.
             if let Some(why) = server.lock().driver.refused_since(side, moved_at) {
                 return Err(SkillFailure::aborted(format!(

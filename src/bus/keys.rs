@@ -12,6 +12,7 @@
 //! | `ambidex/<cell>/<node>/_raw_echo` | bare queryable echoing its payload (bench baseline) |
 //! | `ambidex/<cell>/_caller/<session>` | liveliness token of a session that has called a skill |
 //! | `ambidex/<cell>/events/<source>/<name>` | events for the statechart |
+//! | `ambidex/<cell>/_clock/time`, `_clock/wait` | the simulated world's clock and its followers' waits ([`super::clock`]) |
 
 use thiserror::Error;
 

@@ -10,11 +10,13 @@
 //! - [`skill`]: long-running actions with goal, feedback, result, cancel and timeout.
 //! - [`presence`]: liveliness tokens, the node watcher and `bus list`.
 //! - [`node`]: what a node holds: its name, token, topics and skills.
+//! - [`clock`]: a clock a simulator leads and the nodes that drive it follow (lockstep).
 //!
 //! The same node code runs embedded (several nodes sharing one session in one process) and
 //! distributed (`ambidex node KIND`, one process each). The bus knows no domain type: message
 //! types live in `crate::wire`, above it.
 
+pub mod clock;
 pub mod codec;
 pub mod event;
 pub mod fragment;

@@ -21,19 +21,25 @@ pub struct JarDemoOptions {
     pub lid_radius_m: Option<f64>,
     /// Print each skill's result and the ground truth at each state change.
     pub verbose: bool,
+    /// The world at wall-clock pace, not in lockstep with the servers.
+    pub realtime: bool,
 }
 
 /// How the run ended.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct JarDemoSummary {
-    /// The chart ended in success and the simulated lid came off the thread.
+    /// The chart ended in success and the simulated lid is off the jar (off the thread and
+    /// lifted off its neck).
     pub opened: bool,
     pub final_state: String,
     /// The chart's outcome: `success`, `failure`, or none when it did not end.
     pub outcome: Option<String>,
     /// Turns of the lid against the jar (simulated world, positive = loosened).
     pub lid_turns: f64,
+    /// Off the thread.
     pub lid_released: bool,
+    /// Off the jar.
+    pub lid_off: bool,
     pub sim_s: f64,
     pub wall_s: f64,
     /// Skill failures that were safety stops (`protective_stop`, `collision_predicted`,
@@ -65,6 +71,9 @@ fn apply_scenario(cell: &mut CellConfig, opts: &JarDemoOptions) -> anyhow::Resul
     };
     if let Some(path) = &opts.scenario {
         sim.scenario = path.clone();
+    }
+    if opts.realtime {
+        sim.lockstep = false;
     }
     if opts.seed.is_none() && opts.lid_radius_m.is_none() {
         return Ok(());
@@ -190,7 +199,26 @@ pub async fn run_jar(
         super::stop_all(nodes).await;
         anyhow::bail!("{}: the cell has no `hsm` node to drive it", cell.source.display());
     };
-    let exit = nodes[chart].finished().await;
+    // The chart's end, or the world's if it stops first (a follower it waits for never came).
+    let exit = match nodes.iter().position(|n| n.kind() == "sim") {
+        Some(sim) => {
+            let (c, w) = if chart < sim {
+                let (l, r) = nodes.split_at_mut(sim);
+                (&mut l[chart], &mut r[0])
+            } else {
+                let (l, r) = nodes.split_at_mut(chart);
+                (&mut r[0], &mut l[sim])
+            };
+            tokio::select! {
+                e = c.finished() => e,
+                w = w.finished() => Err(match w {
+                    Err(e) => anyhow::anyhow!("the simulated world stopped before the chart ended: {e:#}"),
+                    Ok(x) => anyhow::anyhow!("the simulated world stopped before the chart ended ({x:?})"),
+                }),
+            }
+        }
+        None => nodes[chart].finished().await,
+    };
     // The last trace records and sightings arrive before the nodes go.
     tokio::time::sleep(Duration::from_millis(300)).await;
     super::stop_all(nodes).await;
@@ -206,13 +234,15 @@ pub async fn run_jar(
         failures.lock().unwrap_or_else(|p| p.into_inner()).clone();
     let reason = chart_reason.filter(|r| !r.is_empty()).or(last_skill_failure);
     let lid_released = gt["lid_released"].as_bool().unwrap_or(false);
-    let opened = outcome.as_deref() == Some("success") && lid_released;
+    let lid_off = gt["lid_off"].as_bool().unwrap_or(false);
+    let opened = outcome.as_deref() == Some("success") && lid_off;
     let summary = JarDemoSummary {
         opened,
         final_state,
         outcome,
         lid_turns: gt["lid_turns"].as_f64().unwrap_or(0.0),
         lid_released,
+        lid_off,
         sim_s: gt["time_s"].as_f64().unwrap_or(0.0),
         wall_s: started.elapsed().as_secs_f64(),
         safety_stops,

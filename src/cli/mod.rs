@@ -134,7 +134,8 @@ pub struct DemoArgs {
     /// `jar`: the lid's radius (m).
     #[arg(long)]
     pub lid_radius_m: Option<f64>,
-    /// `jar`: the world at wall-clock pace (today the only pace: lockstep is not there yet).
+    /// `jar`: the world at wall-clock pace (by default it runs in lockstep with the robot and
+    /// hand servers, as fast as they keep up).
     #[arg(long)]
     pub realtime: bool,
     /// `jar`: the summary as one JSON object on the last line.
@@ -441,6 +442,7 @@ async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
         seed: args.seed,
         lid_radius_m: args.lid_radius_m,
         verbose: args.details,
+        realtime: args.realtime,
     };
     let (s, code) = crate::cell::demo::run_jar(&bus, cell, &opts).await?;
     println!(
@@ -448,7 +450,13 @@ async fn demo_jar(global: &GlobalArgs, args: &DemoArgs) -> anyhow::Result<i32> {
         if s.opened { "opened" } else { "not opened" },
         s.final_state,
         s.lid_turns,
-        if s.lid_released { " and off the thread" } else { "" },
+        if s.lid_off {
+            " and off the jar"
+        } else if s.lid_released {
+            " and off the thread"
+        } else {
+            ""
+        },
         s.sim_s,
         s.wall_s,
         s.safety_stops,

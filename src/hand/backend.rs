@@ -23,6 +23,9 @@ pub trait HandBackend {
     fn fingertip_forces_n(&self) -> [f64; 5];
     /// Advances the hand by `dt_s` seconds.
     fn step(&mut self, dt_s: f64);
+    /// The routine that stepped the hand has ended: until the next step, nothing waits for
+    /// the hand (a world in lockstep with it goes on without it).
+    fn idle(&mut self) {}
 }
 
 /// Shape of a [`ContactObject`] in its own frame.

@@ -1,6 +1,7 @@
 //! [`HandBackend`] over the bus: a Shadow hand of `ambidex node sim` (another process, or the
 //! same one), driven by its joint-command topic and read from its joint states and fingertip
-//! readings. The simulator runs in real time; `step` waits for the time to pass.
+//! readings. The hand keeps the world's time (`crate::bus::clock`): `step` waits for the
+//! world's clock to pass one period, and a world in lockstep waits for the hand's step.
 //!
 //! Topics (`crate::wire::topics`): commands on `sim/cmd/<side>_hand` (24 targets, canonical
 //! order, rad), the measured posture from `sim/joints/<side>_hand`, and the readings of
@@ -12,6 +13,7 @@ use std::time::Duration;
 use super::backend::HandBackend;
 use super::posture::{HandPosture, JOINT_NAMES, N_JOINTS};
 use super::sim_backend::finger_index_of_reading;
+use crate::bus::clock::ClockFollower;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, Node};
 use crate::kinematics::Side;
@@ -33,6 +35,10 @@ pub struct BusSimHand {
     seq: u64,
     /// Set after each step to the measured posture, for the hand node's own joint topic.
     pub latest: Arc<Mutex<HandPosture>>,
+    /// The world's clock.
+    pub clock: Arc<ClockFollower>,
+    /// The world's time the last step waited for (s); `None` while idle.
+    next_s: Option<f64>,
 }
 
 /// Why the simulated hand is not there.
@@ -54,6 +60,7 @@ impl BusSimHand {
     pub async fn connect(node: &Arc<Node>, side: Side, wait: Duration) -> Result<Self, BusSimHandError> {
         let cell = node.cell().to_string();
         let group = side.hand_group().to_string();
+        let clock = ClockFollower::join(node, node.name()).await?;
         let seen = Arc::new(Mutex::new(Seen::default()));
         let joints = node.subscribe(&topics::sim_joints(&group)).await?;
         let fingertips = node.subscribe(&topics::sim_fingertips()).await?;
@@ -91,7 +98,18 @@ impl BusSimHand {
                 sink.lock().unwrap_or_else(|p| p.into_inner()).tips_n = tips_n;
             }
         });
-        Ok(BusSimHand { group, commands, seen, commanded: q0, seq: 0, latest: Arc::new(Mutex::new(q0)) })
+        // Idle until its first routine: a world in lockstep need not wait for it.
+        clock.idle().await?;
+        Ok(BusSimHand {
+            group,
+            commands,
+            seen,
+            commanded: q0,
+            seq: 0,
+            latest: Arc::new(Mutex::new(q0)),
+            clock,
+            next_s: None,
+        })
     }
 
     /// The joint group this hand is, e.g. `right_hand`.
@@ -130,9 +148,28 @@ impl HandBackend for BusSimHand {
     }
 
     fn step(&mut self, dt_s: f64) {
-        // The simulator keeps its own clock; wait for the wall time of one step.
-        std::thread::sleep(Duration::from_secs_f64(dt_s.max(0.0)));
+        if dt_s <= 0.0 {
+            // No time to wait for (the kept grip's update beside the world's pace).
+            let measured = self.measured();
+            *self.latest.lock().unwrap_or_else(|p| p.into_inner()) = measured;
+            return;
+        }
+        // One period of the world's time after the last (from now, after a pause).
+        let now = self.clock.now_s().unwrap_or(0.0);
+        let next = self.next_s.filter(|n| *n + dt_s >= now).unwrap_or(now) + dt_s;
+        self.next_s = Some(next);
+        if let Err(e) = self.clock.sleep_until_blocking(next) {
+            tracing::warn!(group = %self.group, error = %e, "the world's clock is gone; waiting the wall time");
+            std::thread::sleep(Duration::from_secs_f64(dt_s));
+        }
         let measured = self.measured();
         *self.latest.lock().unwrap_or_else(|p| p.into_inner()) = measured;
+    }
+
+    fn idle(&mut self) {
+        self.next_s = None;
+        if let Err(e) = self.clock.idle_blocking() {
+            tracing::warn!(group = %self.group, error = %e, "idle not sent to the world's clock");
+        }
     }
 }

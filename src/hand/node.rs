@@ -27,6 +27,7 @@ use super::posture::{HandPosture, JOINT_NAMES};
 use super::skills::{HandSkills, OpenOutcome};
 use super::ukr::UkrManifold;
 use super::HandError;
+use crate::bus::clock::ClockFollower;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, GoalContext, Node, Skill, SkillFailure};
 use crate::kinematics::Side;
@@ -308,6 +309,8 @@ pub struct LoadedHandServer {
     latest: Arc<Mutex<HandPosture>>,
     pub side: Side,
     period: Duration,
+    /// The world's clock, on the simulator's hand: the kept grip runs on its time.
+    clock: Option<Arc<ClockFollower>>,
 }
 
 impl LoadedHandServer {
@@ -336,7 +339,7 @@ impl LoadedHandServer {
         let period = Duration::from_secs_f64(config.control_period_s);
         let skills =
             HandSkills { hand: Box::new(paced), grasps, manifold: Some(manifold), config, hold: None };
-        Ok(LoadedHandServer { skills, latest, side: cfg.side, period })
+        Ok(LoadedHandServer { skills, latest, side: cfg.side, period, clock: None })
     }
 
     /// The same server on the Shadow hand `side` of the simulator on the bus (`ambidex node
@@ -355,6 +358,7 @@ impl LoadedHandServer {
         }
         let hand = BusSimHand::connect(node, self.side, wait).await?;
         self.latest = hand.latest.clone();
+        self.clock = Some(hand.clock.clone());
         self.skills.hand = Box::new(hand);
         Ok(self)
     }
@@ -397,6 +401,7 @@ where
             skills.lock().map_err(|_| SkillFailure::aborted("hand state poisoned by a panic"))?;
         busy.store(true, Ordering::SeqCst);
         let r = routine(&mut skills, cancel, &mut |f: &S::Feedback| feedback(f.clone()));
+        skills.hand.idle();
         busy.store(false, Ordering::SeqCst);
         r.map_err(|e| match e {
             super::HandError::Cancelled { .. } => SkillFailure::cancelled(),
@@ -409,7 +414,7 @@ where
 
 /// Serves the hand's skills on `node` and publishes its posture until the node shuts down.
 pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), BusError> {
-    let LoadedHandServer { skills, latest, side, period } = loaded;
+    let LoadedHandServer { skills, latest, side, period, clock } = loaded;
     let skills = Arc::new(Mutex::new(skills));
     let busy = Arc::new(AtomicBool::new(false));
     let (s, b) = (skills.clone(), busy.clone());
@@ -452,8 +457,19 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
     let hold_period = skills.lock().map(|s| s.config.control_period_s).unwrap_or(0.01);
     let events = node.clone();
     tokio::spawn(async move {
+        let mut next_s = clock.as_ref().and_then(|c| c.now_s()).unwrap_or(0.0);
         loop {
-            tokio::time::sleep(std::time::Duration::from_secs_f64(hold_period)).await;
+            // On the simulator's hand, a period of the world's time (the world does not wait
+            // for the kept grip: a routine's steps hold it).
+            match &clock {
+                Some(c) => {
+                    next_s = (next_s + hold_period).max(c.now_s().unwrap_or(0.0));
+                    if c.wait_until(next_s).await.is_err() {
+                        break;
+                    }
+                }
+                None => tokio::time::sleep(std::time::Duration::from_secs_f64(hold_period)).await,
+            }
             let Some(skills) = holding.upgrade() else { break };
             let lost = skills.try_lock().ok().and_then(|mut s| s.hold_step());
             if let Some((prototype, forces_n)) = lost {

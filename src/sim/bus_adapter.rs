@@ -19,6 +19,7 @@ use super::render::GrayImage;
 use super::robot::JointGroupState;
 use super::touch::FingertipForce;
 use super::world::{GroundTruth, World};
+use crate::bus::clock::ClockLeader;
 use crate::bus::pubsub::{Delivery, Publisher};
 use crate::bus::{BusError, Node};
 use crate::node_kind::{NodeEnv, NodeExit, NodeKind, Running, StopSignal};
@@ -34,8 +35,14 @@ pub struct SimNode;
 pub struct SimSettings {
     /// The scenario to simulate, relative to the asset root.
     pub scenario: PathBuf,
-    /// Step only when asked (`sim/step`), deterministically; else follow the wall clock.
+    /// Step only when asked: by `sim/step` requests (deterministically), or, with
+    /// `followers`, as far as the nodes that follow the world's clock let it. Else follow the
+    /// wall clock.
     pub lockstep: bool,
+    /// In lockstep, the nodes whose first wait the world waits for before it starts (e.g.
+    /// `[arm, hand/right, hand/left]`); each then holds the world until it has sent its
+    /// set-points (see `crate::bus::clock`).
+    pub followers: Vec<String>,
     /// Camera frames per second of simulated time.
     pub camera_hz: f64,
 }
@@ -45,6 +52,7 @@ impl Default for SimSettings {
         SimSettings {
             scenario: PathBuf::from("config/scenarios/handover.yaml"),
             lockstep: false,
+            followers: Vec::new(),
             camera_hz: 10.0,
         }
     }
@@ -70,6 +78,7 @@ pub struct LoadedWorld {
     scenario: PathBuf,
     pacing: Pacing,
     camera_hz: f64,
+    followers: Vec<String>,
 }
 
 impl NodeKind for SimNode {
@@ -95,14 +104,18 @@ impl NodeKind for SimNode {
         }
         let scenario = env.resolve(&s.scenario);
         let world = World::from_scenario_file(&scenario, &env.root)?;
-        let pacing = if s.lockstep { Pacing::Lockstep } else { Pacing::RealTime };
-        Ok(LoadedWorld { world, scenario, pacing, camera_hz: s.camera_hz })
+        let pacing = match (s.lockstep, s.followers.is_empty()) {
+            (false, _) => Pacing::RealTime,
+            (true, true) => Pacing::Lockstep,
+            (true, false) => Pacing::Followed,
+        };
+        Ok(LoadedWorld { world, scenario, pacing, camera_hz: s.camera_hz, followers: s.followers.clone() })
     }
 
     async fn start(node: Arc<Node>, loaded: LoadedWorld, stop: StopSignal) -> anyhow::Result<Running> {
-        let LoadedWorld { mut world, scenario, pacing, camera_hz } = loaded;
+        let LoadedWorld { mut world, scenario, pacing, camera_hz, followers } = loaded;
         let flag = Arc::new(AtomicBool::new(false));
-        let mut sim_bus = ZenohSimBus::new(node.clone(), flag.clone()).await?;
+        let mut sim_bus = ZenohSimBus::new(node.clone(), flag.clone(), followers).await?;
         eprintln!("node {} simulating {} in cell {}", node.name(), scenario.display(), node.cell());
         Ok(Running::task(async move {
             let run =
@@ -114,7 +127,8 @@ impl NodeKind for SimNode {
                     flag.store(true, Ordering::SeqCst);
                     run.await?
                 }
-            };
+            }
+            .map_err(|e| anyhow::anyhow!("sim: {e}"))?;
             eprintln!("sim: {steps} steps");
             Ok(NodeExit::Stopped)
         }))
@@ -133,11 +147,25 @@ pub struct ZenohSimBus {
     steps: mpsc::Receiver<u64>,
     stop: Arc<AtomicBool>,
     seq: u64,
+    clock: ClockLeader,
+    started: std::time::Instant,
 }
 
+/// How long the world waits for its followers' first waits.
+const FOLLOWERS_JOIN_WAIT: Duration = Duration::from_secs(60);
+/// How long the world waits for a follower whose wait it has reached before it goes on
+/// without it (wall time): below the robot server's deadman (300 ms), which a world that
+/// stands still trips.
+const FOLLOWER_LEASE: Duration = Duration::from_millis(200);
+
 impl ZenohSimBus {
-    /// Declares the node's topics and subscriptions. `stop` ends the run when set.
-    pub async fn new(node: Arc<Node>, stop: Arc<AtomicBool>) -> Result<Self, BusError> {
+    /// Declares the node's topics and subscriptions. `stop` ends the run when set; in
+    /// lockstep the world waits for `followers` to join.
+    pub async fn new(
+        node: Arc<Node>,
+        stop: Arc<AtomicBool>,
+        followers: Vec<String>,
+    ) -> Result<Self, BusError> {
         let mut joints = HashMap::new();
         for group in ["right_arm", "left_arm", "right_hand", "left_hand"] {
             let topic = topics::sim_joints(group);
@@ -166,8 +194,10 @@ impl ZenohSimBus {
             fingertips: node.publisher_on(&topics::sim_fingertips(), Delivery::Latest).await?,
             truth: node.publisher_on(&topics::sim_ground_truth(), Delivery::Latest).await?,
             camera: node.publisher_on(&topics::sim_camera(), Delivery::Latest).await?,
-            node,
             rt: tokio::runtime::Handle::current(),
+            clock: ClockLeader::new(&node, followers, FOLLOWER_LEASE).await?,
+            started: std::time::Instant::now(),
+            node,
             joints,
             commands,
             steps,
@@ -198,6 +228,21 @@ impl SimBus for ZenohSimBus {
 
     fn stop_requested(&mut self) -> bool {
         self.stop.load(Ordering::Relaxed)
+    }
+
+    fn followers_joined(&mut self) -> Result<bool, String> {
+        match self.clock.joined(self.started.elapsed(), FOLLOWERS_JOIN_WAIT) {
+            Ok(j) => Ok(j),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    fn followers_allow(&mut self, now_s: f64) -> Option<f64> {
+        self.clock.step_until(now_s, &self.stop)
+    }
+
+    fn publish_time(&mut self, time_s: f64) {
+        self.clock.publish_blocking(time_s);
     }
 
     fn publish_joint_states(&mut self, time_s: f64, states: &[JointGroupState]) {

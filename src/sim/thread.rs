@@ -10,8 +10,11 @@
 //! free with a velocity motor (target 0) whose torque is capped at the dynamic torque; when
 //! the relative spin falls below a threshold it sticks again. A lid screwed past its seat is
 //! projected back onto it.
-//! After `turns_to_release` turns the joint is removed and the lid is a free body resting on
-//! the jar: it can then be lifted off.
+//! After `turns_to_release` turns the thread's joint is removed and the lid sits loose on the
+//! jar's neck: a joint keeps it on the jar's axis and upright, free to turn and to rise but
+//! not to sink below where the thread let go of it (it rests on the thread's crests), until
+//! it has risen [`NECK_M`] off that: then it is off the jar, a free body. (Without the neck, a
+//! freed lid on a tilted jar slid off its flat top as soon as the fingers opened.)
 
 use super::scenario::ThreadSpec;
 use rapier3d::prelude::*;
@@ -20,6 +23,9 @@ use std::f64::consts::TAU;
 /// Relative angular speed (rad/s) below which the thread counts as sticking.
 const STICK_SPEED_RAD_S: f64 = 0.02;
 
+/// How far a freed lid rises off its place on the neck before it is off the jar (m).
+pub const NECK_M: f64 = 0.006;
+
 /// The thread's state.
 #[derive(Debug, Clone)]
 pub struct Thread {
@@ -27,6 +33,10 @@ pub struct Thread {
     /// Lid centre height above the body origin when seated (m).
     z_seat_m: f64,
     joint: Option<ImpulseJointHandle>,
+    /// Once the thread let go: the loose lid on the neck, until it is lifted off.
+    neck: Option<ImpulseJointHandle>,
+    /// `body_from_lid` where the thread let go of the lid.
+    freed_at: Option<Pose>,
     body: RigidBodyHandle,
     lid: RigidBodyHandle,
     /// Unwrapped lid angle about the jar's +z relative to the seated pose (rad); positive
@@ -54,6 +64,8 @@ impl Thread {
             spec,
             z_seat_m,
             joint: None,
+            neck: None,
+            freed_at: None,
             body,
             lid,
             angle_rad: 0.0,
@@ -135,6 +147,7 @@ impl Thread {
     /// after the set turns; call after a step.
     pub fn after_step(&mut self, world: &mut PhysicsWorld) {
         if self.joint.is_none() {
+            self.after_step_on_neck(world);
             return;
         }
         let (raw, spin) = self.measure(world);
@@ -162,8 +175,38 @@ impl Thread {
         if self.turns() >= self.spec.turns_to_release {
             if let Some(h) = self.joint.take() {
                 world.remove_impulse_joint(h);
+                let at = self.helix_frame(self.angle_rad);
+                let neck = GenericJointBuilder::new(
+                    JointAxesMask::LIN_X | JointAxesMask::LIN_Y | JointAxesMask::ANG_X | JointAxesMask::ANG_Y,
+                )
+                .local_frame1(at)
+                .local_frame2(Pose::identity())
+                .limits(JointAxis::LinZ, [0.0, (2.0 * NECK_M) as f32])
+                .contacts_enabled(true)
+                .build();
+                self.neck = Some(world.insert_impulse_joint(self.body, self.lid, neck));
+                self.freed_at = Some(at);
             }
         }
+    }
+
+    /// The loose lid: its turn is still tracked; risen `NECK_M` off the neck, it is off the jar.
+    fn after_step_on_neck(&mut self, world: &mut PhysicsWorld) {
+        let (Some(h), Some(at)) = (self.neck, self.freed_at) else { return };
+        let (raw, _) = self.measure(world);
+        self.angle_rad += wrap(raw - wrap(self.angle_rad));
+        let b = world.bodies[self.body].position();
+        let l = world.bodies[self.lid].position();
+        let rise = (b.inv_mul(l).translation.z - at.translation.z) as f64;
+        if rise >= NECK_M {
+            world.remove_impulse_joint(h);
+            self.neck = None;
+        }
+    }
+
+    /// Whether the lid is off the jar: freed from the thread and lifted off the neck.
+    pub fn off(&self) -> bool {
+        self.joint.is_none() && self.neck.is_none()
     }
 
     /// Turns unscrewed so far (positive = loosened).

@@ -53,7 +53,11 @@ pub struct GroundTruth {
     pub lid_turns: f64,
     /// Lid rise above its seat along the jar axis (m).
     pub lid_rise_m: f64,
+    /// Off the thread (it may still sit on the jar's neck).
     pub lid_released: bool,
+    /// Off the jar: off the thread and lifted off the neck.
+    #[serde(default)]
+    pub lid_off: bool,
     pub person_holding: bool,
 }
 
@@ -368,6 +372,7 @@ impl World {
             lid_turns: self.jar.thread.turns(),
             lid_rise_m: jar_from_lid.translation.z as f64 - seat,
             lid_released: self.jar.thread.released(),
+            lid_off: self.jar.thread.off(),
             person_holding: self.person.holding(),
         }
     }

@@ -6,6 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod clock;
 mod embedded;
 mod launch;
 mod processes;
