@@ -10,7 +10,7 @@ data:
   tries: 0
   max_tries: 2
   cycles: 0
-  max_cycles: 30
+  max_cycles: 40
   # The lid's turn (rad) and rise (m) on the jar, as vision measures them.
   lid_turn_rad: 0.0
   lid_rise_m: 0.0
@@ -18,14 +18,23 @@ data:
   unscrewing: false
   # Less turn than this over a cycle is no progress (rad: 6 degrees).
   min_turn_rad: 0.1
-  # The lid's rise at which it is free of the thread (m: the seed's jar, 1.5 turns of a 3 mm
-  # pitch, rises 4.5 mm), and once lifted off (m).
-  free_rise_m: 0.004
+  # The lid is free of the thread when, over a cycle, it turned `moved_rad` or more and its
+  # height changed by less than `free_slope` of what the thread gave so far (lid_rise_m /
+  # lid_turn_rad) for that turn: on the thread a lid that turns, either way, rises or sinks.
+  # Only after it rose `thread_rise_m` on the thread (m). Lifted off: `lifted_rise_m` (m).
+  thread_rise_m: 0.002
+  moved_rad: 0.3
+  free_slope: 0.3
   lifted_rise_m: 0.02
+  # The lid's turn (rad) and rise (m) seen over the current cycle: least and most.
+  turn_lo: 0.0
+  turn_hi: 0.0
+  rise_lo: 0.0
+  rise_hi: 0.0
   stalled: 0
   max_stalled: 2
   stall_regrasps: 0
-  max_stall_regrasps: 1
+  max_stall_regrasps: 3
   lid_grasps: 0
   max_lid_grasps: 3
   grasps: 0
@@ -131,7 +140,15 @@ states:
     initial: release_lid
     on:
       hand.left.grip.lost: { target: failed_dropped, actions: [ { assign: { reason: "'the jar slipped out of the left hand'" } } ] }
-      vision.lid.turned: { actions: [ { assign: { lid_turn_rad: "event.data.turn_rad", lid_rise_m: "event.data.rise_m" } } ] }
+      vision.lid.turned:
+        actions:
+          - assign:
+              lid_turn_rad: "event.data.turn_rad"
+              lid_rise_m: "event.data.rise_m"
+              turn_lo: "min(turn_lo, event.data.turn_rad)"
+              turn_hi: "max(turn_hi, event.data.turn_rad)"
+              rise_lo: "min(rise_lo, event.data.rise_m)"
+              rise_hi: "max(rise_hi, event.data.rise_m)"
     states:
       # The flat hand: the precision pre-shape leaves the thumb on the lid, and the retracting
       # arm would lift the jar out of the left hand with it.
@@ -203,7 +220,14 @@ states:
           - { assign: { unscrewing: true, lid_turn_rad: 0.0, lid_rise_m: 0.0 } }
         always: unscrew
       unscrew:
-        entry: [ { assign: { cycles: "cycles + 1", turn_before_rad: "lid_turn_rad" } } ]
+        entry:
+          - assign:
+              cycles: "cycles + 1"
+              turn_before_rad: "lid_turn_rad"
+              turn_lo: "lid_turn_rad"
+              turn_hi: "lid_turn_rad"
+              rise_lo: "lid_rise_m"
+              rise_hi: "lid_rise_m"
         invoke:
           skill: hand.ukr_cycle
           node: hand/right
@@ -219,16 +243,16 @@ states:
         exit: [ { log: { label: lid_turns_per_cycle, expr: "(lid_turn_rad - turn_before_rad) / 6.2831853" } } ]
       judge:
         always:
-          - { guard: "lid_rise_m >= free_rise_m", target: lift }
+          - { guard: "lid_rise_m >= thread_rise_m && lid_turn_rad > 1.0 && turn_hi - turn_lo >= moved_rad && rise_hi - rise_lo < free_slope * lid_rise_m / lid_turn_rad * (turn_hi - turn_lo)", target: take_free_lid }
           - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad && cycles < max_cycles", target: unscrew, actions: [ { assign: { stalled: 0 } } ] }
           - { guard: "lid_turn_rad - turn_before_rad >= min_turn_rad", target: failed_unscrew, actions: [ { assign: { reason: "'the lid turned but did not come free'" } }, { say: "The lid turns, but it does not come free." } ] }
           - { guard: "stalled + 1 < max_stalled && cycles < max_cycles", target: unscrew, actions: [ { assign: { stalled: "stalled + 1" } } ] }
           - { guard: "stall_regrasps < max_stall_regrasps && cycles < max_cycles", target: regrasp_stalled, actions: [ { assign: { stalled: 0, stall_regrasps: "stall_regrasps + 1" } } ] }
           - { target: failed_unscrew, actions: [ { assign: { reason: "'the lid does not turn'" } }, { say: "The lid does not turn." } ] }
       # No progress over `max_stalled` cycles: the fingers may have slipped on the lid: open,
-      # reach the lid where vision sees it now, grasp it again, go on.
+      # reach the lid where vision sees it now, grasp it again (`max_lid_grasps` anew), go on.
       regrasp_stalled:
-        entry: [ { say: "The lid is stuck. Let me take it again." } ]
+        entry: [ { say: "The lid is stuck. Let me take it again." }, { assign: { lid_grasps: 0 } } ]
         invoke:
           skill: hand.open
           node: hand/right
@@ -245,11 +269,22 @@ states:
           timeout: 60s
         on_done: relocalise
         on_error: { target: failed_reach, actions: [ { assign: { reason: "event.data.error" } } ] }
-      # The lid is free: lift it off with the hand, and see it above the jar.
+      # The lid is free: the cycle ends with the fingers open; close them on it, lift it off
+      # with the hand, and see it above the jar.
+      take_free_lid:
+        entry: [ { say: "The lid is loose." } ]
+        invoke:
+          skill: hand.grasp
+          node: hand/right
+          with: { prototype: precision }
+          timeout: 20s
+        on_done: lift
+        on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }
+      # Straight up out of the palm, 6 cm, slowly: the lid comes off the jar's neck.
       lift:
         invoke:
           skill: arm.retract
-          with: { side: right }
+          with: { side: right, back_off_m: 0.06, speed_scale: 0.3 }
           timeout: 60s
         on_done: check_lifted
         on_error: { target: failed_unscrew, actions: [ { assign: { reason: "event.data.error" } } ] }

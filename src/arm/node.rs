@@ -650,13 +650,17 @@ async fn serve(node: &Arc<Node>, server: Arc<Server>) -> Result<(), crate::bus::
             let side = side_of(goal.side);
             let speed = goal.speed_scale.unwrap_or(s.settings.speed_scale);
             s.lock().inputs.set_carried(side, None);
-            let done = run_motion(s.clone(), &ctx, side, move |p, start, other| {
-                let rest = p.cell().arm(side).rest_q.clone();
-                p.plan_retract(side, start, &rest, other, speed)
+            let back_off = goal.back_off_m;
+            let done = run_motion(s.clone(), &ctx, side, move |p, start, other| match back_off {
+                Some(d) => p.plan_back_off(side, start, d, other, speed),
+                None => {
+                    let rest = p.cell().arm(side).rest_q.clone();
+                    p.plan_retract(side, start, &rest, other, speed)
+                }
             })
             .await;
             // Back at rest, the hand is done with what it reached for.
-            if done.is_ok() {
+            if done.is_ok() && back_off.is_none() {
                 s.lock().inputs.set_grasped(side, None);
             }
             done

@@ -329,17 +329,7 @@ impl Planner {
         other_q: &[f64],
         speed_scale: f64,
     ) -> Result<Trajectory, PlanError> {
-        let i = side.index();
-        let tool = self.cell.arm(side).chain.fk(start);
-        let away = -(tool.rotation * palm_normal_in_grasp(&self.cell.palm_from_grasp(side)).into_inner());
-        let n = (DEPART_M / 0.01).ceil() as usize;
-        let poses: Vec<Isometry3<f64>> = (1..=n)
-            .map(|j| {
-                let t = tool.translation.vector + away * (DEPART_M * j as f64 / n as f64);
-                Isometry3::from_parts(Translation3::from(t), tool.rotation)
-            })
-            .collect();
-        if let Ok(mut line) = continuous_line(&mut self.solvers[i], start.to_vec(), &poses) {
+        if let Ok(mut line) = self.back_off_line(side, start, DEPART_M) {
             let back = line.last().expect("a posture").clone();
             if let Ok(on) = self.plan_joints_routed(side, &back, goal, other_q, speed_scale) {
                 line.extend(on.waypoints().iter().skip(1).cloned());
@@ -349,6 +339,50 @@ impl Planner {
             }
         }
         self.plan_joints_routed(side, start, goal, other_q, speed_scale)
+    }
+
+    /// Postures from `start` that move the hand `distance_m` straight out of its palm, 1 cm
+    /// apart, the hand's orientation kept.
+    fn back_off_line(
+        &mut self,
+        side: Side,
+        start: &[f64],
+        distance_m: f64,
+    ) -> Result<Vec<Vec<f64>>, PlanError> {
+        let tool = self.cell.arm(side).chain.fk(start);
+        let away = -(tool.rotation * palm_normal_in_grasp(&self.cell.palm_from_grasp(side)).into_inner());
+        let n = (distance_m / 0.01).ceil().max(1.0) as usize;
+        let poses: Vec<Isometry3<f64>> = (1..=n)
+            .map(|j| {
+                let t = tool.translation.vector + away * (distance_m * j as f64 / n as f64);
+                Isometry3::from_parts(Translation3::from(t), tool.rotation)
+            })
+            .collect();
+        continuous_line(&mut self.solvers[side.index()], start.to_vec(), &poses).map_err(|k| {
+            PlanError::Ik(format!(
+                "the hand cannot back off {distance_m:.3} m straight out of its palm: no continuous posture {:.2} m out",
+                distance_m * (k + 1) as f64 / n as f64
+            ))
+        })
+    }
+
+    /// A checked trajectory of arm `side` whose hand backs off `distance_m` straight out of its
+    /// palm and stays there (`arm.retract` with `back_off_m`: lifting a lid off its jar).
+    pub fn plan_back_off(
+        &mut self,
+        side: Side,
+        start: &[f64],
+        distance_m: f64,
+        other_q: &[f64],
+        speed_scale: f64,
+    ) -> Result<Trajectory, PlanError> {
+        if !(distance_m > 0.0 && distance_m <= 0.2) {
+            return Err(PlanError::BadGoal(format!(
+                "back_off_m must be within (0, 0.2] m, got {distance_m}"
+            )));
+        }
+        let line = self.back_off_line(side, start, distance_m)?;
+        self.plan_waypoints(side, line, other_q, speed_scale)
     }
 
     /// A checked trajectory of arm `side` that stands what its hand holds upright: seen at

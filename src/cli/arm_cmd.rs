@@ -261,9 +261,10 @@ pub async fn run(cmd: ArmCommand, bus: &Bus) -> anyhow::Result<i32> {
             let goal = wire::HandoverGoal { holder, object, mode, grasp, grasp_point_m, speed_scale: speed };
             skill_call::<wire::Handover>(&goal, call)?
         }
-        ArmCommand::Retract { side, speed, call } => {
-            skill_call::<wire::Retract>(&wire::RetractGoal { side, speed_scale: speed }, call)?
-        }
+        ArmCommand::Retract { side, speed, call } => skill_call::<wire::Retract>(
+            &wire::RetractGoal { side, speed_scale: speed, back_off_m: None },
+            call,
+        )?,
         ArmCommand::Stop { side, call } => skill_call::<wire::Stop>(&wire::StopGoal { side }, call)?,
         ArmCommand::Recover { side, call } => skill_call::<wire::Recover>(&wire::RecoverGoal { side }, call)?,
         ArmCommand::Bench { repeats, json } => return bench(repeats, json),

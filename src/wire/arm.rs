@@ -128,12 +128,17 @@ crate::wire_messages! { family "arm";
         pub speed_scale: Option<f64>,
     }
 
-    /// `arm.retract` goal: to the rest posture of `config/cell_geometry.yaml`.
+    /// `arm.retract` goal: the hand backs off straight out of its palm, then the arm goes to
+    /// the rest posture of `config/cell_geometry.yaml`; with `back_off_m`, it backs off that
+    /// far (m, at most 0.2) and stays there (lifting what the hand holds off what it sat on).
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    [schema_version = 2]
     pub struct RetractGoal {
         pub side: ArmSide,
         #[serde(default)]
         pub speed_scale: Option<f64>,
+        #[serde(default)]
+        pub back_off_m: Option<f64>,
     }
 
     /// An object's pose in the world frame (the table top): metres, unit quaternion.

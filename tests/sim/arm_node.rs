@@ -57,7 +57,7 @@ async fn kinematic_arms_move_refuse_and_cancel() {
     let rest = cell.arm(Side::Right).rest_q.clone();
     let mut g = client
         .start::<wire::Retract>(
-            &wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(0.3) },
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(0.3), back_off_m: None },
             opts.clone(),
         )
         .await
@@ -81,7 +81,7 @@ async fn kinematic_arms_move_refuse_and_cancel() {
     // A second motion while one runs is refused.
     let _moving = client
         .start::<wire::Retract>(
-            &wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(0.2) },
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: Some(0.2), back_off_m: None },
             opts.clone(),
         )
         .await
@@ -130,7 +130,10 @@ async fn simulated_arms_stay_within_limits_and_the_box() {
     assert_eq!(e.kind(), "rejected", "{e}");
     assert!(e.to_string().contains("unreachable") || e.to_string().contains("collision_predicted"), "{e}");
     client
-        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts)
+        .call::<wire::Retract>(
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: None, back_off_m: None },
+            opts,
+        )
         .await
         .unwrap();
     assert_samples_inside(&samples.lock().unwrap());
@@ -201,7 +204,10 @@ async fn simulated_arm_reaches_for_the_lid_the_person_presents() {
     let r = client.call::<wire::ReachGrasp>(&goal, opts.clone()).await.unwrap();
     assert!(r.joint_error_rad <= 0.02 && r.tool_error_m < 0.02, "{r:?}");
     client
-        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts.clone())
+        .call::<wire::Retract>(
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: None, back_off_m: None },
+            opts.clone(),
+        )
         .await
         .unwrap();
     // And again. (The hand-over of the jar, which needs a hand holding it, runs on the
@@ -459,7 +465,10 @@ async fn a_silent_world_trips_the_deadman_into_a_protective_stop() {
     assert_eq!(e.kind(), "aborted", "{e}");
     assert!(e.to_string().contains("deadman: no joint state of the right arm for"), "{e}");
     let e = client
-        .call::<wire::Retract>(&wire::RetractGoal { side: ArmSide::Right, speed_scale: None }, opts.clone())
+        .call::<wire::Retract>(
+            &wire::RetractGoal { side: ArmSide::Right, speed_scale: None, back_off_m: None },
+            opts.clone(),
+        )
         .await
         .unwrap_err();
     assert_eq!(e.kind(), "rejected", "{e}");

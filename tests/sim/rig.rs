@@ -96,6 +96,9 @@ pub struct Rig {
     pub trace: bool,
     /// The first arm set-point the world refused.
     pub refused: Option<String>,
+    /// The lid's (turns, rise m) every 0.1 s of simulated time, as vision's gauge would
+    /// report them (the test takes them).
+    pub lid_samples: Vec<(f64, f64)>,
 }
 
 /// A hand of the rig as the grasp routine sees it: stepping it steps the whole rig (the other
@@ -169,6 +172,7 @@ impl Rig {
                 .to_radians(),
             trace: std::env::var_os("RIG_TRACE").is_some(),
             refused: None,
+            lid_samples: Vec::new(),
         };
         rig.see();
         rig
@@ -237,6 +241,10 @@ impl Rig {
         }
         let until = self.w.time_s() + dt_s;
         self.w.run_until(until);
+        if (self.w.time_s() * 10.0).fract() < dt_s * 10.0 {
+            let t = self.w.ground_truth();
+            self.lid_samples.push((t.lid_turns, t.lid_rise_m));
+        }
         if self.trace && (self.w.time_s() * 10.0).fract() < dt_s * 10.0 {
             let t = self.w.ground_truth();
             let (in_left, _) = self.in_palm(Side::Left, &t.world_from_jar, [0.0, 0.0, 0.045]);
@@ -251,8 +259,10 @@ impl Rig {
                 self.forces_n(Side::Right),
                 self.forces_n(Side::Left)
             );
-            // With `RIG_SNAP` too, a snapshot every 0.1 s while an arm moves.
-            if self.motions.iter().any(Option::is_some) {
+            // With `RIG_SNAP` too, a snapshot every 0.1 s while an arm moves (after
+            // `RIG_SNAP_AFTER` s of simulated time, if set).
+            let after: f64 = std::env::var("RIG_SNAP_AFTER").ok().and_then(|v| v.parse().ok()).unwrap_or(0.0);
+            if self.motions.iter().any(Option::is_some) && t.time_s >= after {
                 self.snap(&format!("t{:05.2}", t.time_s));
             }
         }
@@ -384,6 +394,19 @@ impl Rig {
             .map_err(|e| e.to_string())?;
         self.follow(side, t, 1.0);
         self.inputs.set_grasped(side, None);
+        Ok(())
+    }
+
+    /// `arm.retract` with `back_off_m`: the hand of arm `side` backs off `distance_m` straight
+    /// out of its palm, at `speed_scale`.
+    pub fn back_off(&mut self, side: Side, distance_m: f64, speed_scale: f64) -> Result<(), String> {
+        self.see();
+        let (me, other) = (self.arm_q[side.index()].clone(), self.arm_q[side.other().index()].clone());
+        let t = self
+            .planner
+            .plan_back_off(side, &me, distance_m, &other, speed_scale)
+            .map_err(|e| e.to_string())?;
+        self.follow(side, t, 1.0);
         Ok(())
     }
 
