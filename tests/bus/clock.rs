@@ -42,15 +42,6 @@ async fn the_leader_steps_no_further_than_its_followers_wait_for() {
         ClockLeader::new(&world, vec!["a".into(), "b".into()], Duration::from_secs(5)).await.unwrap();
     // Neither has said what it waits for yet.
     assert_eq!(leader.joined(Duration::ZERO, Duration::from_secs(1)), Ok(false));
-    a.idle().await.unwrap();
-    b.idle().await.unwrap();
-    let deadline = std::time::Instant::now() + Duration::from_secs(5);
-    while leader.joined(Duration::ZERO, Duration::from_secs(1)) != Ok(true) {
-        assert!(std::time::Instant::now() < deadline, "the followers' idles never arrived");
-        tokio::time::sleep(Duration::from_millis(10)).await;
-    }
-    let stop = Arc::new(AtomicBool::new(false));
-    let run = lead(leader, stop.clone());
     // `a` waits for 0.1 s steps, `b` for 0.25 s steps, each until 1 s: the leader's batches end
     // exactly where one of them waits (while they wait), and never pass a wait not yet reached.
     let (ta, tb) = (a.clone(), b.clone());
@@ -67,6 +58,14 @@ async fn the_leader_steps_no_further_than_its_followers_wait_for() {
         }
         tb.idle().await.unwrap();
     });
+    // The leader starts once both have said what they wait for first.
+    let deadline = std::time::Instant::now() + Duration::from_secs(5);
+    while leader.joined(Duration::ZERO, Duration::from_secs(1)) != Ok(true) {
+        assert!(std::time::Instant::now() < deadline, "the followers' first waits never arrived");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let run = lead(leader, stop.clone());
     fa.await.unwrap();
     fb.await.unwrap();
     stop.store(true, std::sync::atomic::Ordering::SeqCst);

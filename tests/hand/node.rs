@@ -139,7 +139,9 @@ fn a_bad_side_or_missing_manifold_is_an_error_before_joining_the_bus() {
 #[test]
 fn the_hand_node_drives_the_simulated_worlds_hand_over_the_bus() {
     let port = port();
-    let _sim = spawn("hn3", port, &["node", "sim"]);
+    // No camera: a debug build renders its frames slower than real time, and the hand keeps
+    // the world's time.
+    let _sim = spawn("hn3", port, &["node", "sim", "--camera-hz", "0"]);
     let _hand = spawn("hn3", port, &["node", "hand", "--side", "right", "--sim-world"]);
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.block_on(async {
@@ -226,7 +228,7 @@ fn a_chart_that_grasps_fails_when_the_grasp_does_not_hold() {
     let rt = tokio::runtime::Runtime::new().unwrap();
 
     let sim_port = port();
-    let _sim = spawn("hn5", sim_port, &["node", "sim"]);
+    let _sim = spawn("hn5", sim_port, &["node", "sim", "--camera-hz", "0"]);
     let _hand = spawn("hn5", sim_port, &["node", "hand", "--side", "right", "--sim-world"]);
     rt.block_on(async { wait_skill(&bus("hn5", sim_port).await, "hand.grasp").await });
     let (code, out, err) = run("hn5", sim_port, &["node", "hsm", "--chart", &chart]);
