@@ -111,7 +111,8 @@ impl Registry {
         Self::default()
     }
 
-    /// A registry with the bus's own protocol types (skill requests, replies, cancels, events).
+    /// A registry with the bus's own protocol types (skill requests, replies, cancels, events,
+    /// the world's clock).
     pub fn with_bus_types() -> Self {
         use super::skill::{CancelReply, CancelRequest, SkillReply, SkillRequest};
         let mut r = Self::new();
@@ -120,6 +121,8 @@ impl Registry {
         r.add_type::<CancelRequest>();
         r.add_type::<CancelReply>();
         r.add_type::<super::event::BusEvent>();
+        r.add_type::<super::clock::ClockTime>();
+        r.add_type::<super::clock::ClockWait>();
         r
     }
 
