@@ -452,7 +452,10 @@ async fn a_silent_world_trips_the_deadman_into_a_protective_stop() {
     wait_skill(&bus, "arm.move_joints").await;
     let client = SkillClient::new(&bus, "test");
     let opts = CallOptions::timeout(Duration::from_secs(60));
-    let mut g = client.start::<wire::MoveJoints>(&goal(&REACH), opts.clone()).await.unwrap();
+    // Slowly (the motion lasts the world's seconds, which a loaded machine may run through in
+    // bursts): the kill comes mid-motion.
+    let slow = wire::MoveJointsGoal { speed_scale: Some(0.2), ..goal(&REACH) };
+    let mut g = client.start::<wire::MoveJoints>(&slow, opts.clone()).await.unwrap();
     loop {
         match g.next().await.unwrap().unwrap() {
             GoalEvent::Feedback(f) if f.progress > 0.1 => break,
