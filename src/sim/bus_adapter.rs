@@ -231,10 +231,7 @@ impl SimBus for ZenohSimBus {
     }
 
     fn followers_joined(&mut self) -> Result<bool, String> {
-        match self.clock.joined(self.started.elapsed(), FOLLOWERS_JOIN_WAIT) {
-            Ok(j) => Ok(j),
-            Err(e) => Err(e.to_string()),
-        }
+        self.clock.joined(self.started.elapsed(), FOLLOWERS_JOIN_WAIT).map_err(|e| e.to_string())
     }
 
     fn followers_allow(&mut self, now_s: f64) -> Option<f64> {

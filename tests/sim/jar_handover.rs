@@ -283,6 +283,11 @@ fn unscrew(r: &mut Rig, held: &dyn Fn(&ambidex::sim::GroundTruth) -> bool) -> Un
                 return end(r, log, format!("failed_unscrew: {e}"), cycles, turned_held);
             }
             r.wait(0.5);
+            // `RIG_SEE=1`: the markers the camera shows after the cycle (the lid's is id 3).
+            #[cfg(feature = "vision")]
+            if std::env::var_os("RIG_SEE").is_some() {
+                log.push(format!("cycle {cycles}: the camera shows markers {:?}", r.markers_seen()));
+            }
             let t = r.truth();
             if !held(&t) {
                 log.push(format!("turns per cycle {per_cycle:.2?}"));

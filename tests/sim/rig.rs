@@ -397,6 +397,23 @@ impl Rig {
         Ok(())
     }
 
+    /// The marker ids the camera's pixels show now (OpenCV's ArUco detector with the cell's
+    /// vision settings), for `RIG_SEE=1`: what vision's gauge can see of the lid.
+    #[cfg(feature = "vision")]
+    pub fn markers_seen(&mut self) -> Vec<i32> {
+        use ambidex_vision::config::VisionConfig;
+        use ambidex_vision::detector::Detector;
+        use ambidex_vision::source::RawFrame;
+        let img = self.w.render_camera();
+        let (width, height) = (img.width as usize, img.height as usize);
+        let mat = RawFrame::new(img.data, width, height, width, 0.0).unwrap().to_mat().unwrap();
+        let cfg = VisionConfig::load(root().join("config/vision.yaml")).unwrap();
+        let detector = Detector::new(cfg.detector).unwrap();
+        let mut ids: Vec<i32> = detector.detect(&mat).unwrap().iter().map(|d| d.id).collect();
+        ids.sort();
+        ids
+    }
+
     /// `arm.retract` with `back_off_m`: the hand of arm `side` backs off `distance_m` straight
     /// out of its palm, at `speed_scale`.
     pub fn back_off(&mut self, side: Side, distance_m: f64, speed_scale: f64) -> Result<(), String> {
