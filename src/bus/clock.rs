@@ -200,8 +200,10 @@ impl ClockLeader {
         Ok(ClockLeader { time, waits, followers: HashMap::new(), expected, lease })
     }
 
-    /// Publishes the world's time (from the world's thread).
-    pub fn publish_blocking(&self, t_s: f64) {
+    /// Publishes the world's time (from the world's thread), and takes the waits that came
+    /// (at wall-clock pace too, where no one reads them otherwise).
+    pub fn publish_blocking(&mut self, t_s: f64) {
+        self.take_waits();
         if let Err(e) = self.time.put_blocking(&ClockTime { t_ns: ns(t_s) }) {
             tracing::warn!(error = %e, "clock time not published");
         }

@@ -89,12 +89,19 @@ async fn a_follower_that_goes_silent_is_left_out_after_the_lease() {
     let bus = bus("clk2", port()).await;
     let world = Node::join(&bus, "sim").await.unwrap();
     let a = ClockFollower::join(&Node::join(&bus, "a").await.unwrap(), "a").await.unwrap();
-    let leader = ClockLeader::new(&world, vec![], Duration::from_millis(200)).await.unwrap();
+    let mut leader = ClockLeader::new(&world, vec!["a".into()], Duration::from_millis(200)).await.unwrap();
+    // `a` waits for 0.5 s, then says nothing more: the leader holds there for the lease (200
+    // ms of wall time), then goes on without it. The leader starts once it has the wait.
+    let ta = a.clone();
+    let waited = tokio::spawn(async move { ta.sleep_until(0.5).await });
+    let deadline = std::time::Instant::now() + Duration::from_secs(5);
+    while leader.joined(Duration::ZERO, Duration::from_secs(1)) != Ok(true) {
+        assert!(std::time::Instant::now() < deadline, "the follower's wait never arrived");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let run = lead(leader, stop.clone());
-    // `a` waits for 0.5 s, then says nothing more: the leader holds there for the lease (200
-    // ms of wall time), then goes on without it.
-    tokio::time::timeout(Duration::from_secs(5), a.sleep_until(0.5)).await.unwrap().unwrap();
+    tokio::time::timeout(Duration::from_secs(5), waited).await.unwrap().unwrap().unwrap();
     let held = std::time::Instant::now();
     loop {
         if a.now_s().unwrap() > 0.6 {
