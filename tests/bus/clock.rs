@@ -32,6 +32,19 @@ fn lead(mut leader: ClockLeader, stop: Arc<AtomicBool>) -> std::thread::JoinHand
     })
 }
 
+/// Waits (up to 5 s) until the leader has a first wait from each expected follower, then
+/// starts it with [`lead`]; its thread and its stop flag.
+async fn lead_once_joined(leader: ClockLeader) -> (std::thread::JoinHandle<Vec<f64>>, Arc<AtomicBool>) {
+    let mut leader = leader;
+    let deadline = std::time::Instant::now() + Duration::from_secs(5);
+    while leader.joined(Duration::ZERO, Duration::from_secs(1)) != Ok(true) {
+        assert!(std::time::Instant::now() < deadline, "the followers' first waits never arrived");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    (lead(leader, stop.clone()), stop)
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_leader_steps_no_further_than_its_followers_wait_for() {
     let bus = bus("clk", port()).await;
@@ -59,13 +72,7 @@ async fn the_leader_steps_no_further_than_its_followers_wait_for() {
         tb.idle().await.unwrap();
     });
     // The leader starts once both have said what they wait for first.
-    let deadline = std::time::Instant::now() + Duration::from_secs(5);
-    while leader.joined(Duration::ZERO, Duration::from_secs(1)) != Ok(true) {
-        assert!(std::time::Instant::now() < deadline, "the followers' first waits never arrived");
-        tokio::time::sleep(Duration::from_millis(10)).await;
-    }
-    let stop = Arc::new(AtomicBool::new(false));
-    let run = lead(leader, stop.clone());
+    let (run, stop) = lead_once_joined(leader).await;
     fa.await.unwrap();
     fb.await.unwrap();
     stop.store(true, std::sync::atomic::Ordering::SeqCst);
@@ -89,18 +96,12 @@ async fn a_follower_that_goes_silent_is_left_out_after_the_lease() {
     let bus = bus("clk2", port()).await;
     let world = Node::join(&bus, "sim").await.unwrap();
     let a = ClockFollower::join(&Node::join(&bus, "a").await.unwrap(), "a").await.unwrap();
-    let mut leader = ClockLeader::new(&world, vec!["a".into()], Duration::from_millis(200)).await.unwrap();
+    let leader = ClockLeader::new(&world, vec!["a".into()], Duration::from_millis(200)).await.unwrap();
     // `a` waits for 0.5 s, then says nothing more: the leader holds there for the lease (200
     // ms of wall time), then goes on without it. The leader starts once it has the wait.
     let ta = a.clone();
     let waited = tokio::spawn(async move { ta.sleep_until(0.5).await });
-    let deadline = std::time::Instant::now() + Duration::from_secs(5);
-    while leader.joined(Duration::ZERO, Duration::from_secs(1)) != Ok(true) {
-        assert!(std::time::Instant::now() < deadline, "the follower's wait never arrived");
-        tokio::time::sleep(Duration::from_millis(10)).await;
-    }
-    let stop = Arc::new(AtomicBool::new(false));
-    let run = lead(leader, stop.clone());
+    let (run, stop) = lead_once_joined(leader).await;
     tokio::time::timeout(Duration::from_secs(5), waited).await.unwrap().unwrap().unwrap();
     let held = std::time::Instant::now();
     loop {
