@@ -75,6 +75,15 @@ async fn the_leader_steps_no_further_than_its_followers_wait_for() {
     let (run, stop) = lead_once_joined(leader).await;
     fa.await.unwrap();
     fb.await.unwrap();
+    // Both idle: the leader runs on by itself (once their idles have reached it).
+    let idle_since = std::time::Instant::now();
+    while a.now_s().unwrap() <= 1.0 + 1e-9 {
+        assert!(
+            idle_since.elapsed() < Duration::from_secs(5),
+            "the leader did not run on once both were idle"
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
     stop.store(true, std::sync::atomic::Ordering::SeqCst);
     let batches = run.join().unwrap();
     let waits: Vec<f64> = (1..=10).map(|k| 0.1 * k as f64).chain((1..=4).map(|k| 0.25 * k as f64)).collect();
@@ -87,7 +96,6 @@ async fn the_leader_steps_no_further_than_its_followers_wait_for() {
             "the leader stepped past the wait at {w}: {until_1s:?}"
         );
     }
-    // Both idle: the leader runs on by itself.
     assert!(batches.last().unwrap() > &1.0, "{:?}", batches.last());
 }
 
