@@ -43,3 +43,5 @@ nodes:
   - kind: hsm
     settings:
       chart: statecharts/jar_unscrew.yaml
+      # Its timers count the world's seconds (a person lets go of the jar in simulated time).
+      clock: world

@@ -121,7 +121,9 @@ pub async fn run_jar(
     let verbose = opts.verbose;
     let seen = truth.clone();
     let printer = tokio::spawn(async move {
-        let mut skill_started: HashMap<String, (String, Instant)> = HashMap::new();
+        // Each running skill and when it started, on the chart's clock (the world's seconds
+        // on a chart with `clock: world`, as the stamps are).
+        let mut skill_started: HashMap<String, (String, f64)> = HashMap::new();
         while let Some(s) = trace.recv().await {
             let Ok(m) = serde_json::from_str::<serde_json::Value>(&s.msg.json) else { continue };
             let t = m["time_ms"].as_f64().unwrap_or(0.0) / 1000.0;
@@ -133,7 +135,7 @@ pub async fn run_jar(
                     println!(
                         "[{t:7.2} s]   {skill} {} after {:.2} s{}",
                         if ok { "done" } else { "failed" },
-                        at.elapsed().as_secs_f64(),
+                        t - at,
                         if ok { String::new() } else { format!(": {why}") }
                     );
                     if ok && verbose {
@@ -186,7 +188,7 @@ pub async fn run_jar(
                         let id = a["invoke_id"].as_str().unwrap_or("").to_string();
                         let skill = a["skill"].as_str().unwrap_or("").to_string();
                         println!("[{t:7.2} s]   {skill} {}", a["args"]);
-                        skill_started.insert(id, (skill, Instant::now()));
+                        skill_started.insert(id, (skill, t));
                     }
                     _ => {}
                 }

@@ -459,12 +459,20 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
     tokio::spawn(async move {
         let mut next_s = clock.as_ref().and_then(|c| c.now_s()).unwrap_or(0.0);
         loop {
-            // On the simulator's hand, a period of the world's time (the world does not wait
-            // for the kept grip: a routine's steps hold it).
+            // On the simulator's hand, a period of the world's time. While the grip is kept
+            // the world waits for it as for a routine's steps (in lockstep): the fingers must
+            // answer the load as it shifts, not when the world lets them; otherwise (a routine
+            // runs, or nothing is held) it only keeps the world's time.
             match &clock {
                 Some(c) => {
                     next_s = (next_s + hold_period).max(c.now_s().unwrap_or(0.0));
-                    if c.wait_until(next_s).await.is_err() {
+                    let keeping = holding.upgrade().and_then(|s| s.try_lock().ok().map(|s| s.holding()));
+                    let waited = if keeping == Some(true) {
+                        c.sleep_until(next_s).await
+                    } else {
+                        c.wait_until(next_s).await
+                    };
+                    if waited.is_err() {
                         break;
                     }
                 }
@@ -473,6 +481,10 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
             let Some(skills) = holding.upgrade() else { break };
             let lost = skills.try_lock().ok().and_then(|mut s| s.hold_step());
             if let Some((prototype, forces_n)) = lost {
+                // Nothing to keep: the world need not wait for this hand.
+                if let Some(c) = &clock {
+                    let _ = c.idle().await;
+                }
                 tracing::warn!(%prototype, ?forces_n, "the grip lost its object");
                 let data = serde_json::json!({ "prototype": prototype, "forces_n": forces_n });
                 if let Err(e) = events.emit_event("grip.lost", &data).await {

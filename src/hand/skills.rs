@@ -51,6 +51,12 @@ impl HandSkills {
     /// fingers that press too little close a little, those that press too much open. When the
     /// object is gone from the grip ([`GripHold::lost`]) the hold ends, and this returns the
     /// prototype it held and the fingertip forces (N, thumb..little), once.
+    /// Whether a grip is kept between skills (the last grasp held, and nothing has moved the
+    /// hand since).
+    pub fn holding(&self) -> bool {
+        self.hold.is_some()
+    }
+
     pub fn hold_step(&mut self) -> Option<(String, [f64; 5])> {
         let h = self.hold.as_mut()?;
         h.step(self.hand.as_mut(), self.config.control_period_s);

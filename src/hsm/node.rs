@@ -25,6 +25,7 @@ use super::interpreter::{Clock, Interpreter, SkillRunner, SystemClock};
 use super::model::Chart;
 use super::skill_catalogue::{BuildSkill, Origin, SkillCatalogue, SkillSpec};
 use super::trace::{Effect, Event, MacrostepTrace};
+use crate::bus::clock::ClockFollower;
 use crate::bus::presence::{NodeWatcher, PresenceKind};
 use crate::bus::pubsub::Delivery;
 use crate::bus::skill::{CallOptions, RawEvent, SkillClient, SkillError};
@@ -50,11 +51,32 @@ pub struct HsmSettings {
     pub keep_running: bool,
     /// How long an invoke waits for a node serving its skill before it fails (ms).
     pub discover_ms: u64,
+    /// What the chart's timers (`after`, invoke timeouts) count: `wall` time, or the simulated
+    /// `world`'s time (the cell's clock, `ambidex::bus::clock`), so that "2 s" is two seconds
+    /// of the world's however fast it runs. On `world` with no world publishing its time, the
+    /// chart counts wall time after 1 s of silence.
+    pub clock: ChartClockKind,
+}
+
+/// What a chart's timers count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChartClockKind {
+    #[default]
+    Wall,
+    World,
 }
 
 impl Default for HsmSettings {
     fn default() -> Self {
-        HsmSettings { chart: None, skills: None, trace: None, keep_running: false, discover_ms: 3000 }
+        HsmSettings {
+            chart: None,
+            skills: None,
+            trace: None,
+            keep_running: false,
+            discover_ms: 3000,
+            clock: ChartClockKind::Wall,
+        }
     }
 }
 
@@ -76,6 +98,9 @@ pub struct HsmArgs {
     /// How long an invoke waits for a node serving its skill before it fails (ms; default 3000).
     #[arg(long)]
     pub discover_ms: Option<u64>,
+    /// What the chart's timers count: `wall` time (default) or the simulated `world`'s.
+    #[arg(long, value_parser = ["wall", "world"])]
+    pub clock: Option<String>,
 }
 
 /// What [`HsmNode::load`] read: the checked chart and how to run it.
@@ -85,6 +110,7 @@ pub struct LoadedChart {
     pub trace_file: Option<PathBuf>,
     pub exit_on_final: bool,
     pub discover: Duration,
+    pub clock: ChartClockKind,
 }
 
 impl NodeKind for HsmNode {
@@ -108,6 +134,11 @@ impl NodeKind for HsmNode {
         if let Some(ms) = a.discover_ms {
             s.discover_ms = ms;
         }
+        match a.clock.as_deref() {
+            Some("world") => s.clock = ChartClockKind::World,
+            Some("wall") => s.clock = ChartClockKind::Wall,
+            _ => {}
+        }
     }
 
     fn load(s: &HsmSettings, env: &NodeEnv) -> anyhow::Result<LoadedChart> {
@@ -122,6 +153,7 @@ impl NodeKind for HsmNode {
             trace_file: s.trace.clone(),
             exit_on_final: !s.keep_running,
             discover: Duration::from_millis(s.discover_ms),
+            clock: s.clock,
         })
     }
 
@@ -406,12 +438,54 @@ pub struct Prepared {
     sink: TraceSink,
     rx: mpsc::UnboundedReceiver<Event>,
     exit_on_final: bool,
+    clock: ChartClock,
+}
+
+/// The chart's time: the wall's, or the simulated world's (milliseconds, never backwards).
+enum ChartClock {
+    Wall(SystemClock),
+    World { follower: Arc<ClockFollower>, last_ms: u64 },
+}
+
+/// How long the world's clock may stand still before the chart counts wall time on from it.
+const WORLD_SILENT: Duration = Duration::from_secs(1);
+
+impl ChartClock {
+    fn now_ms(&mut self) -> u64 {
+        match self {
+            ChartClock::Wall(c) => c.now_ms(),
+            ChartClock::World { follower, last_ms } => {
+                // A world that starts after the fallback began sets its time back: hold until
+                // it catches up.
+                let now = (follower.now_or_wall_after(WORLD_SILENT) * 1e3) as u64;
+                *last_ms = (*last_ms).max(now);
+                *last_ms
+            }
+        }
+    }
+
+    /// Waits until the chart's time is `due_ms` or later (on the world's clock: until the
+    /// world's time is, or the next look at a silent world's).
+    async fn sleep_until(&mut self, due_ms: u64) {
+        let now = self.now_ms();
+        match self {
+            ChartClock::Wall(_) => {
+                tokio::time::sleep(Duration::from_millis(due_ms.saturating_sub(now))).await
+            }
+            ChartClock::World { follower, .. } => {
+                tokio::select! {
+                    _ = follower.wait_until(due_ms as f64 * 1e-3) => {}
+                    _ = tokio::time::sleep(Duration::from_millis(50)) => {}
+                }
+            }
+        }
+    }
 }
 
 /// Declares the chart node's trace topic and its subscriptions to the cell's events and
 /// presence.
 pub async fn prepare(node: &Arc<Node>, loaded: LoadedChart) -> anyhow::Result<Prepared> {
-    let LoadedChart { chart, path, trace_file, exit_on_final, discover } = loaded;
+    let LoadedChart { chart, path, trace_file, exit_on_final, discover, clock } = loaded;
     let name = chart.name.clone();
     let it = Interpreter::new(Arc::new(chart)).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let (tx, rx) = mpsc::unbounded_channel::<Event>();
@@ -461,7 +535,14 @@ pub async fn prepare(node: &Arc<Node>, loaded: LoadedChart) -> anyhow::Result<Pr
             }
         }
     });
-    Ok(Prepared { it, runner, sink, rx, exit_on_final })
+    let clock = match clock {
+        ChartClockKind::Wall => ChartClock::Wall(SystemClock::default()),
+        // It only reads the world's time: the world does not wait for the chart.
+        ChartClockKind::World => {
+            ChartClock::World { follower: ClockFollower::join(node, node.name()).await?, last_ms: 0 }
+        }
+    };
+    Ok(Prepared { it, runner, sink, rx, exit_on_final, clock })
 }
 
 /// Runs a prepared chart on `node` (announced) until a final state (if asked), the shutdown
@@ -471,10 +552,9 @@ pub async fn run_prepared(
     prepared: Prepared,
     shutdown: impl std::future::Future<Output = ()>,
 ) -> anyhow::Result<HsmOutcome> {
-    let Prepared { mut it, mut runner, mut sink, mut rx, exit_on_final } = prepared;
+    let Prepared { mut it, mut runner, mut sink, mut rx, exit_on_final, mut clock } = prepared;
     // Learn about the cell's other processes before the first invoke.
     node.bus().settle(Duration::from_secs(2)).await;
-    let mut clock = SystemClock::default();
     let mut in_flight = tokio::task::JoinSet::new();
     let first = it.start(&mut runner);
     perform(&node, &first.actions, &mut in_flight);
@@ -485,7 +565,7 @@ pub async fn run_prepared(
         if !it.is_running() || (exit_on_final && it.final_state().is_some()) {
             break;
         }
-        let wait = it.next_timer_ms().map(|due| Duration::from_millis(due.saturating_sub(clock.now_ms())));
+        let due = it.next_timer_ms();
         let mut traces = Vec::new();
         tokio::select! {
             ev = rx.recv() => {
@@ -498,7 +578,7 @@ pub async fn run_prepared(
                 }
                 traces.extend(it.run_pending(&mut runner));
             }
-            _ = async { match wait { Some(w) => tokio::time::sleep(w).await, None => std::future::pending().await } } => {
+            _ = async { match due { Some(due) => clock.sleep_until(due).await, None => std::future::pending().await } } => {
                 traces.extend(it.advance_to(clock.now_ms(), &mut runner));
             }
             _ = &mut shutdown => {

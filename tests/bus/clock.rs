@@ -140,3 +140,46 @@ async fn a_follower_that_never_comes_is_named() {
     );
     assert!(e.to_string().contains("no wait from [\"arm\"] within 60s"), "{e}");
 }
+
+/// A chart on the world's clock (`node hsm --clock world`) counts its `after` in the world's
+/// seconds: with the world at a tenth of wall pace its 1 s timer has not fired after 3 s of
+/// wall time; once the world's time passes 1 s, it fires.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_chart_on_the_worlds_clock_counts_the_worlds_seconds() {
+    let dir = TempDir::new("worldclock");
+    let chart = dir.0.join("wait.yaml");
+    std::fs::write(
+        &chart,
+        "statechart: wait_a_second\nstates:\n  waiting:\n    after:\n      1s: done\n  done: { final: true }\n",
+    )
+    .unwrap();
+    let port = port();
+    let bus = bus("clk4", port).await;
+    let world = Node::join(&bus, "sim").await.unwrap();
+    let leader = ClockLeader::new(&world, Vec::new(), Duration::from_millis(200)).await.unwrap();
+    // The world at a tenth of wall pace, until told to jump past 1 s.
+    let jump = Arc::new(AtomicBool::new(false));
+    let stop = Arc::new(AtomicBool::new(false));
+    let (j, s) = (jump.clone(), stop.clone());
+    let pace = std::thread::spawn(move || {
+        let mut leader = leader;
+        let mut t: f64 = 0.0;
+        while !s.load(std::sync::atomic::Ordering::SeqCst) {
+            t = if j.load(std::sync::atomic::Ordering::SeqCst) { t.max(1.5) + 0.01 } else { t + 0.005 };
+            leader.publish_blocking(t);
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    });
+    let hsm = spawn("clk4", port, &["node", "hsm", "--chart", chart.to_str().unwrap(), "--clock", "world"]);
+    assert!(
+        hsm.wait_for("\"final\"", Duration::from_secs(5)).is_none(),
+        "the timer fired on wall time (the world was at about 0.5 s)"
+    );
+    jump.store(true, std::sync::atomic::Ordering::SeqCst);
+    let out = hsm
+        .wait_for("\"final\"", Duration::from_secs(10))
+        .expect("the timer fires once the world passes 1 s");
+    assert!(out.contains("\"done\""), "{out}");
+    stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    pace.join().unwrap();
+}
