@@ -36,3 +36,6 @@ tracker:
     - { object: lid, relative_to: jar }
   turn_report_deg: 2.0
   turn_report_m: 0.0005
+  # The left hand covers the jar's labels as it holds it: the lid is measured against where
+  # the jar was last seen, up to a minute before.
+  turn_base_hold_s: 60.0

@@ -41,6 +41,10 @@ pub struct TrackerConfig {
     pub turn_report_deg: f64,
     /// or its rise by this much, metres.
     pub turn_report_m: f64,
+    /// A gauge measures its part against the base's pose in the same frame, or else the last
+    /// one seen up to this long before, seconds: the hand that holds a jar still covers its
+    /// labels while the other turns the lid (the lid's own marker is what the gauge needs).
+    pub turn_base_hold_s: f64,
 }
 
 /// A part tracked relative to the base it is screwed on (both objects of the tracker).
@@ -64,6 +68,7 @@ impl Default for TrackerConfig {
             turn_gauges: Vec::new(),
             turn_report_deg: 2.0,
             turn_report_m: 0.0005,
+            turn_base_hold_s: 60.0,
         }
     }
 }
@@ -273,10 +278,15 @@ impl ObjectTracker {
         }
         let (step_rad, step_m) = (cfg.turn_report_deg.to_radians(), cfg.turn_report_m);
         for g in &mut self.gauges {
-            let seen = |name: &str| {
-                self.tracks.iter().find(|t| t.name == name && t.visible && t.last_seen_s == Some(t_s))
+            let seen = |name: &str, within_s: f64| {
+                self.tracks
+                    .iter()
+                    .find(|t| t.name == name && t.last_seen_s.is_some_and(|s| t_s - s <= within_s))
             };
-            let (Some(part), Some(base)) = (seen(&g.object), seen(&g.relative_to)) else { continue };
+            let part = seen(&g.object, 0.0).filter(|t| t.visible);
+            let (Some(part), Some(base)) = (part, seen(&g.relative_to, cfg.turn_base_hold_s)) else {
+                continue;
+            };
             let (Some(cam_from_part), Some(cam_from_base)) =
                 (part.camera_from_object, base.camera_from_object)
             else {
@@ -537,8 +547,12 @@ mod tests {
         assert_eq!(turned(&t.observe(&jar_and_lid(20.0, 0.002), 6.1)), [(0.0, 0.0)]);
         let e = t.observe(&jar_and_lid(50.0, 0.002), 6.2);
         assert!((turned(&e)[0].0 - 30f64.to_radians()).abs() < 1e-9);
-        // Unseen jar: no reading. An unknown gauge: an error that names the ones there are.
-        assert!(turned(&t.observe(&jar_and_lid(90.0, 0.0)[1..], 6.3)).is_empty());
+        // The jar unseen (its labels in the holding hand): against where it was last seen,
+        // up to `turn_base_hold_s` before; after that, no reading.
+        let e = t.observe(&jar_and_lid(90.0, 0.002)[1..], 6.3);
+        assert!((turned(&e)[0].0 - 70f64.to_radians()).abs() < 1e-9, "{e:?}");
+        assert!(turned(&t.observe(&jar_and_lid(120.0, 0.002)[1..], 6.2 + 60.5)).is_empty());
+        // An unknown gauge: an error that names the ones there are.
         let e = t.reset_gauge("cap").unwrap_err().to_string();
         assert!(e.contains("`cap`") && e.contains("lid"), "{e}");
     }
