@@ -149,6 +149,16 @@ pub struct ZenohSimBus {
     seq: u64,
     clock: ClockLeader,
     started: std::time::Instant,
+    /// The last error logged (without its time) and how often it came again since.
+    last_error: Option<(String, u64)>,
+}
+
+/// An error's text without its leading `t = 12.345 s: `, to tell a repeat from news.
+fn without_time(message: &str) -> &str {
+    match message.strip_prefix("t = ").and_then(|m| m.split_once(" s: ")) {
+        Some((_, rest)) => rest,
+        None => message,
+    }
 }
 
 /// How long the world waits for its followers' first waits.
@@ -203,6 +213,7 @@ impl ZenohSimBus {
             steps,
             stop,
             seq: 0,
+            last_error: None,
         })
     }
 }
@@ -294,11 +305,34 @@ impl SimBus for ZenohSimBus {
     }
 
     fn report_error(&mut self, message: &str) {
-        tracing::error!(%message, "joint command rejected");
+        // A controller streams on for a while after a stop: the same refusal every period. Log
+        // it once, and how often it came when something else comes (every one is an event).
+        let what = without_time(message);
+        match &mut self.last_error {
+            Some((last, repeats)) if last == what => *repeats += 1,
+            last => {
+                if let Some((_, repeats)) = last.as_ref().filter(|(_, n)| *n > 0) {
+                    tracing::error!("the last joint command refusal came {repeats} more time(s)");
+                }
+                *last = Some((what.to_string(), 0));
+                tracing::error!(%message, "joint command rejected");
+            }
+        }
         let node = self.node.clone();
         let message = message.to_string();
         self.rt.spawn(async move {
             let _ = node.emit_event("command.rejected", &serde_json::json!({ "error": message })).await;
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_refusal_repeated_at_a_later_time_is_the_same_refusal() {
+        let a = "t = 50.592 s: safety stop of `right_arm` at [1.294]: link `right_link3` would leave the security box";
+        let b = "t = 50.602 s: safety stop of `right_arm` at [1.294]: link `right_link3` would leave the security box";
+        assert_eq!(super::without_time(a), super::without_time(b));
+        assert_eq!(super::without_time("group `x` has 7 joints"), "group `x` has 7 joints");
     }
 }
