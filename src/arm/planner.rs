@@ -36,6 +36,24 @@ pub enum PlanError {
     /// Somewhere along the path the arm would leave the box or come too near something.
     #[error("collision_predicted: at {percent:.0}% of the path ({t_s:.2} s after the start), {why}")]
     Path { percent: f64, t_s: f64, why: Infeasible },
+    /// No grasp frame of several had a clear way: the last one's reason, and how many failed
+    /// for what.
+    #[error("{last} ({summary})")]
+    Grasp { last: Box<PlanError>, summary: String },
+}
+
+/// Why one grasp frame failed, in words shared by frames that failed alike (without the
+/// figures that differ between them).
+fn grasp_failure(e: &PlanError) -> String {
+    match e {
+        PlanError::Ik(m) if m.starts_with("the straight approach") => {
+            "the straight approach has no continuous joint path".into()
+        }
+        PlanError::Ik(_) => "no joint configuration reaches the grasp".into(),
+        PlanError::Goal(why) => format!("at the goal, {why}"),
+        PlanError::Path { why, .. } => format!("on the way, {why}"),
+        e => e.to_string(),
+    }
 }
 
 impl PlanError {
@@ -45,6 +63,7 @@ impl PlanError {
             PlanError::BadGoal(_) => "bad_goal",
             PlanError::JointLimit { .. } | PlanError::Ik(_) | PlanError::Goal(_) => "unreachable",
             PlanError::Path { .. } => "collision_predicted",
+            PlanError::Grasp { last, .. } => last.code(),
         }
     }
 }
@@ -556,7 +575,12 @@ impl Planner {
             scene
         };
         let mut last = PlanError::Ik("no candidate grasp frame".into());
+        // Why each frame tried failed, for the error when none is clear.
+        let mut reasons: Vec<String> = Vec::new();
         for (k, world_from_object) in frames.iter().enumerate() {
+            if k > 0 {
+                reasons.push(grasp_failure(&last));
+            }
             let world_from_tool = world_from_object * grasp.object_from_tool;
             // The palm's normal (-y of the palm) in the tool frame, and back along it.
             let away = -(world_from_tool.rotation * grasp.tool_palm_normal.into_inner());
@@ -661,7 +685,23 @@ impl Planner {
                 }
             }
         }
-        Err(last)
+        reasons.push(grasp_failure(&last));
+        if reasons.len() < 2 {
+            return Err(last);
+        }
+        // "7 no joint configuration reaches the grasp, 5 at the goal, link ... ".
+        let mut counted: Vec<(String, usize)> = Vec::new();
+        for r in reasons {
+            match counted.iter_mut().find(|(c, _)| *c == r) {
+                Some((_, n)) => *n += 1,
+                None => counted.push((r, 1)),
+            }
+        }
+        let summary: Vec<String> = counted.iter().map(|(r, n)| format!("{n} {r}")).collect();
+        Err(PlanError::Grasp {
+            last: Box::new(last),
+            summary: format!("of {} grasp frames: {}", frames.len(), summary.join("; ")),
+        })
     }
 
     /// Both arms' joints at a hand-over ([`handover::solve`]) with the planner's IK solvers, in
