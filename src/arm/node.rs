@@ -505,7 +505,7 @@ async fn control_loop(server: Arc<Server>) {
     let mut tick = tokio::time::interval(period);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let deadman = Duration::from_millis(server.settings.deadman_ms);
-    let mut next_s = server.now_s();
+    let mut next_s = Some(server.now_s());
     let mut moving_since: [Option<(u64, Instant)>; 2] = [None, None];
     loop {
         match &server.clock {
@@ -516,8 +516,9 @@ async fn control_loop(server: Arc<Server>) {
                 // A period of the world's time; after a gap (the world paused), from now on. A
                 // world that stops stops its clock: the loop then ticks at the deadman's wall
                 // period, which stops the arm.
-                next_s = (next_s + period.as_secs_f64()).max(server.now_s());
-                match tokio::time::timeout(deadman, c.sleep_until(next_s)).await {
+                let next = ClockFollower::next_period(next_s, server.now_s(), period.as_secs_f64());
+                next_s = Some(next);
+                match tokio::time::timeout(deadman, c.sleep_until(next)).await {
                     Ok(Ok(())) | Err(_) => {}
                     Ok(Err(e)) => {
                         tracing::error!("the control loop lost the world's clock: {e}");

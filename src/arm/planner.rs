@@ -575,11 +575,18 @@ impl Planner {
             scene
         };
         let mut last = PlanError::Ik("no candidate grasp frame".into());
-        // Why each frame tried failed, for the error when none is clear.
-        let mut reasons: Vec<String> = Vec::new();
+        // How many frames failed for what, for the error when none is clear.
+        let mut failed: Vec<(String, usize)> = Vec::new();
+        let mut count = |e: &PlanError| {
+            let why = grasp_failure(e);
+            match failed.iter_mut().find(|(w, _)| *w == why) {
+                Some((_, n)) => *n += 1,
+                None => failed.push((why, 1)),
+            }
+        };
         for (k, world_from_object) in frames.iter().enumerate() {
             if k > 0 {
-                reasons.push(grasp_failure(&last));
+                count(&last);
             }
             let world_from_tool = world_from_object * grasp.object_from_tool;
             // The palm's normal (-y of the palm) in the tool frame, and back along it.
@@ -685,19 +692,12 @@ impl Planner {
                 }
             }
         }
-        reasons.push(grasp_failure(&last));
-        if reasons.len() < 2 {
+        count(&last);
+        if frames.len() < 2 {
             return Err(last);
         }
-        // "7 no joint configuration reaches the grasp, 5 at the goal, link ... ".
-        let mut counted: Vec<(String, usize)> = Vec::new();
-        for r in reasons {
-            match counted.iter_mut().find(|(c, _)| *c == r) {
-                Some((_, n)) => *n += 1,
-                None => counted.push((r, 1)),
-            }
-        }
-        let summary: Vec<String> = counted.iter().map(|(r, n)| format!("{n} {r}")).collect();
+        // "6 no joint configuration reaches the grasp; 5 at the goal, link ...".
+        let summary: Vec<String> = failed.iter().map(|(why, n)| format!("{n} {why}")).collect();
         Err(PlanError::Grasp {
             last: Box::new(last),
             summary: format!("of {} grasp frames: {}", frames.len(), summary.join("; ")),

@@ -110,6 +110,13 @@ impl ClockFollower {
         }))
     }
 
+    /// The end of a control loop's next period of `period_s` on the world's time: one period
+    /// after the last one's end, `last_s`, or, once the world is past that (it ran on while the
+    /// loop paused), from `now_s` on; the first (`None`) one period from now.
+    pub fn next_period(last_s: Option<f64>, now_s: f64, period_s: f64) -> f64 {
+        last_s.map_or(now_s + period_s, |last| (last + period_s).max(now_s))
+    }
+
     /// The leader's time (s), `None` before its first.
     pub fn now_s(&self) -> Option<f64> {
         (*self.now_ns.borrow()).map(|t| t as f64 * 1e-9)

@@ -156,7 +156,7 @@ impl HandBackend for BusSimHand {
         }
         // One period of the world's time after the last (from now, after a pause).
         let now = self.clock.now_s().unwrap_or(0.0);
-        let next = self.next_s.filter(|n| *n + dt_s >= now).unwrap_or(now) + dt_s;
+        let next = ClockFollower::next_period(self.next_s.filter(|n| *n + dt_s >= now), now, dt_s);
         self.next_s = Some(next);
         if let Err(e) = self.clock.sleep_until_blocking(next) {
             tracing::warn!(group = %self.group, error = %e, "the world's clock is gone; waiting the wall time");

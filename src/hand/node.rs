@@ -457,7 +457,7 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
     let hold_period = skills.lock().map(|s| s.config.control_period_s).unwrap_or(0.01);
     let events = node.clone();
     tokio::spawn(async move {
-        let mut next_s = clock.as_ref().and_then(|c| c.now_s()).unwrap_or(0.0);
+        let mut next_s = clock.as_ref().map(|c| c.now_s().unwrap_or(0.0));
         loop {
             // On the simulator's hand, a period of the world's time. While the grip is kept
             // the world waits for it as for a routine's steps (in lockstep): the fingers must
@@ -465,12 +465,13 @@ pub async fn serve(node: &Arc<Node>, loaded: LoadedHandServer) -> Result<(), Bus
             // runs, or nothing is held) it only keeps the world's time.
             match &clock {
                 Some(c) => {
-                    next_s = (next_s + hold_period).max(c.now_s().unwrap_or(0.0));
+                    let next = ClockFollower::next_period(next_s, c.now_s().unwrap_or(0.0), hold_period);
+                    next_s = Some(next);
                     let keeping = holding.upgrade().and_then(|s| s.try_lock().ok().map(|s| s.holding()));
                     let waited = if keeping == Some(true) {
-                        c.sleep_until(next_s).await
+                        c.sleep_until(next).await
                     } else {
-                        c.wait_until(next_s).await
+                        c.wait_until(next).await
                     };
                     if waited.is_err() {
                         break;

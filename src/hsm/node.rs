@@ -467,10 +467,9 @@ impl ChartClock {
     /// Waits until the chart's time is `due_ms` or later (on the world's clock: until the
     /// world's time is, or the next look at a silent world's).
     async fn sleep_until(&mut self, due_ms: u64) {
-        let now = self.now_ms();
         match self {
-            ChartClock::Wall(_) => {
-                tokio::time::sleep(Duration::from_millis(due_ms.saturating_sub(now))).await
+            ChartClock::Wall(c) => {
+                tokio::time::sleep(Duration::from_millis(due_ms.saturating_sub(c.now_ms()))).await
             }
             ChartClock::World { follower, .. } => {
                 tokio::select! {

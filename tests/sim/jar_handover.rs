@@ -217,6 +217,15 @@ struct Unscrewed {
     turned_held: f64,
 }
 
+/// The chart's `reopen_on_lid` and `back_off_lid`: the right hand opens flat, the arm retracts,
+/// and the world runs on for a second (`relocalise`).
+fn reopen_and_back_off(r: &mut Rig) -> Result<(), String> {
+    r.open(Side::Right, "flat");
+    r.retract(Side::Right)?;
+    r.wait(1.0);
+    Ok(())
+}
+
 fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
     std::env::var(key).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
@@ -224,9 +233,10 @@ fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
 /// The chart's unscrewing from the lid grasp on: the right arm reaches the lid where vision
 /// sees it, the hand grasps it (a miss opens flat, backs off and reaches again; 3 grasps in
 /// all), then one manifold cycle at a time, each judged by the lid's turn and rise (ground
-/// truth here, vision's gauge in the chart): free (risen 4 mm) -> lift it off; turned at
-/// least 0.1 rad -> go on (30 cycles at most); no progress twice -> open, back off, grasp again
-/// (`RIG_STALL_REGRASPS`, the chart's 1); then the lift must raise the lid 2 cm.
+/// truth here, vision's gauge in the chart): loose (turned 0.3 rad over the cycle at one
+/// height, after 2 mm of rise) -> grasp it and lift it 6 cm; turned at least 0.1 rad -> go on
+/// (`RIG_CYCLES`, the chart's 40, at most); no progress twice -> open, back off, grasp again
+/// (`RIG_STALL_REGRASPS`, the chart's 3); then the lift must raise the lid 2 cm off the jar.
 fn unscrew(r: &mut Rig, held: &dyn Fn(&ambidex::sim::GroundTruth) -> bool) -> Unscrewed {
     // `RIG_TURN_GRASP`: another prototype for the grasp that turns the lid.
     let turn_grasp = std::env::var("RIG_TURN_GRASP").unwrap_or_else(|_| "precision".into());
@@ -269,11 +279,9 @@ fn unscrew(r: &mut Rig, held: &dyn Fn(&ambidex::sim::GroundTruth) -> bool) -> Un
             if lid_grasps >= max_lid_grasps {
                 return end(r, log, format!("failed_grasp: {:?}", g.reason), cycles, turned_held);
             }
-            r.open(Side::Right, "flat");
-            if let Err(e) = r.retract(Side::Right) {
+            if let Err(e) = reopen_and_back_off(r) {
                 return end(r, log, format!("failed_reach: back-off: {e}"), cycles, turned_held);
             }
-            r.wait(1.0);
         }
         loop {
             cycles += 1;
@@ -334,11 +342,9 @@ fn unscrew(r: &mut Rig, held: &dyn Fn(&ambidex::sim::GroundTruth) -> bool) -> Un
                 lid_grasps = 0;
                 log.push(format!("stalled at cycle {cycles}: grasp again; turns per cycle {per_cycle:.2?}"));
                 per_cycle.clear();
-                r.open(Side::Right, "flat");
-                if let Err(e) = r.retract(Side::Right) {
+                if let Err(e) = reopen_and_back_off(r) {
                     return end(r, log, format!("failed_reach: back-off: {e}"), cycles, turned_held);
                 }
-                r.wait(1.0);
                 continue 'grasp;
             }
             log.push(format!("turns per cycle {per_cycle:.2?}"));
